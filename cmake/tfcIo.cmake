@@ -1,0 +1,13 @@
+# tfc::io: scenario files (toml++), command line (CLI11), JSON (nlohmann), plots
+# (gnuplot-iostream with Boost.Iostreams). Kept out of the core target so that a
+# user of tfc::lqr needs nothing but Eigen.
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Boost 1.71 REQUIRED COMPONENTS iostreams system filesystem)
+find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
+add_library(tfc_io INTERFACE)
+add_library(tfc::io ALIAS tfc_io)
+target_include_directories(tfc_io SYSTEM INTERFACE ${GNUPLOT_IOSTREAM_INCLUDE_DIR})
+target_link_libraries(tfc_io INTERFACE tfc::tfc tomlplusplus::tomlplusplus CLI11::CLI11
+  nlohmann_json::nlohmann_json Boost::iostreams Boost::system Boost::filesystem)

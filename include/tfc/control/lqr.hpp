@@ -1,0 +1,90 @@
+#pragma once
+/// \file
+/// Linear-quadratic regulator (dissertation eq. 3.17-3.20) and the LQR servo with
+/// integral action (eq. 3.22-3.23, SPEC section 2).
+
+#include <Eigen/Cholesky>
+
+#include "tfc/linalg/care.hpp"
+
+namespace tfc {
+
+template <typename Scalar, int N, int M>
+struct LqrResult {
+  Matrix<Scalar, M, N> K;  ///< u = -K x
+  Matrix<Scalar, N, N> P;  ///< CARE solution
+  Vector<std::complex<Scalar>, N> poles;  ///< eig(A - B K)
+  Scalar relative_residual = 0;
+};
+
+/// K = R^-1 B^T P minimising J = integral of x^T Q x + u^T R u, with P from tfc::care.
+/// Sizes and exceptions as tfc::care.
+template <typename DA, typename DB, typename DQ, typename DR>
+auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+         const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+         const CareOptions& options = {}) {
+  using Scalar = typename DA::Scalar;
+  constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
+  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
+  auto solution = care(A, B, Q, R, options);
+  using MatR = Matrix<Scalar, M, M>;
+  LqrResult<Scalar, N, M> result;
+  const MatR Rs = (R + R.transpose()) / Scalar(2);
+  result.K = Eigen::LLT<MatR>(Rs).solve(B.transpose() * solution.P);
+  result.P = std::move(solution.P);
+  result.poles = std::move(solution.closed_loop_poles);
+  result.relative_residual = solution.relative_residual;
+  return result;
+}
+
+/// LQR servo of SPEC section 2: integrator states xi' = r - C x are prepended, the
+/// design is done on A_aug = [[0, -C], [0, A]], B_aug = [0; B], and
+/// u = -K [xi; x] = -Ki xi - Kx x.
+template <typename Scalar, int N, int M, int P>
+struct LqrServoResult {
+  static constexpr int Na = detail::add_sizes(P, N);
+  Matrix<Scalar, M, Na> K;   ///< gain on [xi; x]
+  Matrix<Scalar, M, P> Ki;   ///< gain on the integrated errors (first p columns of K)
+  Matrix<Scalar, M, N> Kx;   ///< gain on the plant states
+  Matrix<Scalar, Na, Na> A_aug;
+  Matrix<Scalar, Na, M> B_aug;
+  Matrix<Scalar, Na, Na> P_riccati;
+  Vector<std::complex<Scalar>, Na> poles;
+  Scalar relative_residual = 0;
+};
+
+/// Sizes: A n x n, B n x m, C p x n (the tracked outputs), Q (p+n) x (p+n) over
+/// [xi; x], R m x m. Throws as tfc::care; an augmented system that is not
+/// stabilisable (e.g. a plant zero at s = 0) is reported with the offending eigenvalue.
+template <typename DA, typename DB, typename DC, typename DQ, typename DR>
+auto lqr_servo(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+               const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DQ>& Q,
+               const Eigen::MatrixBase<DR>& R, const CareOptions& options = {}) {
+  using Scalar = typename DA::Scalar;
+  constexpr int N = detail::known_size(DA::RowsAtCompileTime, DC::ColsAtCompileTime);
+  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
+  constexpr int P = DC::RowsAtCompileTime;
+  using Result = LqrServoResult<Scalar, N, M, P>;
+  const Eigen::Index n = A.rows(), m = B.cols(), p = C.rows();
+  detail::require_shape("A", A, n, n, "A must be square");
+  detail::require_shape("B", B, n, m, "B needs one row per state of A");
+  detail::require_shape("C", C, p, n, "C needs one column per state of A");
+  detail::require_shape("Q", Q, p + n, p + n, "Q weights the augmented states [xi; x]");
+
+  Result result;
+  result.A_aug.setZero(p + n, p + n);
+  result.A_aug.topRightCorner(p, n) = -C;
+  result.A_aug.bottomRightCorner(n, n) = A;
+  result.B_aug.setZero(p + n, m);
+  result.B_aug.bottomRows(n) = B;
+  auto design = lqr(result.A_aug, result.B_aug, Q, R, options);
+  result.K = design.K;
+  result.Ki = design.K.leftCols(p);
+  result.Kx = design.K.rightCols(n);
+  result.P_riccati = std::move(design.P);
+  result.poles = std::move(design.poles);
+  result.relative_residual = design.relative_residual;
+  return result;
+}
+
+}  // namespace tfc

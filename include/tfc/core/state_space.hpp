@@ -1,0 +1,138 @@
+#pragma once
+/// \file
+/// Linear time-invariant state-space model x' = A x + B u, y = C x + D u, with
+/// the structural checks a designer needs before an LQR: controllability matrix
+/// and rank, and the PBH (Hautus) stabilisability test naming the offending mode.
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <complex>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "tfc/core/checks.hpp"
+#include "tfc/core/types.hpp"
+
+namespace tfc {
+
+/// Relative tolerance of the rank decisions: singular values below
+/// rank_tolerance * (largest singular value) count as zero.
+template <typename Scalar>
+Scalar default_rank_tolerance(Eigen::Index n) {
+  return Scalar(1000) * Scalar(n > 0 ? n : 1) * std::numeric_limits<Scalar>::epsilon();
+}
+
+/// A mode of A that B cannot move (PBH rank test failed).
+template <typename Scalar>
+struct UncontrollableMode {
+  std::complex<Scalar> eigenvalue;
+  Scalar relative_singular_value;  ///< sigma_min([A - lambda I, B]) / ||[A B]||_F
+};
+
+namespace detail {
+template <typename Scalar, typename DA, typename DB>
+std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const Eigen::MatrixBase<DA>& A,
+                                                             const Eigen::MatrixBase<DB>& B,
+                                                             bool unstable_only, Scalar tol) {
+  using Complex = std::complex<Scalar>;
+  using ComplexMatrix = Eigen::Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic>;
+  const Eigen::Index n = A.rows(), m = B.cols();
+  std::vector<UncontrollableMode<Scalar>> modes;
+  if (n == 0) return modes;
+  // Frobenius norm as the scale: within sqrt(n) of the 2-norm, and one SVD fewer.
+  const Scalar scale = std::sqrt(A.squaredNorm() + B.squaredNorm());
+  if (!(scale > 0)) return modes;
+  using RealMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  const ComplexMatrix triangular = Eigen::ComplexSchur<RealMatrix>(RealMatrix(A), false).matrixT();
+  const Eigen::Matrix<Complex, Eigen::Dynamic, 1> eigenvalues = triangular.diagonal();
+  ComplexMatrix pencil(n, n + m);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Complex lambda = eigenvalues(i);
+    if (unstable_only && lambda.real() < -tol * scale) continue;
+    pencil << A.template cast<Complex>(), B.template cast<Complex>();
+    pencil.leftCols(n).diagonal().array() -= lambda;
+    const Scalar sigma_min = Eigen::JacobiSVD<ComplexMatrix>(pencil).singularValues()(n - 1);
+    if (sigma_min <= tol * scale) modes.push_back({lambda, sigma_min / scale});
+  }
+  return modes;
+}
+}  // namespace detail
+
+/// x' = A x + B u, y = C x + D u. Nx, Nu, Ny are compile-time sizes or Eigen::Dynamic.
+template <typename Scalar, int Nx, int Nu, int Ny>
+struct StateSpace {
+  Matrix<Scalar, Nx, Nx> A;
+  Matrix<Scalar, Nx, Nu> B;
+  Matrix<Scalar, Ny, Nx> C;
+  Matrix<Scalar, Ny, Nu> D;
+
+  StateSpace(Matrix<Scalar, Nx, Nx> a, Matrix<Scalar, Nx, Nu> b, Matrix<Scalar, Ny, Nx> c,
+             Matrix<Scalar, Ny, Nu> d)
+      : A(std::move(a)), B(std::move(b)), C(std::move(c)), D(std::move(d)) {
+    const auto n = A.rows(), m = B.cols(), p = C.rows();
+    detail::require_shape("A", A, n, n, "A must be square");
+    detail::require_shape("B", B, n, m, "B needs one row per state");
+    detail::require_shape("C", C, p, n, "C needs one column per state");
+    detail::require_shape("D", D, p, m, "D is outputs x inputs");
+    detail::require_finite("A", A);
+    detail::require_finite("B", B);
+    detail::require_finite("C", C);
+    detail::require_finite("D", D);
+  }
+
+  Eigen::Index states() const { return A.rows(); }
+  Eigen::Index inputs() const { return B.cols(); }
+  Eigen::Index outputs() const { return C.rows(); }
+
+  /// [B, AB, A^2 B, ..., A^(n-1) B].
+  Matrix<Scalar, Nx, detail::mul_sizes(Nx, Nu)> controllability_matrix() const {
+    const auto n = states(), m = inputs();
+    Matrix<Scalar, Nx, detail::mul_sizes(Nx, Nu)> W(n, n * m);
+    if (n == 0) return W;
+    W.leftCols(m) = B;
+    for (Eigen::Index k = 1; k < n; ++k) W.middleCols(k * m, m) = A * W.middleCols((k - 1) * m, m);
+    return W;
+  }
+
+  /// Numerical rank of the controllability matrix (SVD, relative tolerance).
+  Eigen::Index controllability_rank(Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
+    const auto W = controllability_matrix();
+    if (W.size() == 0) return 0;
+    Eigen::JacobiSVD<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> svd(W);
+    svd.setThreshold(tol);
+    return svd.rank();
+  }
+
+  bool is_controllable() const { return controllability_rank() == states(); }
+
+  /// Every eigenvalue lambda of A with rank [A - lambda I, B] < n (PBH test).
+  std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(
+      Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
+    return detail::uncontrollable_modes<Scalar>(A, B, false, tol);
+  }
+
+  /// The first uncontrollable mode with Re(lambda) >= 0, if any: the reason
+  /// no feedback can stabilise the system.
+  std::optional<UncontrollableMode<Scalar>> unstabilisable_mode(
+      Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
+    auto modes = detail::uncontrollable_modes<Scalar>(A, B, true, tol);
+    if (modes.empty()) return std::nullopt;
+    return modes.front();
+  }
+
+  bool is_stabilisable(Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
+    return !unstabilisable_mode(tol).has_value();
+  }
+};
+
+/// Deduces the sizes: make_state_space(A, B, C, D).
+template <typename DA, typename DB, typename DC, typename DD>
+auto make_state_space(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+                      const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DD>& D) {
+  using Scalar = typename DA::Scalar;
+  return StateSpace<Scalar, DA::RowsAtCompileTime, DB::ColsAtCompileTime, DC::RowsAtCompileTime>(
+      A, B, C, D);
+}
+
+}  // namespace tfc

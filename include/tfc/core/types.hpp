@@ -1,0 +1,29 @@
+#pragma once
+/// \file
+/// Eigen type aliases and compile-time size arithmetic shared by the whole library.
+/// Sizes are `int` template parameters that also accept Eigen::Dynamic.
+
+#include <Eigen/Core>
+#include <complex>
+
+namespace tfc {
+
+template <typename Scalar, int Rows, int Cols>
+using Matrix = Eigen::Matrix<Scalar, Rows, Cols>;
+template <typename Scalar, int Rows>
+using Vector = Eigen::Matrix<Scalar, Rows, 1>;
+
+namespace detail {
+/// a + b at compile time, Dynamic if either is.
+constexpr int add_sizes(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
+}
+/// a * b at compile time, Dynamic if either is.
+constexpr int mul_sizes(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b;
+}
+/// The first of two compile-time sizes that is not Dynamic.
+constexpr int known_size(int a, int b) { return a != Eigen::Dynamic ? a : b; }
+}  // namespace detail
+
+}  // namespace tfc

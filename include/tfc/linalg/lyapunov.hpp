@@ -1,0 +1,41 @@
+#pragma once
+/// \file
+/// Continuous Lyapunov equation A^T X + X A + C = 0 by the Bartels-Stewart method
+/// on the complex Schur form of A. Used by the Kleinman refinement of the CARE.
+
+#include <Eigen/Eigenvalues>
+#include <complex>
+
+namespace tfc::linalg {
+
+/// Solves A^T X + X A + C = 0 for X (C symmetric gives X symmetric).
+/// A must have no pair of eigenvalues with lambda_i + conj(lambda_j) = 0
+/// (a Hurwitz A always qualifies). O(n^3).
+template <typename DA, typename DC>
+auto lyapunov(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C) {
+  using Scalar = typename DA::Scalar;
+  constexpr int N = DA::RowsAtCompileTime;
+  using Plain = Eigen::Matrix<Scalar, N, N>;
+  using Complex = std::complex<Scalar>;
+  using ComplexMatrix = Eigen::Matrix<Complex, N, N>;
+  Eigen::ComplexSchur<Plain> schur(Plain(A), true);
+  const ComplexMatrix& S = schur.matrixT();
+  const ComplexMatrix& V = schur.matrixU();
+  // With A = V S V^*: S^* Y + Y S = -V^* C V, X = V Y V^*; solved column by column.
+  ComplexMatrix rhs = -(V.adjoint() * C.template cast<Complex>() * V);
+  const Eigen::Index n = A.rows();
+  ComplexMatrix Y(n, n);
+  ComplexMatrix shifted = S.adjoint();  // lower triangular; its diagonal is reset per column
+  const Eigen::Matrix<Complex, N, 1> diagonal = shifted.diagonal();
+  Eigen::Matrix<Complex, N, 1> col(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    col = rhs.col(j);
+    if (j > 0) col.noalias() -= Y.leftCols(j) * S.col(j).head(j);
+    shifted.diagonal() = diagonal.array() + S(j, j);
+    Y.col(j) = shifted.template triangularView<Eigen::Lower>().solve(col);
+  }
+  Plain X = (V * Y * V.adjoint()).real();
+  return Plain((X + X.transpose()) / Scalar(2));
+}
+
+}  // namespace tfc::linalg

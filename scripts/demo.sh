@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds tfc and runs the main demo.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+cmake -S . -B build -G Ninja -DTFC_BUILD_TESTS=OFF -DTFC_BUILD_BENCHMARKS=OFF
+cmake --build build --parallel 2 --target lqr_designs
+./build/apps/lqr_designs

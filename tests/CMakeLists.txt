@@ -1,0 +1,31 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# One Catch2 main shared by every test program.
+add_library(tfc_catch_main OBJECT catch_main.cpp)
+target_link_libraries(tfc_catch_main PUBLIC Catch2::Catch2 tfc_build_flags)
+
+# tfc_add_test(name source... [LIBS lib...]): a Catch2 program whose test cases
+# are registered with ctest one by one.
+function(tfc_add_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS} $<TARGET_OBJECTS:tfc_catch_main>)
+  target_link_libraries(${name} PRIVATE tfc::tfc Catch2::Catch2 tfc_build_flags ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE TFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+tfc_add_test(test_care test_care.cpp)
+tfc_add_test(test_state_space test_state_space.cpp)
+tfc_add_test(test_lqr test_lqr.cpp)
+tfc_add_test(test_models test_models.cpp)
+
+# Installs tfc into a temporary prefix and builds and runs an outside consumer against it.
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND}
+    -DTFC_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_consume
+    -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_and_consume PROPERTIES LABELS packaging)

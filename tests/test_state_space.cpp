@@ -1,0 +1,68 @@
+// State-space type: construction checks, controllability and the PBH test.
+#include <tfc/tfc.hpp>
+
+#include "test_helpers.hpp"
+
+using tfc::ErrorCode;
+
+TEST_CASE("first-order Nomoto: controllability matrix of eq. 3.21") {
+  const double K = 0.185, T = 118 + 7.8 - 18.5;
+  Eigen::Matrix2d A;
+  A << 0, 1, 0, -1 / T;
+  const Eigen::Vector2d B(0, K / T);
+  const auto sys = tfc::make_state_space(A, B, Eigen::RowVector2d(1, 0), Eigen::Matrix<double, 1, 1>::Zero());
+  const Eigen::Matrix2d W = sys.controllability_matrix();
+  CHECK(W(0, 0) == 0);
+  CHECK(W(1, 0) == Approx(K / T));
+  CHECK(W(0, 1) == Approx(K / T));
+  CHECK(W(1, 1) == Approx(-K / (T * T)));
+  CHECK(sys.controllability_rank() == 2);
+  CHECK(sys.is_controllable());
+  CHECK(sys.is_stabilisable());
+  CHECK(sys.uncontrollable_modes().empty());
+}
+
+TEST_CASE("PBH test names the uncontrollable modes") {
+  // Modes -2 (uncontrollable, stable) and +0.5 (uncontrollable, unstable), 1 controllable.
+  Eigen::Matrix3d A = Eigen::Vector3d(-2, 0.5, 1).asDiagonal();
+  const Eigen::Vector3d B(0, 0, 1);
+  tfc::StateSpace<double, 3, 1, 1> sys(A, B, Eigen::RowVector3d(1, 1, 1), Eigen::Matrix<double, 1, 1>::Zero());
+  CHECK(sys.controllability_rank() == 1);
+  CHECK_FALSE(sys.is_controllable());
+  const auto modes = sys.uncontrollable_modes();
+  REQUIRE(modes.size() == 2);
+  const auto unstable = sys.unstabilisable_mode();
+  REQUIRE(unstable.has_value());
+  CHECK(unstable->eigenvalue.real() == Approx(0.5));
+  CHECK(unstable->relative_singular_value < 1e-14);
+  CHECK_FALSE(sys.is_stabilisable());
+
+  // Only the stable mode uncontrollable: stabilisable but not controllable.
+  A(1, 1) = -0.5;
+  tfc::StateSpace<double, 3, 1, 1> stable(A, B, Eigen::RowVector3d(1, 1, 1), Eigen::Matrix<double, 1, 1>::Zero());
+  CHECK_FALSE(stable.is_controllable());
+  CHECK(stable.is_stabilisable());
+}
+
+TEST_CASE("dynamic-size state space works like the fixed one") {
+  Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2), D(1, 1);
+  A << 0, 1, -1, -1;
+  B << 0, 1;
+  C << 1, 0;
+  D << 0;
+  const auto sys = tfc::make_state_space(A, B, C, D);
+  CHECK(sys.states() == 2);
+  CHECK(sys.inputs() == 1);
+  CHECK(sys.outputs() == 1);
+  CHECK(sys.is_controllable());
+}
+
+TEST_CASE("state-space construction refuses bad matrices") {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(2, 2), B = Eigen::MatrixXd::Ones(3, 1),
+                  C = Eigen::MatrixXd::Ones(1, 2), D = Eigen::MatrixXd::Zero(1, 1);
+  REQUIRE_TFC_ERROR(tfc::make_state_space(A, B, C, D), ErrorCode::dimension_mismatch,
+                    "B is 3x1 but must be 2x1");
+  B = Eigen::MatrixXd::Ones(2, 1);
+  C(0, 1) = INFINITY;
+  REQUIRE_TFC_ERROR(tfc::make_state_space(A, B, C, D), ErrorCode::non_finite, "C(0,1)");
+}
