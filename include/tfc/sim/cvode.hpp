@@ -1,0 +1,224 @@
+#pragma once
+/// \file
+/// RAII wrapper over SUNDIALS 6 CVODE: owns the SUNContext, the N_Vector over
+/// storage it owns, the solver memory, and the matrix and linear solver. Supports
+/// BDF or Adams, dense or banded Jacobians, root functions, stop times and cheap
+/// restarts (CVodeReInit keeps every allocation) after discontinuities.
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <cstdlib>
+#include <exception>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tfc/core/error.hpp"
+
+namespace tfc::sim {
+
+enum class Method { bdf, adams };
+enum class Jacobian { dense, band };
+
+struct CvodeOptions {
+  Method method = Method::bdf;
+  Jacobian jacobian = Jacobian::dense;
+  long upper_bandwidth = 0, lower_bandwidth = 0;  ///< for Jacobian::band
+  double relative_tolerance = 1e-8;
+  double absolute_tolerance = 1e-10;
+  double max_step = 0;  ///< 0: unlimited
+  long max_steps = 50000;  ///< between two outputs
+};
+
+struct SolverStats {
+  long steps = 0, rhs_evaluations = 0, root_evaluations = 0, jacobian_setups = 0;
+  long error_test_failures = 0, nonlinear_failures = 0;
+  long restarts = 0;
+};
+
+/// x' = f(t, x) with optional root functions g(t, x).
+class Cvode {
+ public:
+  using Rhs = std::function<void(double t, const double* x, double* dx)>;
+  using Roots = std::function<void(double t, const double* x, double* g)>;
+  enum class Status { reached, root };
+
+  Cvode(std::size_t size, Rhs rhs, int root_count, Roots roots, const CvodeOptions& options = {})
+      : rhs_(std::move(rhs)), roots_(std::move(roots)), state_(size, 0.0), root_count_(root_count) {
+    if (size == 0) throw SolverError(ErrorCode::invalid_argument, "CVODE: the system has no states");
+    SUNContext ctx = nullptr;
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw SolverError(ErrorCode::solver_failure, "SUNContext_Create failed");
+    context_.reset(ctx);
+    vector_.reset(N_VMake_Serial(static_cast<sunindextype>(size), state_.data(), ctx));
+    memory_.reset(CVodeCreate(options.method == Method::bdf ? CV_BDF : CV_ADAMS, ctx));
+    if (!vector_ || !memory_) throw SolverError(ErrorCode::solver_failure, "CVODE: allocation failed");
+    void* mem = memory_.get();
+    CVodeSetErrHandlerFn(mem, &Cvode::error_handler, this);
+    check(CVodeInit(mem, &Cvode::rhs_trampoline, 0.0, vector_.get()), "CVodeInit", 0.0);
+    check(CVodeSetUserData(mem, this), "CVodeSetUserData", 0.0);
+    check(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
+          "CVodeSStolerances", 0.0);
+    check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps", 0.0);
+    if (options.max_step > 0) check(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep", 0.0);
+    if (root_count_ > 0) {
+      check(CVodeRootInit(mem, root_count_, &Cvode::root_trampoline), "CVodeRootInit", 0.0);
+      CVodeSetNoInactiveRootWarn(mem);
+      root_info_.assign(static_cast<std::size_t>(root_count_), 0);
+    }
+    if (options.method == Method::adams) {
+      nonlinear_.reset(SUNNonlinSol_FixedPoint(vector_.get(), 0, ctx));
+      check(CVodeSetNonlinearSolver(mem, nonlinear_.get()), "CVodeSetNonlinearSolver", 0.0);
+    } else {
+      const auto n = static_cast<sunindextype>(size);
+      if (options.jacobian == Jacobian::band) {
+        matrix_.reset(SUNBandMatrix(n, options.upper_bandwidth, options.lower_bandwidth, ctx));
+        linear_.reset(SUNLinSol_Band(vector_.get(), matrix_.get(), ctx));
+      } else {
+        matrix_.reset(SUNDenseMatrix(n, n, ctx));
+        linear_.reset(SUNLinSol_Dense(vector_.get(), matrix_.get(), ctx));
+      }
+      if (!matrix_ || !linear_) throw SolverError(ErrorCode::solver_failure, "CVODE: linear solver allocation failed");
+      check(CVodeSetLinearSolver(mem, linear_.get(), matrix_.get()), "CVodeSetLinearSolver", 0.0);
+    }
+  }
+
+  Cvode(const Cvode&) = delete;
+  Cvode& operator=(const Cvode&) = delete;
+
+  std::size_t size() const { return state_.size(); }
+  /// The solver's state vector (valid after reset/advance).
+  double* state() { return state_.data(); }
+  const double* state() const { return state_.data(); }
+  double time() const { return time_; }
+
+  /// (Re)starts the integration at (t, state()) — after initialisation or a discontinuity.
+  void reset(double t) {
+    if (started_) {
+      totals_ = add(totals_, counters());  // CVodeReInit zeroes CVODE's own counters
+      ++totals_.restarts;
+    }
+    check(CVodeReInit(memory_.get(), t, vector_.get()), "CVodeReInit", t);
+    time_ = t;
+    started_ = true;
+  }
+
+  /// Integrates towards tout, never past tstop (a discontinuity or the end).
+  /// Returns Status::root at a located root (time() is the root's time).
+  Status advance(double tout, double tstop) {
+    check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime", time_);
+    double t = time_;
+    const int flag = CVode(memory_.get(), tout, vector_.get(), &t, CV_NORMAL);
+    time_ = t;
+    if (pending_) {
+      auto e = pending_;
+      pending_ = nullptr;
+      std::rethrow_exception(e);
+    }
+    check(flag, "CVode", t);
+    if (flag == CV_ROOT_RETURN) {
+      check(CVodeGetRootInfo(memory_.get(), root_info_.data()), "CVodeGetRootInfo", t);
+      return Status::root;
+    }
+    return Status::reached;
+  }
+
+  /// For each root function, +1/-1 if it crossed zero rising/falling at the last root return.
+  const std::vector<int>& root_info() const { return root_info_; }
+
+  /// Totals since construction, across restarts.
+  SolverStats stats() const { return add(totals_, counters()); }
+
+ private:
+  static SolverStats add(SolverStats a, const SolverStats& b) {
+    a.steps += b.steps;
+    a.rhs_evaluations += b.rhs_evaluations;
+    a.root_evaluations += b.root_evaluations;
+    a.jacobian_setups += b.jacobian_setups;
+    a.error_test_failures += b.error_test_failures;
+    a.nonlinear_failures += b.nonlinear_failures;
+    a.restarts += b.restarts;
+    return a;
+  }
+  SolverStats counters() const {
+    SolverStats s;
+    if (!started_) return s;
+    void* mem = memory_.get();
+    CVodeGetNumSteps(mem, &s.steps);
+    CVodeGetNumRhsEvals(mem, &s.rhs_evaluations);
+    if (root_count_ > 0) CVodeGetNumGEvals(mem, &s.root_evaluations);
+    if (linear_) CVodeGetNumLinSolvSetups(mem, &s.jacobian_setups);
+    CVodeGetNumErrTestFails(mem, &s.error_test_failures);
+    CVodeGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures);
+    return s;
+  }
+
+  static int rhs_trampoline(sunrealtype t, N_Vector x, N_Vector dx, void* data) {
+    auto* self = static_cast<Cvode*>(data);
+    try {
+      self->rhs_(t, N_VGetArrayPointer(x), N_VGetArrayPointer(dx));
+      return 0;
+    } catch (...) {  // exceptions must not cross the C library
+      self->pending_ = std::current_exception();
+      return -1;
+    }
+  }
+  static int root_trampoline(sunrealtype t, N_Vector x, sunrealtype* g, void* data) {
+    auto* self = static_cast<Cvode*>(data);
+    try {
+      self->roots_(t, N_VGetArrayPointer(x), g);
+      return 0;
+    } catch (...) {
+      self->pending_ = std::current_exception();
+      return -1;
+    }
+  }
+  static void error_handler(int, const char*, const char* function, char* message, void* data) {
+    auto* self = static_cast<Cvode*>(data);
+    self->last_message_ = std::string(function) + ": " + message;
+  }
+
+  void check(int flag, const char* call, double t) const {
+    if (flag >= 0) return;
+    char* name = CVodeGetReturnFlagName(flag);
+    const std::string flag_name = name ? name : "unknown";
+    std::free(name);
+    throw SolverError(ErrorCode::solver_failure,
+                      tfc::detail::concat(call, " failed at t = ", t, " s with ", flag_name, " (", flag,
+                                     ")", last_message_.empty() ? "" : ": ", last_message_));
+  }
+
+  struct ContextFree { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
+  struct VectorFree { void operator()(N_Vector v) const { N_VDestroy(v); } };
+  struct MemoryFree { void operator()(void* m) const { CVodeFree(&m); } };
+  struct MatrixFree { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
+  struct LinearFree { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
+  struct NonlinearFree { void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); } };
+
+  Rhs rhs_;
+  Roots roots_;
+  std::vector<double> state_;
+  int root_count_;
+  std::vector<int> root_info_;
+  double time_ = 0;
+  bool started_ = false;
+  SolverStats totals_;
+  std::exception_ptr pending_;
+  std::string last_message_;
+  // Declaration order = reverse destruction order: the context goes last.
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree> context_;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> vector_;
+  std::unique_ptr<void, MemoryFree> memory_;
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree> matrix_;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearFree> linear_;
+  std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearFree> nonlinear_;
+};
+
+}  // namespace tfc::sim

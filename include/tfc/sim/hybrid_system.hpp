@@ -1,0 +1,42 @@
+#pragma once
+/// \file
+/// A hybrid system: continuous states integrated by CVODE plus discrete states
+/// that change only at located events — roots of g(t, x) (relay switching,
+/// waypoint acceptance) or scheduled times (setpoint steps, signal edges,
+/// sampled-data ticks).
+
+#include <string>
+#include <vector>
+
+#include "tfc/sim/signals.hpp"
+
+namespace tfc::sim {
+
+class HybridSystem {
+ public:
+  virtual ~HybridSystem() = default;
+
+  virtual std::size_t state_size() const = 0;
+  /// Writes the initial continuous state and initialises the discrete state.
+  virtual void initial_state(double* x) = 0;
+  /// x' = f(t, x; discrete state). Must be smooth between events.
+  virtual void derivatives(double t, const double* x, double* dx) const = 0;
+
+  virtual int root_count() const { return 0; }
+  virtual void roots(double /*t*/, const double* /*x*/, double* /*g*/) const {}
+  /// A root was located; `crossed[i]` is nonzero for the functions that crossed.
+  /// Update the discrete state (and x, if it jumps). Returns the number of discrete
+  /// switches it made, counted in the statistics.
+  virtual int on_roots(double /*t*/, double* /*x*/, const int* /*crossed*/) { return 0; }
+
+  /// The first scheduled event time > t (never if none).
+  virtual double next_scheduled(double /*t*/) const { return never; }
+  /// A scheduled time was reached; returns the discrete switches it caused.
+  virtual int on_scheduled(double /*t*/, double* /*x*/) { return 0; }
+
+  /// Names of the recorded signals, then their values at (t, x).
+  virtual std::vector<std::string> output_names() const = 0;
+  virtual void outputs(double t, const double* x, double* out) const = 0;
+};
+
+}  // namespace tfc::sim

@@ -1,0 +1,222 @@
+#pragma once
+/// \file
+/// Chapter 3 as one hybrid system: a Nomoto ship (first or second order) steered
+/// by a sliding-mode, PID or LQR servo autopilot, either to a heading setpoint
+/// sequence (section 3.1) or along waypoints with planar kinematics (section 3.2).
+/// The relay's switching and waypoint acceptance are located as roots; setpoint
+/// steps are scheduled events.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tfc/control/limits.hpp"
+#include "tfc/control/lqr.hpp"
+#include "tfc/control/lqr_servo_law.hpp"
+#include "tfc/control/pid.hpp"
+#include "tfc/control/sliding_mode.hpp"
+#include "tfc/guidance/waypoints.hpp"
+#include "tfc/models/kinematics.hpp"
+#include "tfc/models/nomoto.hpp"
+#include "tfc/sim/hybrid_system.hpp"
+
+namespace tfc {
+
+enum class ShipModel { nomoto_first_order, nomoto_second_order };
+enum class HeadingController { smc, pid, lqr };
+
+struct WaypointRoute {
+  std::vector<Point> waypoints;
+  double speed = 1;              ///< [m/s]
+  double acceptance_radius = 5;  ///< [m]
+  Point start{};
+  double initial_heading = 0;    ///< [rad]
+};
+
+struct HeadingAutopilotConfig {
+  ShipModel model = ShipModel::nomoto_first_order;
+  NomotoFirstOrder first_order = NomotoFirstOrder::mariner();
+  NomotoSecondOrder second_order = NomotoSecondOrder::mariner();
+  HeadingController controller = HeadingController::lqr;
+  double rudder_limit = deg2rad(45);  ///< [rad]
+  SlidingSurface surface{7, 100};
+  double hysteresis = deg2rad(0.1);   ///< on S, in rad units (0.1 in degree units)
+  Pid pid{1.1, 0, 35, 6.9};
+  Eigen::VectorXd lqr_q = Eigen::Vector3d(3, 1000, 0.1);  ///< diag over [xi; plant states]
+  double lqr_r = 100;
+  /// Heading setpoints [rad] (heading mode); ignored when `route` is set.
+  std::shared_ptr<const sim::StepSequence> setpoints;
+  std::optional<WaypointRoute> route;
+};
+
+class HeadingAutopilot final : public sim::HybridSystem {
+ public:
+  explicit HeadingAutopilot(HeadingAutopilotConfig config) : c_(std::move(config)) {
+    plant_states_ = c_.model == ShipModel::nomoto_first_order ? 2 : 3;
+    if (!c_.route && !c_.setpoints)
+      throw InputError(ErrorCode::invalid_argument, "heading autopilot: give setpoints or a route");
+    if (c_.route && c_.route->waypoints.empty())
+      throw InputError(ErrorCode::invalid_argument, "heading autopilot: the route has no waypoints");
+    position_ = plant_states_;
+    controller_ = position_ + (c_.route ? 2 : 0);
+    if (c_.controller == HeadingController::lqr) {
+      const Eigen::MatrixXd A = c_.model == ShipModel::nomoto_first_order ? Eigen::MatrixXd(c_.first_order.A())
+                                                                          : Eigen::MatrixXd(c_.second_order.A());
+      const Eigen::MatrixXd B = c_.model == ShipModel::nomoto_first_order ? Eigen::MatrixXd(c_.first_order.B())
+                                                                          : Eigen::MatrixXd(c_.second_order.B());
+      Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, plant_states_);
+      C(0, 0) = 1;
+      if (c_.lqr_q.size() != plant_states_ + 1)
+        throw InputError(ErrorCode::dimension_mismatch,
+                         detail::concat("heading autopilot: lqr Q needs ", plant_states_ + 1,
+                                        " diagonal entries ([xi; plant states]), got ", c_.lqr_q.size()));
+      design_ = lqr_servo(A, B, C, Eigen::MatrixXd(c_.lqr_q.asDiagonal()),
+                          Eigen::MatrixXd::Constant(1, 1, c_.lqr_r));
+      law_ = LqrServoLaw::from(*design_);
+    }
+    relay_ = {c_.rudder_limit, c_.hysteresis, 1};
+  }
+
+  const HeadingAutopilotConfig& config() const { return c_; }
+  /// The LQR servo design (controller lqr only).
+  const std::optional<LqrServoResult<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>>& design() const {
+    return design_;
+  }
+  /// Times at which each waypoint was reached (route mode).
+  const std::vector<double>& waypoint_times() const { return reached_; }
+
+  std::size_t state_size() const override {
+    const int ctrl = c_.controller == HeadingController::pid ? 2 : c_.controller == HeadingController::lqr ? 1 : 0;
+    return static_cast<std::size_t>(controller_ + ctrl);
+  }
+
+  void initial_state(double* x) override {
+    std::fill(x, x + state_size(), 0.0);
+    if (c_.route) {
+      x[0] = c_.route->initial_heading;
+      x[position_] = c_.route->start.x;
+      x[position_ + 1] = c_.route->start.y;
+    }
+    wp_ = 0;
+    reached_.clear();
+    relay_.sign = relay_.next_sign(surface(0.0, x));
+    if (relay_.sign == 0) relay_.sign = 1;
+  }
+
+  void derivatives(double t, const double* x, double* dx) const override {
+    const double delta = rudder(t, x);
+    if (c_.model == ShipModel::nomoto_first_order)
+      c_.first_order.derivatives(x, delta, dx);
+    else
+      c_.second_order.derivatives(x, delta, dx);
+    if (c_.route) PlanarKinematics{c_.route->speed}.derivatives(x[0], dx + position_);
+    const double e = reference(t, x).error;
+    if (c_.controller == HeadingController::pid)
+      pid().derivatives(e, x + controller_, dx + controller_);
+    else if (c_.controller == HeadingController::lqr)
+      LqrServoLaw::derivatives(e, dx + controller_);
+  }
+
+  int root_count() const override { return 2; }
+  void roots(double t, const double* x, double* g) const override {
+    g[0] = c_.controller == HeadingController::smc ? relay_.switching_function(surface(t, x)) : 1.0;
+    g[1] = (c_.route && wp_ < c_.route->waypoints.size())
+               ? bearing_to(c_.route->waypoints[wp_], x[position_], x[position_ + 1], 0, 0).distance -
+                     c_.route->acceptance_radius
+               : 1.0;
+  }
+  int on_roots(double t, double* x, const int* crossed) override {
+    int switches = 0;
+    if (crossed[1] && c_.route && wp_ < c_.route->waypoints.size()) {
+      reached_.push_back(t);
+      if (wp_ + 1 == c_.route->waypoints.size()) final_heading_ = reference(t, x).heading;
+      ++wp_;
+    }
+    if (c_.controller == HeadingController::smc) {
+      if (crossed[0]) switches += relay_.toggle();
+      switches += settle_relay(t, x);  // a new waypoint may put S past the band at once
+    }
+    return switches;
+  }
+
+  double next_scheduled(double t) const override {
+    return c_.route ? sim::never : c_.setpoints->next_change(t);
+  }
+  int on_scheduled(double t, double* x) override {
+    return c_.controller == HeadingController::smc ? settle_relay(t, x) : 0;
+  }
+
+  std::vector<std::string> output_names() const override {
+    std::vector<std::string> names{"psi_deg", "psi_ref_deg", "error_deg", "delta_deg", "r_deg_s"};
+    if (c_.route) names.insert(names.end(), {"x_m", "y_m", "wp_index"});
+    if (c_.controller == HeadingController::smc) names.push_back("s_surface");
+    return names;
+  }
+  void outputs(double t, const double* x, double* out) const override {
+    const auto ref = reference(t, x);
+    *out++ = rad2deg(x[0]);
+    *out++ = rad2deg(ref.heading);
+    *out++ = rad2deg(ref.error);
+    *out++ = rad2deg(rudder(t, x));
+    *out++ = rad2deg(x[1]);
+    if (c_.route) {
+      *out++ = x[position_];
+      *out++ = x[position_ + 1];
+      *out++ = double(std::min(wp_, c_.route->waypoints.size() - 1));
+    }
+    if (c_.controller == HeadingController::smc) *out++ = surface(t, x);
+  }
+
+  /// The rudder angle [rad] the autopilot commands at (t, x).
+  double rudder(double t, const double* x) const {
+    switch (c_.controller) {
+      case HeadingController::smc: return saturate(relay_.output(), c_.rudder_limit);
+      case HeadingController::pid: return saturate(pid().output(reference(t, x).error, x + controller_), c_.rudder_limit);
+      case HeadingController::lqr: return saturate(law_.output(x[controller_], x), c_.rudder_limit);
+    }
+    return 0;
+  }
+
+ private:
+  struct Reference {
+    double heading, rate, error;  // error = wrapped (heading - psi) in route mode
+  };
+  Reference reference(double t, const double* x) const {
+    if (!c_.route) {
+      const double h = c_.setpoints->value(t);
+      return {h, 0.0, h - x[0]};
+    }
+    if (wp_ >= c_.route->waypoints.size()) return {final_heading_, 0.0, wrap_angle(final_heading_ - x[0])};
+    const double v = c_.route->speed;
+    const auto b = bearing_to(c_.route->waypoints[wp_], x[position_], x[position_ + 1], v * std::cos(x[0]),
+                              v * std::sin(x[0]));
+    return {b.heading, b.rate, wrap_angle(b.heading - x[0])};
+  }
+  double surface(double t, const double* x) const {
+    const auto ref = reference(t, x);
+    return c_.surface(ref.error, ref.rate - x[1]);
+  }
+  Pid pid() const {
+    Pid p = c_.pid;
+    p.limit = c_.rudder_limit;
+    return p;
+  }
+  int settle_relay(double t, const double* x) {
+    const int next = relay_.next_sign(surface(t, x));
+    if (next == relay_.sign) return 0;
+    relay_.sign = next;
+    return 1;
+  }
+
+  HeadingAutopilotConfig c_;
+  int plant_states_ = 2, position_ = 2, controller_ = 2;
+  std::optional<LqrServoResult<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>> design_;
+  LqrServoLaw law_;
+  HysteresisRelay relay_;
+  std::size_t wp_ = 0;
+  double final_heading_ = 0;
+  std::vector<double> reached_;
+};
+
+}  // namespace tfc
