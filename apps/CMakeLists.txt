@@ -1,3 +1,9 @@
 add_executable(lqr_designs lqr_designs.cpp)
 target_link_libraries(lqr_designs PRIVATE tfc::tfc tfc_build_flags)
-install(TARGETS lqr_designs)
+
+add_executable(formation_sim formation_sim.cpp)
+target_link_libraries(formation_sim PRIVATE tfc::io tfc_build_flags)
+target_compile_definitions(formation_sim PRIVATE TFC_VERSION="${PROJECT_VERSION}"
+  TFC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+
+install(TARGETS lqr_designs formation_sim)

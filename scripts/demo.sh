@@ -4,5 +4,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DTFC_BUILD_TESTS=OFF -DTFC_BUILD_BENCHMARKS=OFF
-cmake --build build --parallel 2 --target lqr_designs
+cmake --build build --parallel 2 --target lqr_designs formation_sim
 ./build/apps/lqr_designs
+./build/apps/formation_sim --list
+./build/apps/formation_sim --scenario scenarios/ch3_heading_smc.toml --out out/ch3_heading_smc --plot

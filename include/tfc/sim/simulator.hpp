@@ -62,7 +62,13 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
   };
   record(t);
   ++output_index;
+  const auto close = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(a)); };
   while (t < options.t_end) {
+    // An event may land on (or within rounding of) a sample time: sample it there.
+    while (output_time(output_index) <= t || close(output_time(output_index), t)) {
+      if (output_time(output_index) > result.table.at(result.table.rows() - 1, 0)) record(t);
+      ++output_index;
+    }
     const double scheduled = system.next_scheduled(t);
     const double tstop = std::min(scheduled, options.t_end);
     const double tout = std::min(output_time(output_index), tstop);
@@ -75,9 +81,9 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
       continue;
     }
     // Reached tout (an output time, the stop time, or both).
-    const bool at_output = std::abs(t - output_time(output_index)) <= 1e-12 * std::max(1.0, std::abs(t));
-    const bool at_stop = t >= tstop - 1e-12 * std::max(1.0, std::abs(t));
-    if (at_stop && scheduled <= options.t_end && t >= scheduled - 1e-12 * std::max(1.0, std::abs(t))) {
+    const bool at_output = close(t, output_time(output_index));
+    const bool at_stop = t >= tstop || close(t, tstop);
+    if (at_stop && scheduled <= options.t_end && (t >= scheduled || close(t, scheduled))) {
       // Sample the left limit first when an output falls on the event.
       if (at_output) {
         record(t);

@@ -98,6 +98,11 @@ class HeadingAutopilot final : public sim::HybridSystem {
       x[position_] = c_.route->start.x;
       x[position_ + 1] = c_.route->start.y;
     }
+    // Bumpless start: the servo's integrator begins where it balances the plant's
+    // initial state (u = 0), so a start away from psi = 0 does not kick the rudder
+    // into saturation and the wrapped error alone decides the turn direction.
+    if (c_.controller == HeadingController::lqr && law_.Ki != 0)
+      x[controller_] = law_.output(0.0, x) / law_.Ki;  // -Ki xi0 = Kx x0
     wp_ = 0;
     reached_.clear();
     relay_.sign = relay_.next_sign(surface(0.0, x));

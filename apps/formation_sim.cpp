@@ -1,0 +1,57 @@
+// formation_sim: runs a scenario file and writes timeseries.csv, summary.json and,
+// with --plot, PNG figures. All logic lives in the library (tfc/io).
+// Exit status: 0 success, 1 usage, 2 invalid scenario, 3 simulation failed, 4 output failed.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <tfc/io/heading_report.hpp>
+#include <tfc/io/scenario_list.hpp>
+
+#ifndef TFC_SCENARIO_DIR
+#define TFC_SCENARIO_DIR "scenarios"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"tfc formation simulator: runs a scenario and writes CSV, JSON and plots"};
+  std::string scenario_file, out_dir, scenario_dir = TFC_SCENARIO_DIR;
+  bool plot = false, list = false;
+  std::vector<std::string> overrides;
+  app.add_option("--scenario", scenario_file, "scenario file (TOML)");
+  app.add_option("--out", out_dir, "output folder (default out/<scenario name>)");
+  app.add_flag("--plot", plot, "also draw PNG figures with gnuplot");
+  app.add_option("--set", overrides, "override a scenario key: --set controller.lambda=5");
+  app.add_flag("--list", list, "list the scenarios in the scenario folder");
+  app.add_option("--scenario-dir", scenario_dir, "folder searched by --list")->capture_default_str();
+  app.set_version_flag("--version", std::string("formation_sim (tfc) ") + TFC_VERSION);
+  CLI11_PARSE(app, argc, argv);
+
+  if (list) {
+    for (const auto& entry : tfc::io::list_scenarios(scenario_dir))
+      std::cout << entry.file << "  " << entry.description << "\n";
+    return 0;
+  }
+  if (scenario_file.empty()) {
+    std::cerr << "formation_sim: --scenario FILE is required (see --help, --list)\n";
+    return 1;
+  }
+  tfc::io::Scenario scenario;
+  try {
+    scenario = tfc::io::read_scenario(scenario_file, overrides);
+  } catch (const tfc::Error& e) {
+    std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
+    return 2;
+  }
+  if (out_dir.empty()) out_dir = "out/" + scenario.name;
+  try {
+    const auto summary = tfc::io::run_heading_scenario(scenario, out_dir, plot);
+    std::cout << scenario.name << ": wrote " << out_dir << " (" << summary["solver"]["steps"] << " steps, "
+              << summary["solver"]["switches"] << " switches, " << summary["solver"]["wall_time_s"] << " s)\n";
+  } catch (const tfc::SolverError& e) {
+    std::cerr << "formation_sim: simulation failed: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "formation_sim: " << e.what() << "\n";
+    return 4;
+  }
+  return 0;
+}

@@ -1,0 +1,121 @@
+#pragma once
+/// \file
+/// Runs a chapter 3 scenario and reports it: timeseries.csv, summary.json (metrics
+/// and solver statistics) and, on request, the figures.
+
+#include <nlohmann/json.hpp>
+
+#include <sstream>
+
+#include "tfc/io/output.hpp"
+#include "tfc/io/plot.hpp"
+#include "tfc/io/scenario.hpp"
+#include "tfc/sim/metrics.hpp"
+
+namespace tfc::io {
+
+inline nlohmann::json to_json(const toml::table& table) {
+  std::ostringstream out;
+  out << toml::json_formatter{table};
+  return nlohmann::json::parse(out.str());
+}
+
+inline nlohmann::json optional_number(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+inline nlohmann::json solver_json(const sim::SimulationStats& s) {
+  return {{"steps", s.solver.steps},
+          {"rhs_evaluations", s.solver.rhs_evaluations},
+          {"root_function_evaluations", s.solver.root_evaluations},
+          {"jacobian_setups", s.solver.jacobian_setups},
+          {"error_test_failures", s.solver.error_test_failures},
+          {"restarts", s.solver.restarts},
+          {"events", s.root_events + s.scheduled_events},
+          {"root_events", s.root_events},
+          {"scheduled_events", s.scheduled_events},
+          {"switches", s.switches},
+          {"wall_time_s", s.wall_time_s}};
+}
+
+/// Metrics of a heading/waypoint run, as written to summary.json.
+inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim::SimulationResult& result,
+                                      double t_end) {
+  const auto& c = system.config();
+  const auto& table = result.table;
+  const auto t = table.column("t"), psi = table.column("psi_deg"), delta = table.column("delta_deg");
+  nlohmann::json m;
+  double max_rudder = 0;
+  for (double d : delta) max_rudder = std::max(max_rudder, std::abs(d));
+  m["max_abs_rudder_deg"] = max_rudder;
+  m["rudder_limit_deg"] = rad2deg(c.rudder_limit);
+  m["relay_switches"] = c.controller == HeadingController::smc ? result.stats.switches : 0;
+  if (c.setpoints) {
+    nlohmann::json steps = nlohmann::json::array();
+    const auto& times = c.setpoints->times();
+    const auto& values = c.setpoints->values();
+    for (std::size_t k = 1; k < times.size(); ++k) {
+      const double window_end = k + 1 < times.size() ? times[k + 1] : t_end;
+      const auto s = sim::step_metrics(t, psi, times[k], window_end, rad2deg(values[k - 1]), rad2deg(values[k]));
+      steps.push_back({{"t_step_s", times[k]},
+                       {"from_deg", s.from},
+                       {"to_deg", s.to},
+                       {"settling_time_s", optional_number(s.settling_time)},
+                       {"first_entry_s", optional_number(s.first_entry)},
+                       {"overshoot_pct", s.overshoot_pct}});
+    }
+    m["steps"] = steps;
+  }
+  if (c.route) {
+    nlohmann::json wps = nlohmann::json::array();
+    const auto& reached = system.waypoint_times();
+    for (std::size_t i = 0; i < c.route->waypoints.size(); ++i)
+      wps.push_back({{"index", i},
+                     {"x_m", c.route->waypoints[i].x},
+                     {"y_m", c.route->waypoints[i].y},
+                     {"reached_s", i < reached.size() ? nlohmann::json(reached[i]) : nlohmann::json(nullptr)}});
+    m["waypoints"] = wps;
+    m["all_waypoints_reached"] = reached.size() == c.route->waypoints.size();
+  }
+  if (system.design()) {
+    const auto& K = system.design()->K;
+    m["lqr_gain"] = std::vector<double>(K.data(), K.data() + K.size());
+  }
+  return m;
+}
+
+/// Runs the scenario, writes DIR/timeseries.csv, DIR/summary.json and (plot) PNGs.
+/// All files appear together or not at all. Returns the summary.
+inline nlohmann::json run_heading_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
+  HeadingAutopilot system(scenario.heading);
+  const auto result = sim::simulate(system, scenario.simulation);
+  nlohmann::json summary{{"scenario", scenario.name},
+                         {"description", scenario.description},
+                         {"kind", scenario.kind},
+                         {"parameters", to_json(scenario.source)},
+                         {"metrics", heading_metrics(system, result, scenario.simulation.t_end)},
+                         {"solver", solver_json(result.stats)}};
+  OutputSet out(dir);
+  write_csv(result.table, out.stage("timeseries.csv"));
+  {
+    std::ofstream json(out.stage("summary.json"));
+    json << summary.dump(2) << '\n';
+    if (!json) throw Error(ErrorCode::invalid_argument, "cannot write summary.json in " + dir.string());
+  }
+  if (plot) {
+    const std::string title = scenario.name;
+    std::vector<Panel> panels{{"heading [deg]", {{"psi_deg", "psi"}, {"psi_ref_deg", "psi ref"}}},
+                              {"rudder [deg]", {{"delta_deg", "delta"}}},
+                              {"yaw rate [deg/s]", {{"r_deg_s", "r"}}}};
+    plot_panels(result.table, panels, title, out.stage("heading.png"));
+    if (scenario.heading.route) {
+      std::vector<std::pair<double, double>> marks;
+      for (const auto& p : scenario.heading.route->waypoints) marks.emplace_back(p.x, p.y);
+      plot_trajectories(result.table, {{"x_m", "y_m"}}, {"ship"}, marks, title, out.stage("trajectory.png"));
+    }
+  }
+  out.commit();
+  return summary;
+}
+
+}  // namespace tfc::io

@@ -1,0 +1,84 @@
+#pragma once
+/// \file
+/// PNG figures drawn with gnuplot (through gnuplot-iostream) in the layout of the
+/// dissertation's figures: stacked time-series panels, and x-y trajectories.
+
+#include <gnuplot-iostream.h>
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tfc/sim/recorder.hpp"
+
+namespace tfc::io {
+
+struct Curve {
+  std::string column, title;
+};
+struct Panel {
+  std::string ylabel;
+  std::vector<Curve> curves;
+};
+
+/// Stacked panels sharing the time axis; the file is complete when this returns.
+inline void plot_panels(const sim::Recorder& table, const std::vector<Panel>& panels, const std::string& title,
+                        const std::filesystem::path& png) {
+  const auto t = table.column("t");
+  {
+    Gnuplot gp("gnuplot");
+    gp << "set terminal pngcairo noenhanced size 1000," << 260 * panels.size() + 60 << " font 'Sans,10'\n"
+       << "set output '" << png.string() << "'\n"
+       << "set multiplot layout " << panels.size() << ",1 title '" << title << "'\n"
+       << "set grid\nset key outside right\n";
+    for (std::size_t p = 0; p < panels.size(); ++p) {
+      gp << "set ylabel '" << panels[p].ylabel << "'\n";
+      gp << (p + 1 == panels.size() ? "set xlabel 'time [s]'\n" : "unset xlabel\n");
+      gp << "plot ";
+      for (std::size_t c = 0; c < panels[p].curves.size(); ++c)
+        gp << (c ? ", " : "") << "'-' with lines lw 1.5 title '" << panels[p].curves[c].title << "'";
+      gp << "\n";
+      for (const auto& curve : panels[p].curves) {
+        const auto y = table.column(curve.column);
+        std::vector<std::pair<double, double>> points;
+        points.reserve(t.size());
+        for (std::size_t i = 0; i < t.size(); ++i) points.emplace_back(t[i], y[i]);
+        gp.send1d(points);
+      }
+    }
+    gp << "unset multiplot\nset output\n";
+  }  // closing the pipe waits for gnuplot to finish
+  if (!std::filesystem::exists(png))
+    throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
+}
+
+/// x-y trajectories (one per (x column, y column) pair) with optional marked points.
+inline void plot_trajectories(const sim::Recorder& table,
+                              const std::vector<std::pair<std::string, std::string>>& xy,
+                              const std::vector<std::string>& titles,
+                              const std::vector<std::pair<double, double>>& marks, const std::string& title,
+                              const std::filesystem::path& png) {
+  {
+    Gnuplot gp("gnuplot");
+    gp << "set terminal pngcairo noenhanced size 900,800 font 'Sans,10'\n"
+       << "set output '" << png.string() << "'\n"
+       << "set title '" << title << "'\nset grid\nset size ratio -1\n"
+       << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nplot ";
+    for (std::size_t k = 0; k < xy.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title '" << titles[k] << "'";
+    if (!marks.empty()) gp << ", '-' with points pt 7 ps 1.5 title 'waypoints'";
+    gp << "\n";
+    for (const auto& [xc, yc] : xy) {
+      const auto x = table.column(xc), y = table.column(yc);
+      std::vector<std::pair<double, double>> points;
+      for (std::size_t i = 0; i < x.size(); ++i) points.emplace_back(x[i], y[i]);
+      gp.send1d(points);
+    }
+    if (!marks.empty()) gp.send1d(marks);
+    gp << "set output\n";
+  }
+  if (!std::filesystem::exists(png))
+    throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
+}
+
+}  // namespace tfc::io

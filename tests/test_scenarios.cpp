@@ -1,0 +1,146 @@
+// Chapter 3 scenarios end to end (SPEC section 3 table) and scenario-file validation.
+#include <filesystem>
+#include <fstream>
+#include <tfc/io/heading_report.hpp>
+
+#include "test_helpers.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+const std::string scenarios = std::string(TFC_SOURCE_DIR) + "/scenarios/";
+
+nlohmann::json run(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  const auto scenario = tfc::io::read_scenario(scenarios + name + ".toml", overrides);
+  const fs::path dir = fs::temp_directory_path() / ("tfc_test_" + name);
+  fs::remove_all(dir);
+  const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
+  CHECK(fs::exists(dir / "timeseries.csv"));
+  CHECK(fs::exists(dir / "summary.json"));
+  return summary;
+}
+
+// Every setpoint step settles within [lo, hi] s with overshoot below max_os %.
+void check_steps(const nlohmann::json& summary, double lo, double hi, double max_os) {
+  const auto& m = summary["metrics"];
+  for (const auto& step : m["steps"]) {
+    INFO("step at " << step["t_step_s"] << " s: " << step.dump());
+    REQUIRE(step["settling_time_s"].is_number());
+    CHECK(step["settling_time_s"].get<double>() >= lo);
+    CHECK(step["settling_time_s"].get<double>() <= hi);
+    CHECK(step["overshoot_pct"].get<double>() < max_os);
+  }
+  CHECK(m["max_abs_rudder_deg"].get<double>() <= m["rudder_limit_deg"].get<double>() + 1e-9);
+}
+
+fs::path write_file(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+}  // namespace
+
+// Tolerances: the dissertation reads its settling times off plots ("about 70 s").
+// We hold each within the band below around its figure and report the exact values
+// in docs/reproduction.md. SMC and PD saturate the rudder, so their settling grows
+// with the step size; the setpoint steps are 10 to 40 degrees.
+TEST_CASE("ch3 SMC heading: settles in about 70 s without overshoot, chattering relay") {
+  const auto s = run("ch3_heading_smc");
+  check_steps(s, 55, 80, 0.5);
+  CHECK(s["metrics"]["relay_switches"].get<long>() > 10000);
+  CHECK(s["solver"]["switches"] == s["metrics"]["relay_switches"]);
+}
+
+TEST_CASE("ch3 PD heading: settles in about 100 s with under 2 % overshoot") {
+  check_steps(run("ch3_heading_pd"), 80, 110, 2.0);
+}
+
+TEST_CASE("ch3 LQR servo heading: settles in about 90 s without overshoot") {
+  const auto s = run("ch3_heading_lqr");
+  check_steps(s, 70, 100, 0.1);
+  const auto K = s["metrics"]["lqr_gain"];
+  CHECK(K[0].get<double>() == Approx(-0.1732051).epsilon(5e-7));
+  CHECK(K[1].get<double>() == Approx(6.298308).epsilon(5e-7));
+  CHECK(K[2].get<double>() == Approx(80.24071).epsilon(5e-7));
+}
+
+TEST_CASE("ch3 waypoints: every waypoint reached in order by all three controllers") {
+  for (const std::string c : {"smc", "pd", "lqr"}) {
+    INFO(c);
+    const auto s = run("ch3_waypoint_" + c);
+    const auto& m = s["metrics"];
+    CHECK(m["all_waypoints_reached"].get<bool>());
+    double last = 0;
+    for (const auto& wp : m["waypoints"]) {
+      REQUIRE(wp["reached_s"].is_number());
+      CHECK(wp["reached_s"].get<double>() > last);
+      last = wp["reached_s"].get<double>();
+    }
+    CHECK(m["max_abs_rudder_deg"].get<double>() <= 60 + 1e-9);
+  }
+}
+
+TEST_CASE("waypoint heading error is wrapped: no turn goes the long way round") {
+  CHECK(tfc::wrap_angle(tfc::deg2rad(-340)) == Approx(tfc::deg2rad(20)));
+  CHECK(tfc::wrap_angle(tfc::deg2rad(180)) == Approx(tfc::pi));
+  CHECK(tfc::wrap_angle(tfc::deg2rad(-180)) == Approx(tfc::pi));
+  // Heading 170 deg, waypoint at bearing -170 deg: a 20 deg turn to port (r > 0),
+  // not 340 deg to starboard.
+  const double b = tfc::deg2rad(-170);
+  const std::string wp = "[[" + std::to_string(300 * std::cos(b)) + ", " + std::to_string(300 * std::sin(b)) + "]]";
+  const auto scenario = tfc::io::read_scenario(
+      scenarios + "ch3_waypoint_lqr.toml",
+      {"route.initial_heading_deg=170", "route.waypoints_m=" + wp, "simulation.t_end_s=400"});
+  tfc::HeadingAutopilot system(scenario.heading);
+  const auto result = tfc::sim::simulate(system, scenario.simulation);
+  const auto error = result.table.column("error_deg"), r = result.table.column("r_deg_s");
+  CHECK(error.front() == Approx(20).margin(1e-6));
+  double worst = 0;
+  for (double e : error) worst = std::max(worst, std::abs(e));
+  CHECK(worst < 45);  // grows a little while the slow ship starts turning, never flips
+  CHECK(r[20] > 0);
+  CHECK(result.table.column("psi_deg").back() > 170);  // turned to port, through 180
+  CHECK(system.waypoint_times().size() == 1);
+}
+
+TEST_CASE("bad scenario files are refused with file, key and line") {
+  const auto base = std::string("name = \"bad\"\nkind = \"heading\"\n[simulation]\nt_end_s = 10\n") +
+                    "[controller]\ntype = \"smc\"\nlambda = 7\nbeta = 100\n" +
+                    "[setpoints]\ntimes_s = [0, 1]\nheading_deg = [0, 10]\n";
+  const auto refused = [](const std::string& text, const std::string& message) {
+    const auto path = write_file("tfc_bad.toml", text);
+    REQUIRE_TFC_ERROR(tfc::io::read_scenario(path.string()), tfc::ErrorCode::scenario, message);
+  };
+  CHECK_NOTHROW(tfc::io::read_scenario(write_file("tfc_good.toml", base).string()));
+  refused(base + "[ship]\nrudder_limt_deg = 30\n", "tfc_bad.toml:13: key 'ship.rudder_limt_deg': unknown key");
+  refused(std::string(base).replace(base.find("t_end_s = 10"), 12, "t_end_s = \"long\""),
+          "tfc_bad.toml:4: key 'simulation.t_end_s': expected a number, got a string");
+  refused(base + "[ship]\nrudder_limit_deg = 120\n", "key 'ship.rudder_limit_deg': value 120 is out of range [0.001, 90]");
+  refused(std::string(base).replace(base.find("type = \"smc\"\n"), 13, ""), "key 'controller.type': is required");
+  refused(std::string(base).replace(base.find("type = \"smc\""), 12, "type = \"fuzzy\""),
+          "key 'controller.type': 'fuzzy' is not one of: smc, pid, lqr");
+  refused(base + "[ship\n", "tfc_bad.toml:12: Error while parsing table header");  // syntax error
+  refused(std::string(base).replace(base.find("heading_deg = [0, 10]"), 21, "heading_deg = [0]"),
+          "key 'setpoints.heading_deg': needs one value per entry of times_s");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(write_file("tfc_good.toml", base).string(), {"controller.beta=-1"}),
+                    tfc::ErrorCode::scenario, "key 'controller.beta': value -1 is out of range");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(write_file("tfc_good.toml", base).string(), {"nonsense"}),
+                    tfc::ErrorCode::scenario, "expected key=value");
+}
+
+TEST_CASE("outputs appear only when complete") {
+  const fs::path dir = fs::temp_directory_path() / "tfc_test_partial";
+  fs::remove_all(dir);
+  {
+    tfc::io::OutputSet out(dir);
+    std::ofstream(out.stage("timeseries.csv")) << "t\n0\n";
+    // destroyed without commit(): a failed run
+  }
+  CHECK_FALSE(fs::exists(dir / "timeseries.csv"));
+  CHECK(fs::is_empty(dir));
+  {
+    tfc::io::OutputSet out(dir);
+    std::ofstream(out.stage("timeseries.csv")) << "t\n0\n";
+    out.commit();
+  }
+  CHECK(fs::exists(dir / "timeseries.csv"));
+}

@@ -1,0 +1,136 @@
+// Engine: CVODE wrapper, exact event location, signal sources, blocks and metrics.
+#include <tfc/control/filters.hpp>
+#include <tfc/control/limits.hpp>
+#include <tfc/control/pid.hpp>
+#include <tfc/sim.hpp>
+
+#include "test_helpers.hpp"
+
+namespace {
+// x' = relay(-x): a relay with hysteresis h and amplitude U around an integrator.
+// From x = 0 with the relay high, it switches at t_k = h/U + 2 k h/U exactly.
+class RelayIntegrator final : public tfc::sim::HybridSystem {
+ public:
+  tfc::HysteresisRelay relay{2.0, 0.05, 1};
+  std::vector<double> switch_times;
+  std::size_t state_size() const override { return 1; }
+  void initial_state(double* x) override { x[0] = 0; }
+  void derivatives(double, const double*, double* dx) const override { dx[0] = relay.output(); }
+  int root_count() const override { return 1; }
+  void roots(double, const double* x, double* g) const override { g[0] = relay.switching_function(-x[0]); }
+  int on_roots(double t, double*, const int* crossed) override {
+    if (!crossed[0]) return 0;
+    switch_times.push_back(t);
+    return relay.toggle();
+  }
+  std::vector<std::string> output_names() const override { return {"x"}; }
+  void outputs(double, const double* x, double* out) const override { out[0] = x[0]; }
+};
+}  // namespace
+
+TEST_CASE("relay switching times are located to the integration tolerance") {
+  RelayIntegrator system;
+  tfc::sim::SimulationOptions options;
+  options.t_end = 10;
+  options.output_interval = 0.01;
+  options.solver.relative_tolerance = 1e-10;
+  options.solver.absolute_tolerance = 1e-12;
+  const auto result = tfc::sim::simulate(system, options);
+  const double h = 0.05, U = 2.0;
+  const auto expected_count = static_cast<std::size_t>((10 - h / U) / (2 * h / U)) + 1;
+  REQUIRE(system.switch_times.size() == expected_count);
+  CHECK(result.stats.switches == long(expected_count));
+  double worst = 0;
+  for (std::size_t k = 0; k < system.switch_times.size(); ++k)
+    worst = std::max(worst, std::abs(system.switch_times[k] - (h / U + 2.0 * k * h / U)));
+  CHECK(worst < 1e-8);
+  // The state never leaves the hysteresis band (no switch stepped over).
+  for (double x : result.table.column("x")) CHECK(std::abs(x) <= h + 1e-9);
+  CHECK(result.stats.solver.restarts == long(expected_count));
+}
+
+TEST_CASE("CVODE failures become tfc errors naming the time and the flag") {
+  tfc::sim::Cvode solver(
+      1, [](double, const double* x, double* dx) { dx[0] = x[0] * x[0]; }, 0, nullptr);
+  solver.state()[0] = 1;  // x' = x^2 blows up at t = 1
+  solver.reset(0);
+  REQUIRE_TFC_ERROR(solver.advance(2, 2), tfc::ErrorCode::solver_failure, "CV_");
+  tfc::sim::Cvode throwing(
+      1,
+      [](double t, const double*, double* dx) {
+        if (t > 0.5) throw std::runtime_error("model broke");
+        dx[0] = 1;
+      },
+      0, nullptr);
+  throwing.reset(0);
+  CHECK_THROWS_WITH(throwing.advance(1, 1), "model broke");  // rethrown after CVode returns
+}
+
+TEST_CASE("signal sources: steps, pulses, stairs and their sum") {
+  const tfc::sim::StepSequence steps({0, 100, 200}, {26, 40, 20});
+  CHECK(steps.value(-1) == 26);
+  CHECK(steps.value(99.9) == 26);
+  CHECK(steps.value(100) == 40);
+  CHECK(steps.next_change(100) == 200);
+  CHECK(steps.next_change(250) == tfc::sim::never);
+  const tfc::sim::PulseTrain pulses(2, 100, 3);
+  CHECK(pulses.value(0) == 2);
+  CHECK(pulses.value(2.9) == 2);
+  CHECK(pulses.value(3) == 0);
+  CHECK(pulses.value(100.5) == 2);
+  CHECK(pulses.next_change(0) == Approx(3));
+  CHECK(pulses.next_change(3) == Approx(100));
+  const tfc::sim::RepeatingStair stair({0, -1, -2, -3, -2, -1}, 50);
+  CHECK(stair.value(0) == 0);
+  CHECK(stair.value(50) == -1);
+  CHECK(stair.value(175) == -3);
+  CHECK(stair.value(300) == 0);
+  CHECK(stair.next_change(50) == Approx(100));
+  const tfc::sim::SignalSum sum({std::make_shared<tfc::sim::PulseTrain>(pulses),
+                                 std::make_shared<tfc::sim::RepeatingStair>(stair)});
+  CHECK(sum.value(151) == -3);
+  CHECK(sum.value(201) == 2 - 2);
+  CHECK(sum.next_change(3.5) == Approx(50));
+  REQUIRE_TFC_ERROR(tfc::sim::StepSequence({0, 0}, {1, 2}), tfc::ErrorCode::invalid_argument, "increase");
+}
+
+TEST_CASE("blocks: PID derivative filter, anti-windup, filters, rate limiter") {
+  tfc::Pid pid{2, 1, 3, 10};
+  const double x[2] = {0.5, 0.25};
+  CHECK(pid.output(1.0, x) == Approx(2 * 1 + 1 * 0.5 + 3 * 10 * (1 - 0.25)));
+  double dx[2];
+  pid.derivatives(1.0, x, dx);
+  CHECK(dx[0] == 1.0);
+  CHECK(dx[1] == Approx(10 * 0.75));
+  pid.limit = 1;
+  CHECK(pid.output(1.0, x) == 1);
+  pid.anti_windup = true;
+  pid.derivatives(1.0, x, dx);
+  CHECK(dx[0] == 0.0);  // saturated and the error pushes further: hold
+  const double unwinding[2] = {0.5, -5};  // saturated high, error now negative: integrate
+  pid.derivatives(-1.0, unwinding, dx);
+  CHECK(dx[0] == -1.0);
+
+  tfc::SecondOrderFilter f{300, 0.8};
+  const double y[2] = {1, 0};
+  f.derivatives(1, y, dx);
+  CHECK(dx[0] == 0);
+  CHECK(dx[1] == 0);
+  tfc::RateLimiter limiter{2, 1, 0};
+  CHECK(limiter.update(10, 0.5) == Approx(1));
+  CHECK(limiter.update(-10, 0.5) == Approx(0.5));
+}
+
+TEST_CASE("step metrics: 2 % settling and overshoot of a sampled response") {
+  std::vector<double> t, y;
+  for (int i = 0; i <= 1000; ++i) {
+    t.push_back(i * 0.1);
+    const double s = i * 0.1;  // first-order response with time constant 10 s
+    y.push_back(10 + 30 * (1 - std::exp(-s / 10)));
+  }
+  const auto m = tfc::sim::step_metrics(t, y, 0, 100, 10, 40);
+  REQUIRE(m.settling_time);
+  CHECK(*m.settling_time == Approx(10 * std::log(50.0)).margin(0.1));  // 39.1 s
+  CHECK(m.overshoot_pct == 0);
+  CHECK_FALSE(tfc::sim::step_metrics(t, y, 0, 20, 10, 40).settling_time);
+}
