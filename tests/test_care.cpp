@@ -12,6 +12,13 @@ double residual(const MA& A, const MG& G, const MQ& Q, const MP& P) {
                                              Eigen::MatrixXd(Q), Eigen::MatrixXd(P));
 }
 Eigen::Matrix<double, 1, 1> scalar(double v) { return Eigen::Matrix<double, 1, 1>::Constant(v); }
+
+// The chapter 4 link servo's augmented problem (states [xi, d, d']).
+struct LinkServoProblem {
+  Eigen::Matrix3d A = (Eigen::Matrix3d() << 0, -1, 0, 0, 0, 1, 0, -1, -1).finished();
+  Eigen::Vector3d B{0, 0, 1};
+  Eigen::Matrix3d Q = Eigen::Vector3d(40, 1000, 10000).asDiagonal();
+};
 }  // namespace
 
 TEST_CASE("scalar CARE matches its closed form") {
@@ -73,10 +80,7 @@ TEST_CASE("random stabilisable systems of sizes 2 to 100 reach residual <= 1e-12
 }
 
 TEST_CASE("fixed-size and dynamic inputs give the same answer") {
-  Eigen::Matrix3d A;
-  A << 0, -1, 0, 0, 0, 1, 0, -1, -1;
-  const Eigen::Vector3d B(0, 0, 1);
-  const Eigen::Matrix3d Q = Eigen::Vector3d(40, 1000, 10000).asDiagonal();
+  const auto [A, B, Q] = LinkServoProblem{};
   const auto fixed = tfc::care(A, B, Q, scalar(5));
   const auto dynamic = tfc::care(Eigen::MatrixXd(A), Eigen::MatrixXd(B), Eigen::MatrixXd(Q),
                                  Eigen::MatrixXd(scalar(5)));
@@ -86,10 +90,7 @@ TEST_CASE("fixed-size and dynamic inputs give the same answer") {
 }
 
 TEST_CASE("balancing and refinement are optional and agree with the default") {
-  Eigen::Matrix3d A;
-  A << 0, -1, 0, 0, 0, 1, 0, -1, -1;
-  const Eigen::Vector3d B(0, 0, 1);
-  const Eigen::Matrix3d Q = Eigen::Vector3d(40, 1000, 10000).asDiagonal();
+  const auto [A, B, Q] = LinkServoProblem{};
   const auto reference = tfc::care(A, B, Q, scalar(5));
   for (bool balance : {false, true})
     for (bool refine : {false, true}) {

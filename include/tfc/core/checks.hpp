@@ -35,6 +35,13 @@ void require_finite(const char* name, const Eigen::MatrixBase<Derived>& m) {
                                                        j, ") = ", m(i, j)));
 }
 
+/// Several at once: require_finite("A", A, "B", B, ...).
+template <typename Derived, typename... Rest>
+void require_finite(const char* name, const Eigen::MatrixBase<Derived>& m, const char* next, const Rest&... rest) {
+  require_finite(name, m);
+  require_finite(next, rest...);
+}
+
 /// Relative tolerance for symmetry and definiteness tests.
 template <typename Scalar>
 Scalar definiteness_tolerance(Eigen::Index n) {

@@ -75,10 +75,7 @@ struct StateSpace {
     detail::require_shape("B", B, n, m, "B needs one row per state");
     detail::require_shape("C", C, p, n, "C needs one column per state");
     detail::require_shape("D", D, p, m, "D is outputs x inputs");
-    detail::require_finite("A", A);
-    detail::require_finite("B", B);
-    detail::require_finite("C", C);
-    detail::require_finite("D", D);
+    detail::require_finite("A", A, "B", B, "C", C, "D", D);
   }
 
   Eigen::Index states() const { return A.rows(); }

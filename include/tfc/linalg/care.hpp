@@ -142,10 +142,7 @@ auto care(const Eigen::MatrixBase<DA>& A_in, const Eigen::MatrixBase<DB>& B_in,
   detail::require_shape("B", B_in, n, m, "B needs one row per state of A");
   detail::require_shape("Q", Q_in, n, n, "Q weights the states of A");
   detail::require_shape("R", R_in, m, m, "R weights the inputs, the columns of B");
-  detail::require_finite("A", A_in);
-  detail::require_finite("B", B_in);
-  detail::require_finite("Q", Q_in);
-  detail::require_finite("R", R_in);
+  detail::require_finite("A", A_in, "B", B_in, "Q", Q_in, "R", R_in);
   detail::require_psd("Q", Q_in);
   detail::require_spd("R", R_in);
 
