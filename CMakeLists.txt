@@ -34,8 +34,10 @@ add_library(tfc_build_flags INTERFACE)
 target_compile_options(tfc_build_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${TFC_WERROR}>:-Werror>)
 if(TFC_SANITIZE)
+  # GCC documents false -Wmaybe-uninitialized reports under the sanitizers (seen in
+  # libstdc++'s <regex> through Catch2); keep the rest of the warnings as errors.
   target_compile_options(tfc_build_flags INTERFACE -fsanitize=${TFC_SANITIZE} -fno-omit-frame-pointer
-    -fno-sanitize-recover=all)
+    -fno-sanitize-recover=all $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(tfc_build_flags INTERFACE -fsanitize=${TFC_SANITIZE})
 endif()
 
