@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
-#include <tfc/io/heading_report.hpp>
+#include <tfc/io/run.hpp>
 #include <tfc/io/scenario_list.hpp>
 
 #ifndef TFC_SCENARIO_DIR
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   }
   if (out_dir.empty()) out_dir = "out/" + scenario.name;
   try {
-    const auto summary = tfc::io::run_heading_scenario(scenario, out_dir, plot);
+    const auto summary = tfc::io::run_scenario(scenario, out_dir, plot);
     std::cout << scenario.name << ": wrote " << out_dir << " (" << summary["solver"]["steps"] << " steps, "
               << summary["solver"]["switches"] << " switches, " << summary["solver"]["wall_time_s"] << " s)\n";
   } catch (const tfc::SolverError& e) {

@@ -10,3 +10,4 @@ endfunction()
 
 tfc_add_benchmark(bench_care bench_care.cpp)
 tfc_add_benchmark(bench_ch3 bench_ch3.cpp LIBS tfc::io)
+tfc_add_benchmark(bench_formation bench_formation.cpp LIBS tfc::io)

@@ -21,6 +21,7 @@ tfc_add_test(test_lqr test_lqr.cpp)
 tfc_add_test(test_models test_models.cpp)
 tfc_add_test(test_sim test_sim.cpp)
 tfc_add_test(test_scenarios test_scenarios.cpp LIBS tfc::io)
+tfc_add_test(test_formation test_formation.cpp LIBS tfc::io)
 
 # The command-line program: help, version, listing, a plotted run, a refused file.
 add_test(NAME formation_sim_help COMMAND formation_sim --help)

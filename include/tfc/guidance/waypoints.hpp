@@ -35,3 +35,62 @@ inline BearingTo bearing_to(const Point& target, double x, double y, double vx, 
 }
 
 }  // namespace tfc
+
+namespace tfc {
+
+struct WaypointRoute {
+  std::vector<Point> waypoints;
+  double speed = 1;              ///< [m/s]
+  double acceptance_radius = 5;  ///< [m]
+  Point start{};
+  double initial_heading = 0;    ///< [rad]
+};
+
+/// Follows a route: the active waypoint's bearing is the heading reference; the next
+/// waypoint becomes active when the vehicle enters the acceptance radius (a root of
+/// acceptance_function, located by the integrator). After the last, the heading holds.
+class WaypointGuidance {
+ public:
+  struct Reference {
+    double heading, rate, error;  ///< error = wrap(heading - psi)
+  };
+
+  WaypointGuidance() = default;
+  explicit WaypointGuidance(WaypointRoute route) : route_(std::move(route)) {}
+
+  const WaypointRoute& route() const { return route_; }
+  std::size_t active() const { return active_; }
+  bool finished() const { return active_ >= route_.waypoints.size(); }
+  const std::vector<double>& reached_times() const { return reached_; }
+
+  void restart() {
+    active_ = 0;
+    reached_.clear();
+  }
+  Reference reference(double x, double y, double psi) const {
+    if (finished()) return {final_heading_, 0.0, wrap_angle(final_heading_ - psi)};
+    const double v = route_.speed;
+    const auto b = bearing_to(route_.waypoints[active_], x, y, v * std::cos(psi), v * std::sin(psi));
+    return {b.heading, b.rate, wrap_angle(b.heading - psi)};
+  }
+  /// Distance to the active waypoint minus the acceptance radius (1 when finished).
+  double acceptance_function(double x, double y) const {
+    if (finished()) return 1.0;
+    return bearing_to(route_.waypoints[active_], x, y, 0, 0).distance - route_.acceptance_radius;
+  }
+  /// The acceptance root was located at time t.
+  void advance(double t, double x, double y, double psi) {
+    if (finished()) return;
+    reached_.push_back(t);
+    if (active_ + 1 == route_.waypoints.size()) final_heading_ = reference(x, y, psi).heading;
+    ++active_;
+  }
+
+ private:
+  WaypointRoute route_;
+  std::size_t active_ = 0;
+  double final_heading_ = 0;
+  std::vector<double> reached_;
+};
+
+}  // namespace tfc

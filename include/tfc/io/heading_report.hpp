@@ -3,40 +3,13 @@
 /// Runs a chapter 3 scenario and reports it: timeseries.csv, summary.json (metrics
 /// and solver statistics) and, on request, the figures.
 
-#include <nlohmann/json.hpp>
-
-#include <sstream>
-
 #include "tfc/io/output.hpp"
+#include "tfc/io/summary.hpp"
 #include "tfc/io/plot.hpp"
 #include "tfc/io/scenario.hpp"
 #include "tfc/sim/metrics.hpp"
 
 namespace tfc::io {
-
-inline nlohmann::json to_json(const toml::table& table) {
-  std::ostringstream out;
-  out << toml::json_formatter{table};
-  return nlohmann::json::parse(out.str());
-}
-
-inline nlohmann::json optional_number(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-inline nlohmann::json solver_json(const sim::SimulationStats& s) {
-  return {{"steps", s.solver.steps},
-          {"rhs_evaluations", s.solver.rhs_evaluations},
-          {"root_function_evaluations", s.solver.root_evaluations},
-          {"jacobian_setups", s.solver.jacobian_setups},
-          {"error_test_failures", s.solver.error_test_failures},
-          {"restarts", s.solver.restarts},
-          {"events", s.root_events + s.scheduled_events},
-          {"root_events", s.root_events},
-          {"scheduled_events", s.scheduled_events},
-          {"switches", s.switches},
-          {"wall_time_s", s.wall_time_s}};
-}
 
 /// Metrics of a heading/waypoint run, as written to summary.json.
 inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim::SimulationResult& result,
@@ -97,11 +70,7 @@ inline nlohmann::json run_heading_scenario(const Scenario& scenario, const std::
                          {"solver", solver_json(result.stats)}};
   OutputSet out(dir);
   write_csv(result.table, out.stage("timeseries.csv"));
-  {
-    std::ofstream json(out.stage("summary.json"));
-    json << summary.dump(2) << '\n';
-    if (!json) throw Error(ErrorCode::invalid_argument, "cannot write summary.json in " + dir.string());
-  }
+  write_summary(summary, out);
   if (plot) {
     const std::string title = scenario.name;
     std::vector<Panel> panels{{"heading [deg]", {{"psi_deg", "psi"}, {"psi_ref_deg", "psi ref"}}},

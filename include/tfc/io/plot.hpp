@@ -14,6 +14,13 @@
 
 namespace tfc::io {
 
+/// A gnuplot single-quoted string: quotes are doubled.
+inline std::string quoted(const std::string& text) {
+  std::string out = "'";
+  for (char ch : text) out += ch == '\'' ? std::string("''") : std::string(1, ch);
+  return out + "'";
+}
+
 struct Curve {
   std::string column, title;
 };
@@ -30,14 +37,14 @@ inline void plot_panels(const sim::Recorder& table, const std::vector<Panel>& pa
     Gnuplot gp("gnuplot");
     gp << "set terminal pngcairo noenhanced size 1000," << 260 * panels.size() + 60 << " font 'Sans,10'\n"
        << "set output '" << png.string() << "'\n"
-       << "set multiplot layout " << panels.size() << ",1 title '" << title << "'\n"
+       << "set multiplot layout " << panels.size() << ",1 title " << quoted(title) << "\n"
        << "set grid\nset key outside right\n";
     for (std::size_t p = 0; p < panels.size(); ++p) {
       gp << "set ylabel '" << panels[p].ylabel << "'\n";
       gp << (p + 1 == panels.size() ? "set xlabel 'time [s]'\n" : "unset xlabel\n");
       gp << "plot ";
       for (std::size_t c = 0; c < panels[p].curves.size(); ++c)
-        gp << (c ? ", " : "") << "'-' with lines lw 1.5 title '" << panels[p].curves[c].title << "'";
+        gp << (c ? ", " : "") << "'-' with lines lw 1.5 title " << quoted(panels[p].curves[c].title);
       gp << "\n";
       for (const auto& curve : panels[p].curves) {
         const auto y = table.column(curve.column);
@@ -63,9 +70,9 @@ inline void plot_trajectories(const sim::Recorder& table,
     Gnuplot gp("gnuplot");
     gp << "set terminal pngcairo noenhanced size 900,800 font 'Sans,10'\n"
        << "set output '" << png.string() << "'\n"
-       << "set title '" << title << "'\nset grid\nset size ratio -1\n"
+       << "set title " << quoted(title) << "\nset grid\nset size ratio -1\n"
        << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nplot ";
-    for (std::size_t k = 0; k < xy.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title '" << titles[k] << "'";
+    for (std::size_t k = 0; k < xy.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title " << quoted(titles[k]);
     if (!marks.empty()) gp << ", '-' with points pt 7 ps 1.5 title 'waypoints'";
     gp << "\n";
     for (const auto& [xc, yc] : xy) {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "tfc/formation/formation.hpp"
 #include "tfc/io/toml_reader.hpp"
 #include "tfc/sim/simulator.hpp"
 #include "tfc/systems/heading_autopilot.hpp"
@@ -16,10 +17,11 @@ struct Scenario {
   std::string file, name, description, kind;
   sim::SimulationOptions simulation;
   HeadingAutopilotConfig heading;  ///< kind heading or waypoint
+  FormationConfig formation;       ///< kind formation
   toml::table source;              ///< the table as read, overrides applied (for the summary)
 };
 
-inline sim::SimulationOptions read_simulation(TableReader t) {
+inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1) {
   sim::SimulationOptions o;
   o.t_end = t.number("t_end_s", std::nullopt, 1e-9, 1e7);
   o.output_interval = t.number("output_interval_s", 0.1, 1e-6, 1e6);
@@ -27,6 +29,13 @@ inline sim::SimulationOptions read_simulation(TableReader t) {
   o.solver.relative_tolerance = t.number("rtol", 1e-6, 1e-14, 1e-1);
   o.solver.absolute_tolerance = t.number("atol", 1e-8, 1e-16, 1.0);
   o.solver.max_step = t.number("max_step_s", 0.0, 0.0, 1e7);
+  // Banded Jacobians where the system offers a bandwidth (the formation's links).
+  const bool band = t.string("jacobian", bandwidth >= 0 ? "band" : "dense", {"dense", "band"}) == "band";
+  if (band && bandwidth < 0) t.fail("jacobian", nullptr, "'band' is only available for formation scenarios");
+  if (band) {
+    o.solver.jacobian = sim::Jacobian::band;
+    o.solver.upper_bandwidth = o.solver.lower_bandwidth = bandwidth;
+  }
   t.finish();
   return o;
 }
@@ -97,6 +106,117 @@ inline WaypointRoute read_route(TableReader t) {
   return r;
 }
 
+inline std::vector<double> read_degrees(TableReader& t, const std::string& key, std::optional<std::vector<double>> fallback) {
+  std::vector<double> out;
+  for (double v : t.numbers(key, std::move(fallback), -360, 360)) out.push_back(deg2rad(v));
+  return out;
+}
+
+inline void read_virtual_vehicle(TableReader t, VirtualVehicleConfig& v) {
+  const double K = t.number("K", 0.185, 1e-9, 1e3);
+  const double T1 = t.number("T1", 118.0, 1e-6, 1e6), T2 = t.number("T2", 7.8, 1e-6, 1e6);
+  const double T3 = t.number("T3", 18.5, 0.0, 1e6);
+  v.ship = {K, T1, T2, T3};
+  v.rudder_limit = deg2rad(t.number("rudder_limit_deg", 45.0, 1e-3, 90));
+  const auto q = t.numbers("Q", std::vector<double>{3, 1000, 1, 1}, 0.0);
+  if (q.size() != 4) t.fail("Q", nullptr, "needs 4 diagonal weights over [xi, psi, r, x3]");
+  v.q = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
+  v.r = t.number("R", 100.0, 1e-300);
+  v.route = read_route(t.table("route"));
+  t.finish();
+}
+
+inline void read_link_controller(TableReader t, LinkControllerConfig& c) {
+  const auto type = t.string("type", std::nullopt, {"lqr", "pid", "smc"});
+  if (type == "lqr") {
+    c.type = LinkController::lqr;
+    const auto q = t.numbers("Q", std::nullopt, 0.0);
+    if (q.size() != 3) t.fail("Q", nullptr, "needs 3 diagonal weights over [xi, d, d']");
+    c.lqr_q = Eigen::Vector3d(q[0], q[1], q[2]);
+    c.lqr_r = t.number("R", std::nullopt, 1e-300);
+  } else if (type == "pid") {
+    c.type = LinkController::pid;
+    c.pid.P = t.number("P", std::nullopt);
+    c.pid.I = t.number("I", 0.0);
+    c.pid.D = t.number("D", 0.0);
+    c.pid.N = t.number("N", 100.0, 1e-9, 1e9);
+    c.pid.anti_windup = t.boolean("anti_windup", false);
+  } else {
+    c.type = LinkController::smc;
+    c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);
+    c.surface.beta = t.number("beta", std::nullopt, 1e-12, 1e9);
+    c.relay_amplitude = t.number("relay_amplitude_n", 10000.0, 1e-9, 1e12);
+    c.hysteresis = t.number("hysteresis", 0.1, 0.0, 1e6);
+    c.relay_filter.wn = t.number("filter_wn_rad_s", 300.0, 1e-6, 1e6);
+    c.relay_filter.zeta = t.number("filter_zeta", 0.9, 1e-3, 10);
+  }
+  t.finish();
+}
+
+inline sim::SignalPtr read_disturbance(TableReader t) {
+  const bool enabled = t.boolean("enabled", true);
+  const double amplitude = t.number("pulse_amplitude_n", 2.0);
+  const double period = t.number("pulse_period_s", 100.0, 1e-6);
+  const double width = t.number("pulse_width_s", 3.0, 1e-9);
+  if (!(width < period)) t.fail("pulse_width_s", nullptr, "must be shorter than pulse_period_s");
+  const auto stair = t.numbers("stair_values_n", std::vector<double>{0, -1, -2, -3, -2, -1});
+  if (stair.empty()) t.fail("stair_values_n", nullptr, "needs at least one value");
+  const double step = t.number("stair_step_s", 50.0, 1e-6);
+  t.finish();
+  if (!enabled) return nullptr;
+  return std::make_shared<sim::SignalSum>(std::vector<sim::SignalPtr>{
+      std::make_shared<sim::PulseTrain>(amplitude, period, width), std::make_shared<sim::RepeatingStair>(stair, step)});
+}
+
+inline void read_events(TableReader& root, FormationConfig& f, const std::string& file) {
+  const toml::node* node = root.raw("events");
+  if (!node) return;
+  const toml::array* events = node->as_array();
+  if (!events) root.fail("events", node, "expected an array of tables [[events]]");
+  for (std::size_t i = 0; i < events->size(); ++i) {
+    const toml::table* e = events->get(i)->as_table();
+    if (!e) root.fail("events", events->get(i), "every entry must be a table");
+    TableReader t(*e, file, "events[" + std::to_string(i) + "]");
+    VehicleEvent ev;
+    ev.vehicle = int(t.number("vehicle", std::nullopt, 2, f.vehicles));
+    ev.t = t.number("t_s", std::nullopt, 0.0);
+    ev.rejoin = t.string("action", std::nullopt, {"fail", "rejoin"}) == "rejoin";
+    t.finish();
+    f.events.push_back(ev);
+  }
+}
+
+inline void read_formation(TableReader& root, Scenario& s) {
+  auto& f = s.formation;
+  {
+    TableReader t = root.table("formation");
+    f.vehicles = int(t.number("vehicles", 4.0, 2, 1e6));
+    auto theta = read_degrees(t, "theta_deg", std::vector<double>{135, 225, 315});
+    if (theta.empty()) t.fail("theta_deg", nullptr, "needs at least one orientation");
+    for (int j = 0; j < f.vehicles - 1; ++j) f.theta.push_back(theta[std::size_t(j) % theta.size()]);
+    f.initial_distance = t.number("initial_distance_m", 0.0, 0.0);
+    f.setpoint_time_constant = t.number("setpoint_time_constant_s", 1.0, 1e-6, 1e6);
+    f.rest_at_setpoint = t.string("rest_length", "setpoint", {"setpoint", "zero"}) == "setpoint";
+    f.link_dynamics = {t.number("mass", 1.0, 1e-9), t.number("spring", 1.0, 0.0), t.number("damper", 1.0, 0.0)};
+    t.finish();
+  }
+  read_virtual_vehicle(root.table("virtual_vehicle"), f.leader);
+  read_link_controller(root.table("controller"), f.controller);
+  {
+    TableReader t = root.table("setpoints");
+    const auto times = t.numbers("times_s", std::nullopt, 0.0);
+    const auto values = t.numbers("distance_m", std::nullopt, 0.0, 1e6);
+    if (times.empty() || times.size() != values.size())
+      t.fail("distance_m", nullptr, "needs one value per entry of times_s");
+    for (std::size_t i = 1; i < times.size(); ++i)
+      if (!(times[i] > times[i - 1])) t.fail("times_s", nullptr, "times must increase");
+    f.setpoints = std::make_shared<sim::StepSequence>(times, values);
+    t.finish();
+  }
+  f.disturbance = read_disturbance(root.table("disturbance"));
+  read_events(root, f, s.file);
+}
+
 /// Reads and validates a scenario file, applying `overrides` (key=value) first.
 inline Scenario read_scenario(const std::string& path, const std::vector<std::string>& overrides = {}) {
   Scenario s;
@@ -106,7 +226,13 @@ inline Scenario read_scenario(const std::string& path, const std::vector<std::st
   TableReader root(s.source, path);
   s.name = root.string("name", std::nullopt);
   s.description = root.string("description", "");
-  s.kind = root.string("kind", std::nullopt, {"heading", "waypoint"});
+  s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation"});
+  if (s.kind == "formation") {
+    s.simulation = read_simulation(root.table("simulation"), Formation::bandwidth());
+    read_formation(root, s);
+    root.finish();
+    return s;
+  }
   s.simulation = read_simulation(root.table("simulation"));
   read_ship(root.table("ship"), s.heading, s.kind == "waypoint" ? 60.0 : 45.0);
   read_controller(root.table("controller"), s.heading);

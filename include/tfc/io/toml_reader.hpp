@@ -32,6 +32,8 @@ class TableReader {
   }
 
   bool has(const std::string& key) const { return table_.contains(key); }
+  /// The node under `key` (null if absent), marked as read, for structures read by hand.
+  const toml::node* raw(const std::string& key) { return take(key); }
 
   double number(const std::string& key, std::optional<double> fallback,
                 double min = -std::numeric_limits<double>::infinity(),

@@ -26,14 +26,6 @@ namespace tfc {
 enum class ShipModel { nomoto_first_order, nomoto_second_order };
 enum class HeadingController { smc, pid, lqr };
 
-struct WaypointRoute {
-  std::vector<Point> waypoints;
-  double speed = 1;              ///< [m/s]
-  double acceptance_radius = 5;  ///< [m]
-  Point start{};
-  double initial_heading = 0;    ///< [rad]
-};
-
 struct HeadingAutopilotConfig {
   ShipModel model = ShipModel::nomoto_first_order;
   NomotoFirstOrder first_order = NomotoFirstOrder::mariner();
@@ -76,6 +68,7 @@ class HeadingAutopilot final : public sim::HybridSystem {
       law_ = LqrServoLaw::from(*design_);
     }
     relay_ = {c_.rudder_limit, c_.hysteresis, 1};
+    if (c_.route) guidance_ = WaypointGuidance(*c_.route);
   }
 
   const HeadingAutopilotConfig& config() const { return c_; }
@@ -84,7 +77,7 @@ class HeadingAutopilot final : public sim::HybridSystem {
     return design_;
   }
   /// Times at which each waypoint was reached (route mode).
-  const std::vector<double>& waypoint_times() const { return reached_; }
+  const std::vector<double>& waypoint_times() const { return guidance_.reached_times(); }
 
   std::size_t state_size() const override {
     const int ctrl = c_.controller == HeadingController::pid ? 2 : c_.controller == HeadingController::lqr ? 1 : 0;
@@ -103,8 +96,7 @@ class HeadingAutopilot final : public sim::HybridSystem {
     // into saturation and the wrapped error alone decides the turn direction.
     if (c_.controller == HeadingController::lqr && law_.Ki != 0)
       x[controller_] = law_.output(0.0, x) / law_.Ki;  // -Ki xi0 = Kx x0
-    wp_ = 0;
-    reached_.clear();
+    guidance_.restart();
     relay_.sign = relay_.next_sign(surface(0.0, x));
     if (relay_.sign == 0) relay_.sign = 1;
   }
@@ -126,18 +118,11 @@ class HeadingAutopilot final : public sim::HybridSystem {
   int root_count() const override { return 2; }
   void roots(double t, const double* x, double* g) const override {
     g[0] = c_.controller == HeadingController::smc ? relay_.switching_function(surface(t, x)) : 1.0;
-    g[1] = (c_.route && wp_ < c_.route->waypoints.size())
-               ? bearing_to(c_.route->waypoints[wp_], x[position_], x[position_ + 1], 0, 0).distance -
-                     c_.route->acceptance_radius
-               : 1.0;
+    g[1] = c_.route ? guidance_.acceptance_function(x[position_], x[position_ + 1]) : 1.0;
   }
   int on_roots(double t, double* x, const int* crossed) override {
     int switches = 0;
-    if (crossed[1] && c_.route && wp_ < c_.route->waypoints.size()) {
-      reached_.push_back(t);
-      if (wp_ + 1 == c_.route->waypoints.size()) final_heading_ = reference(t, x).heading;
-      ++wp_;
-    }
+    if (crossed[1] && c_.route) guidance_.advance(t, x[position_], x[position_ + 1], x[0]);
     if (c_.controller == HeadingController::smc) {
       if (crossed[0]) switches += relay_.toggle();
       switches += settle_relay(t, x);  // a new waypoint may put S past the band at once
@@ -168,7 +153,7 @@ class HeadingAutopilot final : public sim::HybridSystem {
     if (c_.route) {
       *out++ = x[position_];
       *out++ = x[position_ + 1];
-      *out++ = double(std::min(wp_, c_.route->waypoints.size() - 1));
+      *out++ = double(std::min(guidance_.active(), c_.route->waypoints.size() - 1));
     }
     if (c_.controller == HeadingController::smc) *out++ = surface(t, x);
   }
@@ -184,19 +169,11 @@ class HeadingAutopilot final : public sim::HybridSystem {
   }
 
  private:
-  struct Reference {
-    double heading, rate, error;  // error = wrapped (heading - psi) in route mode
-  };
+  using Reference = WaypointGuidance::Reference;
   Reference reference(double t, const double* x) const {
-    if (!c_.route) {
-      const double h = c_.setpoints->value(t);
-      return {h, 0.0, h - x[0]};
-    }
-    if (wp_ >= c_.route->waypoints.size()) return {final_heading_, 0.0, wrap_angle(final_heading_ - x[0])};
-    const double v = c_.route->speed;
-    const auto b = bearing_to(c_.route->waypoints[wp_], x[position_], x[position_ + 1], v * std::cos(x[0]),
-                              v * std::sin(x[0]));
-    return {b.heading, b.rate, wrap_angle(b.heading - x[0])};
+    if (c_.route) return guidance_.reference(x[position_], x[position_ + 1], x[0]);
+    const double h = c_.setpoints->value(t);
+    return {h, 0.0, h - x[0]};
   }
   double surface(double t, const double* x) const {
     const auto ref = reference(t, x);
@@ -219,9 +196,7 @@ class HeadingAutopilot final : public sim::HybridSystem {
   std::optional<LqrServoResult<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>> design_;
   LqrServoLaw law_;
   HysteresisRelay relay_;
-  std::size_t wp_ = 0;
-  double final_heading_ = 0;
-  std::vector<double> reached_;
+  WaypointGuidance guidance_;
 };
 
 }  // namespace tfc

@@ -1,0 +1,15 @@
+#pragma once
+/// \file
+/// Runs any scenario kind and writes its outputs (formation_sim's one entry point).
+
+#include "tfc/io/formation_report.hpp"
+#include "tfc/io/heading_report.hpp"
+
+namespace tfc::io {
+
+inline nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
+  return scenario.kind == "formation" ? run_formation_scenario(scenario, dir, plot)
+                                      : run_heading_scenario(scenario, dir, plot);
+}
+
+}  // namespace tfc::io

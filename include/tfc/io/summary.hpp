@@ -1,0 +1,48 @@
+#pragma once
+/// \file
+/// Pieces of summary.json shared by every kind of run.
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include "tfc/io/output.hpp"
+#include "tfc/sim/simulator.hpp"
+
+namespace tfc::io {
+
+inline nlohmann::json to_json(const toml::table& table) {
+  std::ostringstream out;
+  out << toml::json_formatter{table};
+  return nlohmann::json::parse(out.str());
+}
+
+inline nlohmann::json optional_number(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+inline nlohmann::json solver_json(const sim::SimulationStats& s) {
+  return {{"steps", s.solver.steps},
+          {"rhs_evaluations", s.solver.rhs_evaluations},
+          {"root_function_evaluations", s.solver.root_evaluations},
+          {"jacobian_setups", s.solver.jacobian_setups},
+          {"error_test_failures", s.solver.error_test_failures},
+          {"restarts", s.solver.restarts},
+          {"events", s.root_events + s.scheduled_events},
+          {"root_events", s.root_events},
+          {"scheduled_events", s.scheduled_events},
+          {"switches", s.switches},
+          {"wall_time_s", s.wall_time_s}};
+}
+
+/// Writes the summary as DIR/summary.json through the output set.
+inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
+  std::ofstream json(out.stage("summary.json"));
+  json << summary.dump(2) << '\n';
+  if (!json) throw Error(ErrorCode::invalid_argument, "cannot write summary.json in " + out.dir().string());
+}
+
+}  // namespace tfc::io

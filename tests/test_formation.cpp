@@ -1,0 +1,146 @@
+// Chapter 4 formation: link gains, setpoint tracking per controller, disturbance
+// rejection, rest length, eq. 4.1 geometry, vehicle loss and re-joining.
+#include <filesystem>
+#include <tfc/io/formation_report.hpp>
+
+#include "test_helpers.hpp"
+
+namespace {
+const std::string scenarios = std::string(TFC_SOURCE_DIR) + "/scenarios/";
+
+struct Run {
+  tfc::io::Scenario scenario;
+  std::unique_ptr<tfc::Formation> formation;
+  tfc::sim::SimulationResult result;
+  nlohmann::json metrics;
+};
+Run run(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  Run r{tfc::io::read_scenario(scenarios + name + ".toml", overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
+  r.formation = std::make_unique<tfc::Formation>(r.scenario.formation);
+  r.result = tfc::sim::simulate(*r.formation, r.scenario.simulation);
+  r.metrics = tfc::io::formation_metrics(*r.formation, r.result, r.scenario.simulation.t_end);
+  return r;
+}
+const nlohmann::json& first_change(const Run& r, int link = 0) {
+  return r.metrics["links"][link]["setpoint_changes"][0];
+}
+}  // namespace
+
+TEST_CASE("ch4 LQR links: K = [-2.83, 20.37, 44.19], 26 m in about 21 s, speed under 3.5 m/s") {
+  const auto r = run("ch4_formation_lqr");
+  const auto& K = r.metrics["link_lqr_gain"];
+  CHECK(K[0].get<double>() == Approx(-2.83).margin(0.005));
+  CHECK(K[1].get<double>() == Approx(20.37).margin(0.005));
+  CHECK(K[2].get<double>() == Approx(44.19).margin(0.005));
+  for (int j = 0; j < 3; ++j)
+    for (const auto& change : r.metrics["links"][j]["setpoint_changes"]) {
+      INFO(change.dump());
+      REQUIRE(change["reached_s"].is_number());       // every setpoint reached
+      CHECK(change["peak_speed_m_s"].get<double>() < 3.5);
+    }
+  // Dissertation: "roughly 25 s"; the SPEC's independent implementation: 21 s, 2.4 m/s.
+  CHECK(first_change(r)["reached_s"].get<double>() == Approx(21.7).margin(2));
+  CHECK(first_change(r)["peak_speed_m_s"].get<double>() == Approx(2.4).margin(0.2));
+  CHECK(r.metrics["waypoints_reached"].get<std::size_t>() >= 2);
+}
+
+TEST_CASE("ch4 PID and SMC links reach every setpoint; LQR rejects the disturbance best") {
+  const auto lqr = run("ch4_formation_lqr");
+  const auto pid = run("ch4_formation_pid");
+  // I = 0 leaves a steady error |w| / (k + P) of up to 2 m, so the 2 % band can stay
+  // out of reach; "reaches every setpoint" is held as: within that offset at the
+  // window's end.
+  const auto& d = pid.result.table;
+  const auto dist = d.column("link1_d_m"), setpoint = d.column("link1_setpoint_m");
+  for (double end : {99.9, 199.9, 299.9, 399.9, 499.9, 599.9, 699.9}) {
+    const auto k = std::size_t(std::lround(end / 0.1));
+    INFO("t = " << end);
+    CHECK(std::abs(dist[k] - setpoint[k]) <= 3.0 / 1.5 + 0.05);
+  }
+  const double pid_rms = pid.metrics["disturbance_error_rms_worst_m"].get<double>();
+  const double lqr_rms = lqr.metrics["disturbance_error_rms_worst_m"].get<double>();
+  CHECK(lqr_rms < pid_rms);
+  CHECK(pid_rms == Approx(1.2).margin(0.2));  // |w| / (k + P) averaged over the stair values
+  CHECK(lqr_rms < 0.01);
+
+  // SMC over the first setpoint window (the full 700 s run is the benchmark's job).
+  const auto smc = run("ch4_formation_smc", {"simulation.t_end_s=100"});
+  CHECK(first_change(smc)["reached_s"].get<double>() < 6);
+  CHECK(first_change(smc)["peak_speed_m_s"].get<double>() > 20);
+  CHECK(smc.metrics["relay_switches_per_s"].get<double>() > 50);
+  CHECK(smc.metrics["disturbance_error_rms_worst_m"].get<double>() > lqr_rms);
+}
+
+TEST_CASE("rest length = setpoint: force ~ 0 at equilibrium; rest length 0: force ~ k d") {
+  const auto free = run("ch4_formation_lqr", {"disturbance.enabled=false", "simulation.t_end_s=100"});
+  const auto F = free.result.table.column("link1_force_n");
+  CHECK(std::abs(F.back()) < 1e-3);
+  const auto zero = run("ch4_formation_lqr", {"disturbance.enabled=false", "simulation.t_end_s=100",
+                                              "formation.rest_length=\"zero\""});
+  CHECK(zero.result.table.column("link1_force_n").back() == Approx(26).margin(0.05));
+}
+
+TEST_CASE("eq. 4.1: each follower sits at d (cos(theta + psi), sin(theta + psi)) from its reference") {
+  const auto r = run("ch4_formation_lqr", {"simulation.t_end_s=150"});
+  const auto& table = r.result.table;
+  const double theta[3] = {135, 225, 315};
+  for (std::size_t row = 0; row < table.rows(); row += 97) {
+    const double psi = tfc::deg2rad(table.at(row, table.column_index("psi_deg")));
+    for (int j = 1; j <= 3; ++j) {
+      const auto col = [&](const std::string& n) { return table.at(row, table.column_index(n)); };
+      const double d = col("link" + std::to_string(j) + "_d_m");
+      const double a = tfc::deg2rad(theta[j - 1]) + psi;
+      const std::string from = "uv" + std::to_string(j), to = "uv" + std::to_string(j + 1);
+      CHECK(col(to + "_x_m") - col(from + "_x_m") == Approx(d * std::cos(a)).margin(1e-9));
+      CHECK(col(to + "_y_m") - col(from + "_y_m") == Approx(d * std::sin(a)).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("vehicle loss: the chain re-forms, holds its setpoints, no position jumps; re-join") {
+  const auto r = run("ch4_dropout");
+  const auto& table = r.result.table;
+  const auto t = table.column("t");
+  const auto at = [&](double time) { return std::size_t(std::lround(time / 0.1)); };
+  // No vehicle jumps: across each event the position moves only as far as its speed
+  // allows in one 0.1 s sample, and never faster than 20 m/s anywhere.
+  for (int i = 1; i <= 4; ++i) {
+    const auto x = table.column("uv" + std::to_string(i) + "_x_m"), y = table.column("uv" + std::to_string(i) + "_y_m");
+    const auto step = [&](std::size_t k) { return std::hypot(x[k] - x[k - 1], y[k] - y[k - 1]); };
+    double worst = 0;
+    for (std::size_t k = 1; k < t.size(); ++k) worst = std::max(worst, step(k));
+    INFO("UV" << i);
+    CHECK(worst < 2.0);
+    for (double event : {250.0, 350.0}) {
+      CHECK(step(at(event)) < 0.3);
+      CHECK(step(at(event) + 1) < 0.3);
+    }
+  }
+  const auto active = table.column("link1_active");
+  CHECK(active[at(249)] == 1);
+  CHECK(active[at(300)] == 0);
+  CHECK(active[at(360)] == 1);
+  // After the loss UV3 hangs on UV1 and holds the setpoint (26 m from 300 s on).
+  const auto d2 = table.column("link2_d_m");
+  CHECK(d2[at(349)] == Approx(26).margin(0.05));
+  // After re-joining, UV2 and UV3 hold the setpoint again (26 m from 500 s).
+  CHECK(table.column("link1_d_m")[at(599)] == Approx(26).margin(0.05));
+  CHECK(d2[at(599)] == Approx(26).margin(0.05));
+  const auto d3 = table.column("link3_d_m");
+  CHECK(d3[at(599)] == Approx(26).margin(0.05));
+}
+
+TEST_CASE("formation refuses bad configurations") {
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(scenarios + "ch4_formation_lqr.toml", {"formation.vehicles=1"}),
+                    tfc::ErrorCode::scenario, "key 'formation.vehicles': value 1 is out of range");
+  REQUIRE_TFC_ERROR(run("ch4_dropout", {"events=[{vehicle = 9, t_s = 1, action = \"fail\"}]"}),
+                    tfc::ErrorCode::scenario, "key 'events[0].vehicle': value 9 is out of range [2, 4]");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(scenarios + "ch4_formation_lqr.toml", {"controller.Q=[1, 2]"}),
+                    tfc::ErrorCode::scenario, "key 'controller.Q': needs 3 diagonal weights");
+}
+
+TEST_CASE("scaling: any number of vehicles, banded Jacobian") {
+  const auto r = run("ch4_scaling", {"formation.vehicles=40", "simulation.t_end_s=99"});
+  CHECK(r.formation->links() == 39);
+  CHECK(r.result.table.column("link39_d_m").back() == Approx(26).margin(0.05));
+}
