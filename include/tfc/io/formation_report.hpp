@@ -79,13 +79,8 @@ inline nlohmann::json formation_metrics(const Formation& formation, const sim::S
 inline nlohmann::json run_formation_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
   Formation formation(scenario.formation);
   const auto result = sim::simulate(formation, scenario.simulation);
-  nlohmann::json summary{{"scenario", scenario.name},
-                         {"description", scenario.description},
-                         {"kind", scenario.kind},
-                         {"vehicles", scenario.formation.vehicles},
-                         {"parameters", to_json(scenario.source)},
-                         {"metrics", formation_metrics(formation, result, scenario.simulation.t_end)},
-                         {"solver", solver_json(result.stats)}};
+  auto summary = summary_of(scenario, formation_metrics(formation, result, scenario.simulation.t_end), result.stats);
+  summary["vehicles"] = scenario.formation.vehicles;
   OutputSet out(dir);
   write_csv(result.table, out.stage("timeseries.csv"));
   write_summary(summary, out);

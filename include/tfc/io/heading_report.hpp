@@ -62,12 +62,7 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
 inline nlohmann::json run_heading_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
   HeadingAutopilot system(scenario.heading);
   const auto result = sim::simulate(system, scenario.simulation);
-  nlohmann::json summary{{"scenario", scenario.name},
-                         {"description", scenario.description},
-                         {"kind", scenario.kind},
-                         {"parameters", to_json(scenario.source)},
-                         {"metrics", heading_metrics(system, result, scenario.simulation.t_end)},
-                         {"solver", solver_json(result.stats)}};
+  const auto summary = summary_of(scenario, heading_metrics(system, result, scenario.simulation.t_end), result.stats);
   OutputSet out(dir);
   write_csv(result.table, out.stage("timeseries.csv"));
   write_summary(summary, out);

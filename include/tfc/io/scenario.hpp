@@ -53,6 +53,14 @@ inline void read_ship(TableReader t, HeadingAutopilotConfig& c, double default_r
   t.finish();
 }
 
+inline void read_pid(TableReader& t, Pid& pid) {
+  pid.P = t.number("P", std::nullopt);
+  pid.I = t.number("I", 0.0);
+  pid.D = t.number("D", 0.0);
+  pid.N = t.number("N", 100.0, 1e-9, 1e9);
+  pid.anti_windup = t.boolean("anti_windup", false);
+}
+
 inline void read_controller(TableReader t, HeadingAutopilotConfig& c) {
   const auto type = t.string("type", std::nullopt, {"smc", "pid", "lqr"});
   if (type == "smc") {
@@ -62,11 +70,7 @@ inline void read_controller(TableReader t, HeadingAutopilotConfig& c) {
     c.hysteresis = deg2rad(t.number("hysteresis_deg", 0.1, 0.0, 1e3));
   } else if (type == "pid") {
     c.controller = HeadingController::pid;
-    c.pid.P = t.number("P", std::nullopt);
-    c.pid.I = t.number("I", 0.0);
-    c.pid.D = t.number("D", 0.0);
-    c.pid.N = t.number("N", 100.0, 1e-9, 1e9);
-    c.pid.anti_windup = t.boolean("anti_windup", false);
+    read_pid(t, c.pid);
   } else {
     c.controller = HeadingController::lqr;
     const auto q = t.numbers("Q", std::nullopt, 0.0);
@@ -136,11 +140,7 @@ inline void read_link_controller(TableReader t, LinkControllerConfig& c) {
     c.lqr_r = t.number("R", std::nullopt, 1e-300);
   } else if (type == "pid") {
     c.type = LinkController::pid;
-    c.pid.P = t.number("P", std::nullopt);
-    c.pid.I = t.number("I", 0.0);
-    c.pid.D = t.number("D", 0.0);
-    c.pid.N = t.number("N", 100.0, 1e-9, 1e9);
-    c.pid.anti_windup = t.boolean("anti_windup", false);
+    read_pid(t, c.pid);
   } else {
     c.type = LinkController::smc;
     c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);

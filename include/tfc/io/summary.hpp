@@ -38,6 +38,14 @@ inline nlohmann::json solver_json(const sim::SimulationStats& s) {
           {"wall_time_s", s.wall_time_s}};
 }
 
+/// The fields every summary.json starts with; kind-specific fields are added after.
+template <typename ScenarioT>
+nlohmann::json summary_of(const ScenarioT& scenario, nlohmann::json metrics, const sim::SimulationStats& stats) {
+  return {{"scenario", scenario.name},         {"description", scenario.description},
+          {"kind", scenario.kind},             {"parameters", to_json(scenario.source)},
+          {"metrics", std::move(metrics)},     {"solver", solver_json(stats)}};
+}
+
 /// Writes the summary as DIR/summary.json through the output set.
 inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
   std::ofstream json(out.stage("summary.json"));
