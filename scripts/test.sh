@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 build=${BUILD_DIR:-build}
-args=(-DTFC_WERROR="$([ "${CI:-}" = true ] && echo ON || echo OFF)")
+args=(-DTFC_BUILD_TESTS=ON -DTFC_BUILD_BENCHMARKS=ON
+      -DTFC_WERROR="$([ "${CI:-}" = true ] && echo ON || echo OFF)")
 if [ -n "${TFC_SANITIZE:-}" ]; then
   # Sanitizers want frame pointers and little inlining; -O1 keeps the tests quick.
   args+=(-DTFC_SANITIZE="$TFC_SANITIZE" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1)
