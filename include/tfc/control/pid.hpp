@@ -5,6 +5,7 @@
 /// with z' = N (e - z); the filtered derivative is N (e - z).
 
 #include <algorithm>
+#include <cmath>
 
 namespace tfc {
 
@@ -30,6 +31,18 @@ struct Pid {
     const bool winding = anti_windup && limit > 0 && std::abs(u) > limit && u * e > 0;
     dx[0] = winding ? 0.0 : e;
     dx[1] = N * (e - x[1]);
+  }
+
+  /// Sampled-data use (a program running every dt): returns the output for error e,
+  /// then advances the states over dt — the integral by forward Euler, the derivative
+  /// filter exactly, so that any N dt is stable.
+  double sample(double e, double* x, double dt) const {
+    const double u = output(e, x);
+    double dx[states];
+    derivatives(e, x, dx);
+    x[0] += dt * dx[0];
+    x[1] += (1 - std::exp(-N * dt)) * (e - x[1]);
+    return u;
   }
 };
 
