@@ -22,6 +22,7 @@ tfc_add_test(test_models test_models.cpp)
 tfc_add_test(test_sim test_sim.cpp)
 tfc_add_test(test_scenarios test_scenarios.cpp LIBS tfc::io)
 tfc_add_test(test_formation test_formation.cpp LIBS tfc::io)
+tfc_add_test(test_nxt test_nxt.cpp LIBS tfc::io)
 
 # The command-line program: help, version, listing, a plotted run, a refused file.
 add_test(NAME formation_sim_help COMMAND formation_sim --help)
@@ -31,6 +32,8 @@ add_test(NAME formation_sim_list COMMAND formation_sim --list)
 set_tests_properties(formation_sim_list PROPERTIES PASS_REGULAR_EXPRESSION "ch3_heading_smc.toml  Ch. 3 heading")
 add_test(NAME formation_sim_plot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_waypoint_lqr.toml
   --out ${CMAKE_CURRENT_BINARY_DIR}/plot_run --plot)
+add_test(NAME formation_sim_nxt_plot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch5_nxt_pid_hold.toml
+  --out ${CMAKE_CURRENT_BINARY_DIR}/nxt_plot_run --plot)
 add_test(NAME formation_sim_refuses_bad_set COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_lqr.toml
   --set ship.rudder_limit_deg=400 --out ${CMAKE_CURRENT_BINARY_DIR}/refused_run)
 set_tests_properties(formation_sim_refuses_bad_set PROPERTIES WILL_FAIL ON)

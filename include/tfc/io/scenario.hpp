@@ -237,6 +237,7 @@ inline void read_nxt_controller(TableReader t, nxt::FollowerProgramConfig& f) {
   const auto type = t.string("type", std::nullopt, {"lqr", "pid"});
   if (type == "lqr") {
     f.law = nxt::LinkLaw::lqr;
+    if (t.has("Q") && t.has("K")) t.fail("K", t.raw("K"), "give either K or Q and R, not both");
     if (t.has("Q")) {  // design it, or take the program's gains as the dissertation gives them
       const auto q = t.numbers("Q", std::nullopt, 0.0);
       if (q.size() != 3) t.fail("Q", nullptr, "needs 3 diagonal weights over [xi, d, d']");

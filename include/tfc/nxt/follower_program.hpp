@@ -71,16 +71,11 @@ class FollowerProgram {
   }
   const FollowerProgramConfig& config() const { return c_; }
 
-  /// Called once when the program starts: the servo integrator starts where the force
-  /// is zero (bumpless), the setpoint filter at the setpoint.
+  /// Called when the program starts: the setpoint filter starts at the setpoint and
+  /// the formation loop at rest (see engage).
   void start(const FollowerInputs& in) {
     reference_ = in.setpoint;
-    const double d = in.distance_cm / 100.0;
-    smd_[0] = d;
-    smd_[1] = 0;
-    xi_ = c_.lqr.Ki != 0 ? -(c_.lqr.Kx(0) * d) / c_.lqr.Ki : 0;
-    pid_[0] = 0;
-    pid_[1] = in.setpoint - d;  // no derivative kick at the start
+    engage(in.distance_cm / 100.0);
     started_ = true;
   }
   bool started() const { return started_; }
@@ -91,9 +86,11 @@ class FollowerProgram {
     reference_ = c_.setpoint_time_constant > 0
                      ? reference_ + (1 - std::exp(-dt / c_.setpoint_time_constant)) * (in.setpoint - reference_)
                      : in.setpoint;
+    const FollowerMode previous = mode_;
     mode_ = in.distance_cm < c_.halt_below_cm    ? FollowerMode::halted
             : in.distance_cm > c_.stop_beyond_cm ? FollowerMode::holding
                                                   : FollowerMode::running;
+    if (mode_ == FollowerMode::running && previous != FollowerMode::running) engage(in.distance_cm / 100.0);
     FollowerCommands out;
     if (mode_ == FollowerMode::halted) {
       limiter_.output = 0;
@@ -111,8 +108,7 @@ class FollowerProgram {
       limiter_.update(c_.speed_gain * smd_[1], dt);
       limiter_.output = saturate(limiter_.output, c_.power_limit);
     } else {
-      // Out of range: stop driving (the virtual link rests), keep the loop's memory.
-      smd_[1] = 0;
+      smd_[1] = 0;  // out of range: stop driving, keep tracking the light
       limiter_.output = 0;
     }
     out.speed = limiter_.output;
@@ -128,10 +124,21 @@ class FollowerProgram {
   double smd_speed() const { return smd_[1]; }
 
  private:
+  /// Starts the formation loop at distance d with zero force and the SMD at rest, so
+  /// that neither the program's start nor a return into range kicks the follower.
+  void engage(double d) {
+    const double e = reference_ - d;
+    smd_[0] = d;
+    smd_[1] = 0;
+    xi_ = -(c_.lqr.Kx(0) * d) / c_.lqr.Ki;
+    pid_[1] = e;  // no derivative kick
+    pid_[0] = c_.pid.I != 0 ? -c_.pid.P * e / c_.pid.I : 0.0;
+  }
+
   FollowerProgramConfig c_;
   RateLimiter limiter_;
   bool started_ = false;
-  FollowerMode mode_ = FollowerMode::running;
+  FollowerMode mode_ = FollowerMode::running;  ///< engage() ran in start()
   double reference_ = 0, xi_ = 0;
   double smd_[2] = {0, 0};  ///< SMD [elongation, speed]
   double pid_[2] = {0, 0}, head_pid_[2] = {0, 0};
