@@ -169,9 +169,7 @@ TEST_CASE("ch5 step 0.4 -> 0.3 m, PID: settles, but overshoots (the dissertation
 }
 
 TEST_CASE("ch5 safety: beyond 100 cm the follower stops and keeps tracking, and resumes in range") {
-  // The leader runs away at 100 % (the follower is held to 60 %), then backs up at 30 %.
-  const auto r = run("ch5_nxt_lqr_hold", {"leader.power_times_s=[0, 40, 46, 60]", "leader.power_pct=[0, 100, -30, 0]",
-                                          "simulation.t_end_s=100"});
+  const auto r = run("ch5_nxt_out_of_range");
   const auto t = r.column("t"), mode = r.column("follower_mode"), speed = r.column("follower_power_pct"),
              meas = r.column("distance_meas_m"), head = r.column("head_power_pct");
   double held_from = -1, resumed_at = -1, head_activity = 0;

@@ -78,13 +78,10 @@ inline nlohmann::json formation_metrics(const Formation& formation, const sim::S
 
 inline nlohmann::json run_formation_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
   Formation formation(scenario.formation);
-  const auto result = sim::simulate(formation, scenario.simulation);
-  auto summary = summary_of(scenario, formation_metrics(formation, result, scenario.simulation.t_end), result.stats);
-  summary["vehicles"] = scenario.formation.vehicles;
-  OutputSet out(dir);
-  write_csv(result.table, out.stage("timeseries.csv"));
-  write_summary(summary, out);
-  if (plot) {
+  const auto metrics = [&](const sim::SimulationResult& r) {
+    return formation_metrics(formation, r, scenario.simulation.t_end);
+  };
+  const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
     const int shown = std::min(formation.links(), 8);  // figures stay readable for large m
     std::vector<std::pair<std::string, std::string>> xy;
     std::vector<std::string> titles;
@@ -94,7 +91,7 @@ inline nlohmann::json run_formation_scenario(const Scenario& scenario, const std
     }
     std::vector<std::pair<double, double>> marks;
     for (const auto& p : scenario.formation.leader.route.waypoints) marks.emplace_back(p.x, p.y);
-    plot_trajectories(result.table, xy, titles, marks, scenario.name, out.stage("trajectories.png"));
+    plot_trajectories(table, xy, titles, marks, scenario.name, out.stage("trajectories.png"));
     Panel distance{"distance [m]", {}}, speed{"speed [m/s]", {}}, force{"force [N]", {}};
     for (int j = 1; j <= shown; ++j) {
       const std::string p = "link" + std::to_string(j);
@@ -103,12 +100,11 @@ inline nlohmann::json run_formation_scenario(const Scenario& scenario, const std
       force.curves.push_back({p + "_force_n", "F" + std::to_string(j)});
     }
     distance.curves.push_back({"link1_setpoint_m", "setpoint"});
-    plot_panels(result.table, {distance, speed}, scenario.name, out.stage("distance_speed.png"));
-    plot_panels(result.table, {force, {"disturbance [N]", {{"link1_dist_n", "w"}}}}, scenario.name,
+    plot_panels(table, {distance, speed}, scenario.name, out.stage("distance_speed.png"));
+    plot_panels(table, {force, {"disturbance [N]", {{"link1_dist_n", "w"}}}}, scenario.name,
                 out.stage("force.png"));
-  }
-  out.commit();
-  return summary;
+  };
+  return simulate_and_write(scenario, formation, dir, plot, metrics, draw, {{"vehicles", scenario.formation.vehicles}});
 }
 
 }  // namespace tfc::io

@@ -61,25 +61,22 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
 /// All files appear together or not at all. Returns the summary.
 inline nlohmann::json run_heading_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
   HeadingAutopilot system(scenario.heading);
-  const auto result = sim::simulate(system, scenario.simulation);
-  const auto summary = summary_of(scenario, heading_metrics(system, result, scenario.simulation.t_end), result.stats);
-  OutputSet out(dir);
-  write_csv(result.table, out.stage("timeseries.csv"));
-  write_summary(summary, out);
-  if (plot) {
+  const auto metrics = [&](const sim::SimulationResult& r) {
+    return heading_metrics(system, r, scenario.simulation.t_end);
+  };
+  const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
     const std::string title = scenario.name;
     std::vector<Panel> panels{{"heading [deg]", {{"psi_deg", "psi"}, {"psi_ref_deg", "psi ref"}}},
                               {"rudder [deg]", {{"delta_deg", "delta"}}},
                               {"yaw rate [deg/s]", {{"r_deg_s", "r"}}}};
-    plot_panels(result.table, panels, title, out.stage("heading.png"));
+    plot_panels(table, panels, title, out.stage("heading.png"));
     if (scenario.heading.route) {
       std::vector<std::pair<double, double>> marks;
       for (const auto& p : scenario.heading.route->waypoints) marks.emplace_back(p.x, p.y);
-      plot_trajectories(result.table, {{"x_m", "y_m"}}, {"ship"}, marks, title, out.stage("trajectory.png"));
+      plot_trajectories(table, {{"x_m", "y_m"}}, {"ship"}, marks, title, out.stage("trajectory.png"));
     }
-  }
-  out.commit();
-  return summary;
+  };
+  return simulate_and_write(scenario, system, dir, plot, metrics, draw);
 }
 
 }  // namespace tfc::io

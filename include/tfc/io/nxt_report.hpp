@@ -101,25 +101,19 @@ inline nlohmann::json nxt_metrics(const nxt::NxtExperiment& experiment, const si
 
 inline nlohmann::json run_nxt_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
   nxt::NxtExperiment experiment(scenario.nxt);
-  const auto result = sim::simulate(experiment, scenario.simulation);
-  auto summary = summary_of(scenario, nxt_metrics(experiment, result, scenario.simulation.t_end), result.stats);
-  summary["seed"] = scenario.nxt.seed;
-  OutputSet out(dir);
-  write_csv(result.table, out.stage("timeseries.csv"));
-  write_summary(summary, out);
-  if (plot) {
-    plot_panels(result.table,
+  const auto metrics = [&](const sim::SimulationResult& r) { return nxt_metrics(experiment, r, scenario.simulation.t_end); };
+  const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
+    plot_panels(table,
                 {{"distance [m]", {{"distance_true_m", "distance"}, {"distance_meas_m", "measured"}, {"distance_ref_m", "reference"}}},
                  {"error [m]", {{"error_m", "formation error"}}},
                  {"speed [%]", {{"follower_power_pct", "follower"}, {"leader_power_pct", "leader"}}},
                  {"force", {{"force", "F"}}},
                  {"wheel power difference [%]", {{"wheel_diff_pct", "left - right"}}}},
                 scenario.name, out.stage("nxt.png"));
-    plot_trajectories(result.table, {{"leader_x_m", "leader_y_m"}, {"follower_x_m", "follower_y_m"}},
-                      {"leader", "follower"}, {}, scenario.name, out.stage("paths.png"));
-  }
-  out.commit();
-  return summary;
+    plot_trajectories(table, {{"leader_x_m", "leader_y_m"}, {"follower_x_m", "follower_y_m"}}, {"leader", "follower"}, {},
+                      scenario.name, out.stage("paths.png"));
+  };
+  return simulate_and_write(scenario, experiment, dir, plot, metrics, draw, {{"seed", scenario.nxt.seed}});
 }
 
 }  // namespace tfc::io

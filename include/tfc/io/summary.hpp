@@ -53,4 +53,21 @@ inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
   if (!json) throw Error(ErrorCode::invalid_argument, "cannot write summary.json in " + out.dir().string());
 }
 
+/// Simulates `system` for the scenario and writes DIR/timeseries.csv, DIR/summary.json
+/// and, if `plot`, the figures `draw(table, out)` stages; every file appears together or
+/// none does. `metrics(result)` gives the kind's metrics, `extra` more top-level fields.
+template <typename ScenarioT, typename Metrics, typename Draw>
+nlohmann::json simulate_and_write(const ScenarioT& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
+                                  bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
+  const auto result = sim::simulate(system, scenario.simulation);
+  auto summary = summary_of(scenario, metrics(result), result.stats);
+  summary.update(extra);
+  OutputSet out(dir);
+  write_csv(result.table, out.stage("timeseries.csv"));
+  write_summary(summary, out);
+  if (plot) draw(result.table, out);
+  out.commit();
+  return summary;
+}
+
 }  // namespace tfc::io
