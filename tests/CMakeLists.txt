@@ -23,6 +23,7 @@ tfc_add_test(test_sim test_sim.cpp)
 tfc_add_test(test_scenarios test_scenarios.cpp LIBS tfc::io)
 tfc_add_test(test_formation test_formation.cpp LIBS tfc::io)
 tfc_add_test(test_nxt test_nxt.cpp LIBS tfc::io)
+tfc_add_test(test_mariner test_mariner.cpp LIBS tfc::io)
 
 # The command-line program: help, version, listing, a plotted run, a refused file.
 add_test(NAME formation_sim_help COMMAND formation_sim --help)

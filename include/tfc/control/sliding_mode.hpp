@@ -3,7 +3,11 @@
 /// Sliding-mode control (dissertation eq. 3.14, 4.6; SPEC section 2): the surface
 /// S = lambda e + beta e' with e = y* - y and e' = y*' - y' (the dissertation's
 /// "+beta z2" drops this minus sign, which would make the loop unstable), driving a
-/// relay with hysteresis.
+/// relay with hysteresis — or, without chattering (beyond the dissertation, its
+/// chapter 6), a boundary layer or the super-twisting algorithm.
+
+#include <algorithm>
+#include <cmath>
 
 namespace tfc {
 
@@ -32,6 +36,30 @@ struct HysteresisRelay {
   int toggle() {
     sign = -sign;
     return 1;
+  }
+};
+
+/// Boundary-layer SMC: the relay's sign replaced by a saturation, u = U sat(S / phi).
+/// Continuous: no switching, at the price of a residual |S| <= phi under disturbance.
+struct BoundaryLayer {
+  double amplitude = 1, width = 1;  ///< U, and phi in S units
+  double output(double S) const { return amplitude * std::clamp(S / width, -1.0, 1.0); }
+};
+
+/// Super-twisting (second-order sliding mode; Levant 1993): u = k1 sqrt|S| sign S + w,
+/// w' = k2 sign S. The discontinuity acts on w' only, so u is continuous. The sign of
+/// S is a relay with hysteresis (located switches, as for the first-order SMC); w is
+/// held within +-limit (no integrator windup against a saturated actuator).
+struct SuperTwisting {
+  double k1 = 1, k2 = 1, limit = 1;
+  static constexpr int states = 1;  ///< w
+  double output(double S, double w) const {
+    return std::clamp(k1 * std::sqrt(std::abs(S)) * (S > 0 ? 1.0 : S < 0 ? -1.0 : 0.0) + w, -limit, limit);
+  }
+  /// w' for the relay's current sign.
+  double derivative(int sign, double w) const {
+    const double rate = k2 * sign;
+    return (w >= limit && rate > 0) || (w <= -limit && rate < 0) ? 0.0 : rate;
   }
 };
 

@@ -11,6 +11,9 @@
 
 namespace tfc::io {
 
+/// Seconds at the end of each setpoint window over which the steady-state error is taken.
+constexpr double steady_window_s = 20;
+
 /// Metrics of a heading/waypoint run, as written to summary.json.
 inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim::SimulationResult& result,
                                       double t_end) {
@@ -23,6 +26,28 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
   m["max_abs_rudder_deg"] = max_rudder;
   m["rudder_limit_deg"] = rad2deg(c.rudder_limit);
   m["relay_switches"] = c.controller == HeadingController::smc ? result.stats.switches : 0;
+  // Rudder activity. A relay command changes only by its located switches (2 U each),
+  // which samples would miss; a continuous command's variation is taken from the samples.
+  const auto sampled_variation = [](const std::vector<double>& y) {
+    double tv = 0;
+    for (std::size_t i = 1; i < y.size(); ++i) tv += std::abs(y[i] - y[i - 1]);
+    return tv;
+  };
+  const double command_tv = c.controller == HeadingController::smc && c.smc_variant == SmcVariant::relay
+                                ? 2 * rad2deg(c.rudder_limit) * double(result.stats.switches)
+                                : sampled_variation(delta);
+  m["rudder_command_total_variation_deg"] = command_tv;
+  if (c.model == ShipModel::mariner) {
+    const auto rudder = table.column("rudder_deg"), speed = table.column("speed_m_s");
+    m["rudder_total_variation_deg"] = sampled_variation(rudder);  // the servo is rate limited: continuous
+    double max_actual = 0, min_speed = speed.front();
+    for (double d : rudder) max_actual = std::max(max_actual, std::abs(d));
+    for (double v : speed) min_speed = std::min(min_speed, v);
+    m["max_abs_rudder_actual_deg"] = max_actual;
+    m["min_speed_m_s"] = min_speed;
+  } else {
+    m["rudder_total_variation_deg"] = command_tv;
+  }
   if (c.setpoints) {
     nlohmann::json steps = nlohmann::json::array();
     const auto& times = c.setpoints->times();
@@ -30,7 +55,12 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
     for (std::size_t k = 1; k < times.size(); ++k) {
       const double window_end = k + 1 < times.size() ? times[k + 1] : t_end;
       const auto s = sim::step_metrics(t, psi, times[k], window_end, rad2deg(values[k - 1]), rad2deg(values[k]));
+      double residual = 0;  // the largest error in the window's last steady_window_s
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (t[i] >= window_end - steady_window_s && t[i] < window_end)
+          residual = std::max(residual, std::abs(psi[i] - rad2deg(values[k])));
       steps.push_back({{"t_step_s", times[k]},
+                       {"steady_state_error_deg", residual},
                        {"from_deg", s.from},
                        {"to_deg", s.to},
                        {"settling_time_s", optional_number(s.settling_time)},
@@ -69,6 +99,7 @@ inline nlohmann::json run_heading_scenario(const Scenario& scenario, const std::
     std::vector<Panel> panels{{"heading [deg]", {{"psi_deg", "psi"}, {"psi_ref_deg", "psi ref"}}},
                               {"rudder [deg]", {{"delta_deg", "delta"}}},
                               {"yaw rate [deg/s]", {{"r_deg_s", "r"}}}};
+    if (scenario.heading.model == ShipModel::mariner) panels[1].curves.push_back({"rudder_deg", "delta (servo)"});
     plot_panels(table, panels, title, out.stage("heading.png"));
     if (scenario.heading.route) {
       std::vector<std::pair<double, double>> marks;

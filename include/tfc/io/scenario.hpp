@@ -43,8 +43,10 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
 }
 
 inline void read_ship(TableReader t, HeadingAutopilotConfig& c, double default_rudder_deg) {
-  const auto model = t.string("model", "nomoto1", {"nomoto1", "nomoto2"});
-  c.model = model == "nomoto1" ? ShipModel::nomoto_first_order : ShipModel::nomoto_second_order;
+  const auto model = t.string("model", "nomoto1", {"nomoto1", "nomoto2", "mariner"});
+  c.model = model == "nomoto1"   ? ShipModel::nomoto_first_order
+            : model == "nomoto2" ? ShipModel::nomoto_second_order
+                                 : ShipModel::mariner;
   const double K = t.number("K", 0.185, 1e-9, 1e3);
   const double T1 = t.number("T1", 118.0, 1e-6, 1e6), T2 = t.number("T2", 7.8, 1e-6, 1e6);
   const double T3 = t.number("T3", 18.5, 0.0, 1e6);
@@ -52,6 +54,12 @@ inline void read_ship(TableReader t, HeadingAutopilotConfig& c, double default_r
   c.second_order = {K, T1, T2, T3};
   if (!(T1 + T2 - T3 > 0)) t.fail("T3", nullptr, "T1 + T2 - T3 must be positive");
   c.rudder_limit = deg2rad(t.number("rudder_limit_deg", default_rudder_deg, 1e-3, 90));
+  if (c.model == ShipModel::mariner) {  // the nonlinear ship; K .. T3 above are its Nomoto design model
+    c.mariner.constant_terms = t.boolean("constant_terms", true);
+    c.mariner.rudder_limit = deg2rad(t.number("servo_limit_deg", 40.0, 1e-3, 90));
+    c.mariner.rudder_rate_limit = deg2rad(t.number("servo_rate_limit_deg_s", 5.0, 1e-3, 1e3));
+    c.mariner.rudder_time_constant = t.number("servo_time_constant_s", 1.0, 1e-3, 100);
+  }
   t.finish();
 }
 
@@ -69,7 +77,18 @@ inline void read_controller(TableReader t, HeadingAutopilotConfig& c) {
     c.controller = HeadingController::smc;
     c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);
     c.surface.beta = t.number("beta", std::nullopt, 1e-12, 1e9);
-    c.hysteresis = deg2rad(t.number("hysteresis_deg", 0.1, 0.0, 1e3));
+    const auto variant = t.string("variant", "relay", {"relay", "boundary_layer", "super_twisting"});
+    c.smc_variant = variant == "relay"            ? SmcVariant::relay
+                    : variant == "boundary_layer" ? SmcVariant::boundary_layer
+                                                  : SmcVariant::super_twisting;
+    if (c.smc_variant == SmcVariant::boundary_layer)
+      c.boundary_layer = deg2rad(t.number("layer_deg", 1.0, 1e-9, 1e6));
+    else
+      c.hysteresis = deg2rad(t.number("hysteresis_deg", 0.1, 0.0, 1e3));
+    if (c.smc_variant == SmcVariant::super_twisting) {
+      c.twisting_k1 = t.number("k1", std::nullopt, 0.0, 1e6);
+      c.twisting_k2 = t.number("k2", std::nullopt, 0.0, 1e6);
+    }
   } else if (type == "pid") {
     c.controller = HeadingController::pid;
     read_pid(t, c.pid);
@@ -78,7 +97,7 @@ inline void read_controller(TableReader t, HeadingAutopilotConfig& c) {
     const auto q = t.numbers("Q", std::nullopt, 0.0);
     c.lqr_q = Eigen::Map<const Eigen::VectorXd>(q.data(), Eigen::Index(q.size()));
     c.lqr_r = t.number("R", std::nullopt, 1e-300);
-    const int need = c.model == ShipModel::nomoto_first_order ? 3 : 4;
+    const int need = c.model == ShipModel::nomoto_second_order ? 4 : 3;  // the Mariner's design model is first order
     if (int(q.size()) != need)
       t.fail("Q", nullptr, detail::concat("needs ", need, " diagonal weights over [xi; plant states], got ", q.size()));
   }

@@ -1,8 +1,11 @@
 #pragma once
 /// \file
-/// Chapter 3 as one hybrid system: a Nomoto ship (first or second order) steered
-/// by a sliding-mode, PID or LQR servo autopilot, either to a heading setpoint
-/// sequence (section 3.1) or along waypoints with planar kinematics (section 3.2).
+/// Chapter 3 as one hybrid system: a Nomoto ship (first or second order) or the
+/// nonlinear Mariner steered by a sliding-mode, PID or LQR servo autopilot, either to a
+/// heading setpoint sequence (section 3.1) or along waypoints (section 3.2; planar
+/// kinematics at constant speed for the Nomoto ships, the Mariner's own otherwise).
+/// On the Mariner the LQR servo is designed on the first-order Nomoto model, as in
+/// chapter 3: the nonlinear ship tests whether those designs transfer.
 /// The relay's switching and waypoint acceptance are located as roots; setpoint
 /// steps are scheduled events.
 
@@ -18,22 +21,29 @@
 #include "tfc/control/sliding_mode.hpp"
 #include "tfc/guidance/waypoints.hpp"
 #include "tfc/models/kinematics.hpp"
+#include "tfc/models/mariner.hpp"
 #include "tfc/models/nomoto.hpp"
 #include "tfc/sim/hybrid_system.hpp"
 
 namespace tfc {
 
-enum class ShipModel { nomoto_first_order, nomoto_second_order };
+enum class ShipModel { nomoto_first_order, nomoto_second_order, mariner };
 enum class HeadingController { smc, pid, lqr };
+/// How the sliding-mode controller acts on S: the dissertation's relay, or without chattering.
+enum class SmcVariant { relay, boundary_layer, super_twisting };
 
 struct HeadingAutopilotConfig {
   ShipModel model = ShipModel::nomoto_first_order;
   NomotoFirstOrder first_order = NomotoFirstOrder::mariner();
   NomotoSecondOrder second_order = NomotoSecondOrder::mariner();
+  MarinerNonlinear mariner;
   HeadingController controller = HeadingController::lqr;
   double rudder_limit = deg2rad(45);  ///< [rad]
   SlidingSurface surface{7, 100};
   double hysteresis = deg2rad(0.1);   ///< on S, in rad units (0.1 in degree units)
+  SmcVariant smc_variant = SmcVariant::relay;
+  double boundary_layer = deg2rad(1);  ///< phi on S, rad units
+  double twisting_k1 = 1, twisting_k2 = 0.01;  ///< super-twisting gains (rudder rad per sqrt(S), per s)
   Pid pid{1.1, 0, 35, 6.9};
   Eigen::VectorXd lqr_q = Eigen::Vector3d(3, 1000, 0.1);  ///< diag over [xi; plant states]
   double lqr_r = 100;
@@ -45,24 +55,27 @@ struct HeadingAutopilotConfig {
 class HeadingAutopilot final : public sim::HybridSystem {
  public:
   explicit HeadingAutopilot(HeadingAutopilotConfig config) : c_(std::move(config)) {
-    plant_states_ = c_.model == ShipModel::nomoto_first_order ? 2 : 3;
+    plant_states_ = c_.model == ShipModel::nomoto_first_order    ? NomotoFirstOrder::states
+                    : c_.model == ShipModel::nomoto_second_order ? NomotoSecondOrder::states
+                                                                 : MarinerNonlinear::states;
     if (!c_.route && !c_.setpoints)
       throw InputError(ErrorCode::invalid_argument, "heading autopilot: give setpoints or a route");
     if (c_.route && c_.route->waypoints.empty())
       throw InputError(ErrorCode::invalid_argument, "heading autopilot: the route has no waypoints");
-    position_ = plant_states_;
-    controller_ = position_ + (c_.route ? 2 : 0);
+    const bool own_kinematics = c_.model == ShipModel::mariner;
+    position_ = own_kinematics ? MarinerNonlinear::x : plant_states_;
+    controller_ = plant_states_ + (c_.route && !own_kinematics ? 2 : 0);
     if (c_.controller == HeadingController::lqr) {
-      const Eigen::MatrixXd A = c_.model == ShipModel::nomoto_first_order ? Eigen::MatrixXd(c_.first_order.A())
-                                                                          : Eigen::MatrixXd(c_.second_order.A());
-      const Eigen::MatrixXd B = c_.model == ShipModel::nomoto_first_order ? Eigen::MatrixXd(c_.first_order.B())
-                                                                          : Eigen::MatrixXd(c_.second_order.B());
-      Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, plant_states_);
+      const bool second = c_.model == ShipModel::nomoto_second_order;  // else designed on the first-order model
+      const Eigen::MatrixXd A = second ? Eigen::MatrixXd(c_.second_order.A()) : Eigen::MatrixXd(c_.first_order.A());
+      const Eigen::MatrixXd B = second ? Eigen::MatrixXd(c_.second_order.B()) : Eigen::MatrixXd(c_.first_order.B());
+      const auto design_states = A.rows();
+      Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, design_states);
       C(0, 0) = 1;
-      if (c_.lqr_q.size() != plant_states_ + 1)
+      if (c_.lqr_q.size() != design_states + 1)
         throw InputError(ErrorCode::dimension_mismatch,
-                         detail::concat("heading autopilot: lqr Q needs ", plant_states_ + 1,
-                                        " diagonal entries ([xi; plant states]), got ", c_.lqr_q.size()));
+                         detail::concat("heading autopilot: lqr Q needs ", design_states + 1,
+                                        " diagonal entries ([xi; design model states]), got ", c_.lqr_q.size()));
       design_ = lqr_servo(A, B, C, Eigen::MatrixXd(c_.lqr_q.asDiagonal()),
                           Eigen::MatrixXd::Constant(1, 1, c_.lqr_r));
       law_ = LqrServoLaw::from(*design_);
@@ -80,7 +93,9 @@ class HeadingAutopilot final : public sim::HybridSystem {
   const std::vector<double>& waypoint_times() const { return guidance_.reached_times(); }
 
   std::size_t state_size() const override {
-    const int ctrl = c_.controller == HeadingController::pid ? 2 : c_.controller == HeadingController::lqr ? 1 : 0;
+    const int ctrl = c_.controller == HeadingController::pid   ? 2
+                     : c_.controller == HeadingController::lqr ? 1
+                                                               : (twisting() ? 1 : 0);
     return static_cast<std::size_t>(controller_ + ctrl);
   }
 
@@ -103,27 +118,30 @@ class HeadingAutopilot final : public sim::HybridSystem {
 
   void derivatives(double t, const double* x, double* dx) const override {
     const double delta = rudder(t, x);
-    if (c_.model == ShipModel::nomoto_first_order)
-      c_.first_order.derivatives(x, delta, dx);
-    else
-      c_.second_order.derivatives(x, delta, dx);
-    if (c_.route) PlanarKinematics{c_.route->speed}.derivatives(x[0], dx + position_);
+    switch (c_.model) {
+      case ShipModel::nomoto_first_order: c_.first_order.derivatives(x, delta, dx); break;
+      case ShipModel::nomoto_second_order: c_.second_order.derivatives(x, delta, dx); break;
+      case ShipModel::mariner: c_.mariner.derivatives(x, delta, dx); break;
+    }
+    if (c_.route && c_.model != ShipModel::mariner) PlanarKinematics{c_.route->speed}.derivatives(x[0], dx + position_);
     const double e = reference(t, x).error;
     if (c_.controller == HeadingController::pid)
       pid().derivatives(e, x + controller_, dx + controller_);
     else if (c_.controller == HeadingController::lqr)
       LqrServoLaw::derivatives(e, dx + controller_);
+    else if (twisting())
+      dx[controller_] = super_twisting().derivative(relay_.sign, x[controller_]);
   }
 
   int root_count() const override { return 2; }
   void roots(double t, const double* x, double* g) const override {
-    g[0] = c_.controller == HeadingController::smc ? relay_.switching_function(surface(t, x)) : 1.0;
+    g[0] = switching() ? relay_.switching_function(surface(t, x)) : 1.0;
     g[1] = c_.route ? guidance_.acceptance_function(x[position_], x[position_ + 1]) : 1.0;
   }
   int on_roots(double t, double* x, const int* crossed) override {
     int switches = 0;
     if (crossed[1] && c_.route) guidance_.advance(t, x[position_], x[position_ + 1], x[0]);
-    if (c_.controller == HeadingController::smc) {
+    if (switching()) {
       if (crossed[0]) switches += relay_.toggle();
       switches += settle_relay(t, x);  // a new waypoint may put S past the band at once
     }
@@ -134,11 +152,12 @@ class HeadingAutopilot final : public sim::HybridSystem {
     return c_.route ? sim::never : c_.setpoints->next_change(t);
   }
   int on_scheduled(double t, double* x) override {
-    return c_.controller == HeadingController::smc ? settle_relay(t, x) : 0;
+    return switching() ? settle_relay(t, x) : 0;
   }
 
   std::vector<std::string> output_names() const override {
     std::vector<std::string> names{"psi_deg", "psi_ref_deg", "error_deg", "delta_deg", "r_deg_s"};
+    if (c_.model == ShipModel::mariner) names.insert(names.end(), {"rudder_deg", "speed_m_s"});
     if (c_.route) names.insert(names.end(), {"x_m", "y_m", "wp_index"});
     if (c_.controller == HeadingController::smc) names.push_back("s_surface");
     return names;
@@ -150,6 +169,10 @@ class HeadingAutopilot final : public sim::HybridSystem {
     *out++ = rad2deg(ref.error);
     *out++ = rad2deg(rudder(t, x));
     *out++ = rad2deg(x[1]);
+    if (c_.model == ShipModel::mariner) {
+      *out++ = rad2deg(x[MarinerNonlinear::delta]);
+      *out++ = c_.mariner.speed(x);
+    }
     if (c_.route) {
       *out++ = x[position_];
       *out++ = x[position_ + 1];
@@ -161,7 +184,13 @@ class HeadingAutopilot final : public sim::HybridSystem {
   /// The rudder angle [rad] the autopilot commands at (t, x).
   double rudder(double t, const double* x) const {
     switch (c_.controller) {
-      case HeadingController::smc: return saturate(relay_.output(), c_.rudder_limit);
+      case HeadingController::smc:
+        switch (c_.smc_variant) {
+          case SmcVariant::relay: return saturate(relay_.output(), c_.rudder_limit);
+          case SmcVariant::boundary_layer: return BoundaryLayer{c_.rudder_limit, c_.boundary_layer}.output(surface(t, x));
+          case SmcVariant::super_twisting: return super_twisting().output(surface(t, x), x[controller_]);
+        }
+        return 0;
       case HeadingController::pid: return saturate(pid().output(reference(t, x).error, x + controller_), c_.rudder_limit);
       case HeadingController::lqr: return saturate(law_.output(x[controller_], x), c_.rudder_limit);
     }
@@ -179,6 +208,12 @@ class HeadingAutopilot final : public sim::HybridSystem {
     const auto ref = reference(t, x);
     return c_.surface(ref.error, ref.rate - x[1]);
   }
+  bool twisting() const {
+    return c_.controller == HeadingController::smc && c_.smc_variant == SmcVariant::super_twisting;
+  }
+  /// A relay whose switches are located: the dissertation's, or super-twisting's sign.
+  bool switching() const { return c_.controller == HeadingController::smc && c_.smc_variant != SmcVariant::boundary_layer; }
+  SuperTwisting super_twisting() const { return {c_.twisting_k1, c_.twisting_k2, c_.rudder_limit}; }
   Pid pid() const {
     Pid p = c_.pid;
     p.limit = c_.rudder_limit;

@@ -1,0 +1,140 @@
+// The nonlinear Mariner against the known behaviour of SPEC section 7, the chapter 3
+// designs on it, and the chattering-free sliding modes (boundary layer, super-twisting)
+// against the relay.
+#include <tfc/io/heading_report.hpp>
+
+#include "test_helpers.hpp"
+
+namespace {
+const std::string scenarios = std::string(TFC_SOURCE_DIR) + "/scenarios/";
+
+/// The Mariner with its rudder servo commanded to a fixed angle.
+class FixedRudder final : public tfc::sim::HybridSystem {
+ public:
+  FixedRudder(tfc::MarinerNonlinear ship, double rudder) : ship_(ship), rudder_(rudder) {}
+  std::size_t state_size() const override { return tfc::MarinerNonlinear::states; }
+  void initial_state(double* x) override { std::fill(x, x + state_size(), 0.0); }
+  void derivatives(double, const double* x, double* dx) const override { ship_.derivatives(x, rudder_, dx); }
+  std::vector<std::string> output_names() const override { return {"psi", "r", "x", "y", "speed", "delta"}; }
+  void outputs(double, const double* x, double* out) const override {
+    using M = tfc::MarinerNonlinear;
+    const double values[] = {x[M::psi], x[M::r], x[M::x], x[M::y], ship_.speed(x), x[M::delta]};
+    std::copy(std::begin(values), std::end(values), out);
+  }
+
+ private:
+  tfc::MarinerNonlinear ship_;
+  double rudder_;
+};
+
+tfc::sim::Recorder turn(const tfc::MarinerNonlinear& ship, double rudder_deg, double t_end) {
+  FixedRudder system(ship, tfc::deg2rad(rudder_deg));
+  tfc::sim::SimulationOptions o;
+  o.t_end = t_end;
+  o.output_interval = 0.5;
+  o.solver.relative_tolerance = 1e-8;
+  o.solver.absolute_tolerance = 1e-10;
+  return tfc::sim::simulate(system, o).table;
+}
+
+nlohmann::json run(const std::string& name) {
+  const auto scenario = tfc::io::read_scenario(scenarios + name + ".toml");
+  const auto dir = std::filesystem::temp_directory_path() / ("tfc_test_" + name);
+  std::filesystem::remove_all(dir);
+  const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
+  CHECK(std::filesystem::exists(dir / "timeseries.csv"));
+  CHECK(std::filesystem::exists(dir / "summary.json"));
+  return summary["metrics"];
+}
+double worst(const nlohmann::json& steps, const char* key) {
+  double w = 0;
+  for (const auto& s : steps) w = std::max(w, s[key].is_number() ? s[key].get<double>() : 1e9);
+  return w;
+}
+}  // namespace
+
+TEST_CASE("Mariner linearised at service speed: K = 0.185, T1 = 118.0, T2 = 7.76, T3 = 18.53") {
+  const auto nomoto = tfc::MarinerNonlinear{}.linearised_nomoto();
+  CHECK(nomoto.K == Approx(0.185).margin(0.0005));
+  CHECK(nomoto.T1 == Approx(118.0).margin(0.05));
+  CHECK(nomoto.T2 == Approx(7.76).margin(0.005));
+  CHECK(nomoto.T3 == Approx(18.53).margin(0.005));
+}
+
+TEST_CASE("Mariner: the constant terms turn it at 0.17 deg/s with zero rudder") {
+  const auto table = turn({}, 0, 3000);
+  CHECK(tfc::rad2deg(table.column("r").back()) == Approx(0.17).margin(0.005));
+}
+
+TEST_CASE("Mariner without the constant terms: steady yaw-rate gain 0.185 (0.1 deg), 0.156 (1 deg), 0.078 (5 deg)") {
+  tfc::MarinerNonlinear ship;
+  ship.constant_terms = false;
+  for (const auto& [rudder, gain] : {std::pair{0.1, 0.185}, {1.0, 0.156}, {5.0, 0.078}}) {
+    const double plus = turn(ship, rudder, 3000).column("r").back(), minus = turn(ship, -rudder, 3000).column("r").back();
+    INFO("rudder " << rudder << " deg: r = " << plus << ", " << minus);
+    CHECK(plus / tfc::deg2rad(rudder) == Approx(gain).margin(0.001));
+    CHECK(minus == Approx(-plus).epsilon(1e-9));  // symmetric without the constant terms
+  }
+}
+
+TEST_CASE("Mariner 35 deg turning circle: tactical diameter about 1 km, speed down to about 6.0 m/s") {
+  const auto table = turn({}, 35, 1500);
+  const auto psi = table.column("psi"), y = table.column("y"), speed = table.column("speed"),
+             delta = table.column("delta");
+  double tactical = 0;
+  for (std::size_t i = 0; i < psi.size() && tactical == 0; ++i)
+    if (psi[i] >= tfc::pi) tactical = y[i];
+  INFO("tactical diameter " << tactical << " m, final speed " << speed.back() << " m/s");
+  CHECK(tactical == Approx(1030).margin(60));
+  CHECK(speed.back() == Approx(6.0).margin(0.1));
+  // The servo: 5 deg/s up to the command, never past 40 deg.
+  CHECK(tfc::rad2deg(delta[2]) == Approx(5).margin(0.05));  // 1 s at the rate limit
+  CHECK(tfc::rad2deg(delta.back()) == Approx(35).margin(1e-6));
+}
+
+TEST_CASE("Chapter 3 designs on the nonlinear Mariner: every scenario runs; the LQR servo still settles") {
+  const auto lqr = run("mariner_heading_lqr");
+  CHECK(worst(lqr["steps"], "settling_time_s") < 125);
+  CHECK(worst(lqr["steps"], "overshoot_pct") < 5);
+  CHECK(worst(lqr["steps"], "steady_state_error_deg") < 0.2);
+  CHECK(lqr["max_abs_rudder_actual_deg"].get<double>() <= 40 + 1e-9);
+  // The PD (I = 0) keeps the constant terms' bias as a steady error; the relay SMC,
+  // behind a 5 deg/s servo, limit-cycles instead of sliding.
+  CHECK(worst(run("mariner_heading_pd")["steps"], "steady_state_error_deg") > 0.5);
+  const auto smc = run("mariner_heading_smc");
+  CHECK(worst(smc["steps"], "steady_state_error_deg") > 0.5);
+  for (const char* name : {"mariner_waypoint_smc", "mariner_waypoint_pd", "mariner_waypoint_lqr"})
+    CHECK(run(name)["all_waypoints_reached"].get<bool>());
+}
+
+TEST_CASE("Boundary-layer and super-twisting SMC: rudder variation 10x below the relay's, settling within 20 %") {
+  const auto relay = run("ch3_heading_smc");
+  const double relay_tv = relay["rudder_command_total_variation_deg"], relay_settling = worst(relay["steps"], "settling_time_s");
+  CHECK(relay_tv == Approx(2 * 45 * relay["relay_switches"].get<double>()));
+  for (const char* name : {"ch3_heading_smc_bl", "ch3_heading_smc_st"}) {
+    const auto m = run(name);
+    INFO(name << ": " << m.dump());
+    CHECK(m["rudder_command_total_variation_deg"].get<double>() * 10 <= relay_tv);
+    CHECK(worst(m["steps"], "settling_time_s") <= 1.2 * relay_settling);
+    CHECK(worst(m["steps"], "overshoot_pct") < 2);
+  }
+  // On the nonlinear ship both still reach every setpoint.
+  for (const char* name : {"mariner_heading_smc_bl", "mariner_heading_smc_st"}) {
+    const auto m = run(name);
+    INFO(name << ": " << m.dump());
+    for (const auto& step : m["steps"]) CHECK(step["settling_time_s"].is_number());
+    CHECK(worst(m["steps"], "steady_state_error_deg") < 0.2);
+  }
+}
+
+TEST_CASE("SMC variant keys are checked") {
+  const auto file = scenarios + "ch3_heading_smc_bl.toml";
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.variant=\"twisting\""}), tfc::ErrorCode::scenario,
+                    "'twisting' is not one of: relay, boundary_layer, super_twisting");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.layer_deg=0"}), tfc::ErrorCode::scenario,
+                    "controller.layer_deg");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.hysteresis_deg=0.1"}), tfc::ErrorCode::scenario,
+                    "key 'controller.hysteresis_deg': unknown key");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(scenarios + "mariner_heading_lqr.toml", {"ship.servo_rate_limit_deg_s=0"}),
+                    tfc::ErrorCode::scenario, "ship.servo_rate_limit_deg_s");
+}
