@@ -2,6 +2,7 @@
 // designs on it, and the chattering-free sliding modes (boundary layer, super-twisting)
 // against the relay.
 #include <tfc/io/heading_report.hpp>
+#include <tfc/io/manoeuvre_report.hpp>
 
 #include "test_helpers.hpp"
 
@@ -137,4 +138,33 @@ TEST_CASE("SMC variant keys are checked") {
                     "key 'controller.hysteresis_deg': unknown key");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(scenarios + "mariner_heading_lqr.toml", {"ship.servo_rate_limit_deg_s=0"}),
                     tfc::ErrorCode::scenario, "ship.servo_rate_limit_deg_s");
+}
+
+TEST_CASE("Manoeuvres side by side: the Nomoto models hold for small rudder only") {
+  const auto run_manoeuvre = [](const std::string& name) {
+    const auto dir = std::filesystem::temp_directory_path() / ("tfc_test_" + name);
+    std::filesystem::remove_all(dir);
+    const auto summary = tfc::io::run_manoeuvre_scenario(tfc::io::read_scenario(scenarios + name + ".toml"), dir, false);
+    CHECK(std::filesystem::exists(dir / "timeseries.csv"));
+    return summary["metrics"];
+  };
+  const auto small = run_manoeuvre("mariner_step_1deg")["ships"];
+  CHECK(small["nomoto1"]["yaw_rate_gain_1_s"].get<double>() == Approx(0.185).margin(1e-4));
+  CHECK(small["nomoto2"]["yaw_rate_gain_1_s"].get<double>() == Approx(0.185).margin(1e-4));
+  CHECK(small["mariner"]["yaw_rate_gain_1_s"].get<double>() == Approx(0.156).margin(0.002));
+  const auto circle = run_manoeuvre("mariner_turning_circle")["ships"];
+  CHECK(circle["mariner"]["tactical_diameter_m"].get<double>() == Approx(1030).margin(60));
+  // The linear models turn on a circle a third the size and keep their speed.
+  CHECK(circle["nomoto1"]["tactical_diameter_m"].get<double>() < 0.5 * circle["mariner"]["tactical_diameter_m"].get<double>());
+  CHECK(circle["nomoto1"]["final_speed_m_s"].get<double>() == Approx(7.7175));
+  const auto zigzag = run_manoeuvre("mariner_zigzag_20");
+  CHECK(zigzag["rudder_reversals"].get<long>() >= 3 * 3);
+  for (const char* ship : {"nomoto1", "nomoto2", "mariner"}) {
+    INFO(ship << ": " << zigzag["ships"][ship].dump());
+    CHECK(zigzag["ships"][ship]["period_s"].is_number());
+  }
+  CHECK(zigzag["ships"]["mariner"]["first_overshoot_deg"].get<double>() ==
+        Approx(7.2).margin(0.5));
+  CHECK(zigzag["ships"]["nomoto1"]["first_overshoot_deg"].get<double>() >
+        2 * zigzag["ships"]["mariner"]["first_overshoot_deg"].get<double>());
 }

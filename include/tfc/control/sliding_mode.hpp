@@ -11,6 +11,9 @@
 
 namespace tfc {
 
+/// How a sliding-mode controller acts on S: the dissertation's relay, or without chattering.
+enum class SmcVariant { relay, boundary_layer, super_twisting };
+
 struct SlidingSurface {
   double lambda = 1, beta = 1;
   double operator()(double error, double error_rate) const { return lambda * error + beta * error_rate; }

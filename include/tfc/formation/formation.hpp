@@ -46,7 +46,10 @@ struct LinkControllerConfig {
   Pid pid{0.5, 0, 5, 10};
   SlidingSurface surface{1, 1};
   double relay_amplitude = 10000, hysteresis = 0.01;
-  SecondOrderFilter relay_filter{500, 0.8};
+  SecondOrderFilter relay_filter{500, 0.8};  ///< after the relay only (section 4.3)
+  SmcVariant smc_variant = SmcVariant::relay;
+  double boundary_layer = 1;                 ///< phi on S [m]
+  double twisting_k1 = 45, twisting_k2 = 1000;  ///< [N / sqrt(m)], [N/s]
 };
 
 /// A scheduled change of the chain: vehicle (2..m) fails or re-joins at time t.
@@ -149,7 +152,7 @@ class Formation final : public sim::HybridSystem {
         continue;
       }
       dl[2] = (setpoint - l[2]) / c_.setpoint_time_constant;
-      const double force = link_force(i, l);
+      const double force = link_force(l, setpoint);
       c_.link_dynamics.derivatives(l, force, w, c_.rest_at_setpoint ? l[2] : 0.0, dl);
       const double e = l[2] - l[0];
       switch (c_.controller.type) {
@@ -158,22 +161,29 @@ class Formation final : public sim::HybridSystem {
           dl[4] = 0;
           break;
         case LinkController::pid: c_.controller.pid.derivatives(e, l + 3, dl + 3); break;
-        case LinkController::smc: c_.controller.relay_filter.derivatives(relay_[std::size_t(i)].output(), l + 3, dl + 3); break;
+        case LinkController::smc:
+          if (c_.controller.smc_variant == SmcVariant::relay)
+            c_.controller.relay_filter.derivatives(relay_[std::size_t(i)].output(), l + 3, dl + 3);
+          else
+            dl[3] = dl[4] = 0;
+          if (c_.controller.smc_variant == SmcVariant::super_twisting)
+            dl[3] = super_twisting().derivative(relay_[std::size_t(i)].sign, l[3]);
+          break;
       }
     }
   }
 
-  int root_count() const override { return 1 + (c_.controller.type == LinkController::smc ? links() : 0); }
+  int root_count() const override { return 1 + (switching() ? links() : 0); }
   void roots(double t, const double* x, double* g) const override {
     g[0] = guidance_.acceptance_function(x[3], x[4]);
-    if (c_.controller.type != LinkController::smc) return;
+    if (!switching()) return;
     for (int i = 2; i <= c_.vehicles; ++i)
       g[i - 1] = active_[std::size_t(i)] ? relay_[std::size_t(i)].switching_function(surface(i, t, x)) : 1.0;
   }
   int on_roots(double t, double* x, const int* crossed) override {
     if (crossed[0]) guidance_.advance(t, x[3], x[4], x[0]);
     int switches = 0;
-    if (c_.controller.type == LinkController::smc)
+    if (switching())
       for (int i = 2; i <= c_.vehicles; ++i)
         if (crossed[i - 1]) switches += relay_[std::size_t(i)].toggle();
     return switches;
@@ -188,9 +198,10 @@ class Formation final : public sim::HybridSystem {
   }
   int on_scheduled(double t, double* x) override {
     for (const auto& e : c_.events)
-      if (std::abs(e.t - t) <= 1e-9 * std::max(1.0, t)) e.rejoin ? rejoin(e.vehicle, x) : fail(e.vehicle, x);
+      if (std::abs(e.t - t) <= 1e-9 * std::max(1.0, t))
+        e.rejoin ? rejoin(e.vehicle, x, c_.setpoints->value(t)) : fail(e.vehicle, x, c_.setpoints->value(t));
     int switches = 0;
-    if (c_.controller.type == LinkController::smc)
+    if (switching())
       for (int i = 2; i <= c_.vehicles; ++i) switches += settle_relay(i, t, x);
     return switches;
   }
@@ -240,7 +251,7 @@ class Formation final : public sim::HybridSystem {
       *out++ = l[2];
       *out++ = c_.setpoints->value(t);
       *out++ = l[1];
-      *out++ = active_[std::size_t(i)] ? link_force(i, l) : 0.0;
+      *out++ = active_[std::size_t(i)] ? link_force(l, c_.setpoints->value(t)) : 0.0;
       *out++ = active_[std::size_t(i)] ? w : 0.0;
       *out++ = active_[std::size_t(i)] ? 1.0 : 0.0;
     }
@@ -249,22 +260,37 @@ class Formation final : public sim::HybridSystem {
  private:
   static std::size_t link_offset(int vehicle) { return std::size_t(leader_states + link_states * (vehicle - 2)); }
 
-  double link_force(int, const double* l) const {
+  /// The force on a link with states l while the formation setpoint is `setpoint`.
+  double link_force(const double* l, double setpoint) const {
     const double e = l[2] - l[0];
     switch (c_.controller.type) {
       case LinkController::lqr: return link_law_.output(l[3], l);
       case LinkController::pid: return c_.controller.pid.output(e, l + 3);
-      case LinkController::smc: return SecondOrderFilter::output(l + 3);
+      case LinkController::smc:
+        switch (c_.controller.smc_variant) {
+          case SmcVariant::relay: return SecondOrderFilter::output(l + 3);
+          case SmcVariant::boundary_layer:
+            return BoundaryLayer{c_.controller.relay_amplitude, c_.controller.boundary_layer}.output(
+                surface_of(l, setpoint));
+          case SmcVariant::super_twisting: return super_twisting().output(surface_of(l, setpoint), l[3]);
+        }
     }
     return 0;
   }
-  double surface(int i, double t, const double* x) const {
-    const double* l = x + link_offset(i);
-    const double setpoint_rate = (c_.setpoints->value(t) - l[2]) / c_.setpoint_time_constant;
-    return c_.controller.surface(l[2] - l[0], setpoint_rate - l[1]);
+  /// A relay whose switches are located: the dissertation's, or super-twisting's sign.
+  bool switching() const {
+    return c_.controller.type == LinkController::smc && c_.controller.smc_variant != SmcVariant::boundary_layer;
+  }
+  SuperTwisting super_twisting() const {
+    return {c_.controller.twisting_k1, c_.controller.twisting_k2, c_.controller.relay_amplitude};
+  }
+  double surface(int i, double t, const double* x) const { return surface_of(x + link_offset(i), c_.setpoints->value(t)); }
+  /// S on the filtered setpoint: e = l2 - d, e' = l2' - d' with l2' = (setpoint - l2) / tau.
+  double surface_of(const double* l, double setpoint) const {
+    return c_.controller.surface(l[2] - l[0], (setpoint - l[2]) / c_.setpoint_time_constant - l[1]);
   }
   int settle_relay(int i, double t, const double* x) {
-    if (c_.controller.type != LinkController::smc || !active_[std::size_t(i)]) return 0;
+    if (!switching() || !active_[std::size_t(i)]) return 0;
     auto& relay = relay_[std::size_t(i)];
     const int next = relay.next_sign(surface(i, t, x));
     if (next == relay.sign) return 0;
@@ -272,11 +298,11 @@ class Formation final : public sim::HybridSystem {
     return 1;
   }
   /// Re-hangs `vehicle` on `new_parent`, keeping its position: d and theta from geometry.
-  void attach(int vehicle, int new_parent, double* x, const std::vector<Point>& q) {
+  void attach(int vehicle, int new_parent, double* x, const std::vector<Point>& q, double setpoint) {
     const Point& p = q[std::size_t(new_parent)];
     const Point& v = q[std::size_t(vehicle)];
     double* l = x + link_offset(vehicle);
-    const double force = active_[std::size_t(vehicle)] ? link_force(vehicle, l) : 0.0;
+    const double force = active_[std::size_t(vehicle)] ? link_force(l, setpoint) : 0.0;
     const double dx = v.x - p.x, dy = v.y - p.y;
     l[0] = std::hypot(dx, dy);
     l[1] = 0;
@@ -287,7 +313,12 @@ class Formation final : public sim::HybridSystem {
     switch (c_.controller.type) {
       case LinkController::lqr: l[3] = -(force + link_law_.Kx(0) * l[0] + link_law_.Kx(1) * l[1]) / link_law_.Ki; break;
       case LinkController::pid: l[4] = 0; break;  // error 0 at the restart: no derivative kick
-      case LinkController::smc: break;            // the filtered relay force is a state already
+      case LinkController::smc:  // the filtered relay force is a state already; super-twisting re-bases w
+        if (c_.controller.smc_variant == SmcVariant::super_twisting) {
+          const double S = surface_of(l, setpoint);
+          l[3] = force - c_.controller.twisting_k1 * std::sqrt(std::abs(S)) * (S > 0 ? 1.0 : S < 0 ? -1.0 : 0.0);
+        }
+        break;
     }
     theta_[std::size_t(vehicle)] = std::atan2(dy, dx) - x[0];
     parent_[std::size_t(vehicle)] = new_parent;
@@ -297,14 +328,14 @@ class Formation final : public sim::HybridSystem {
       if (active_[std::size_t(i)] && parent_[std::size_t(i)] == vehicle) return i;
     return 0;
   }
-  void fail(int k, double* x) {
+  void fail(int k, double* x, double setpoint) {
     if (!active_[std::size_t(k)]) return;
     const auto q = positions(x);
     frozen_[std::size_t(k)] = q[std::size_t(k)];
     active_[std::size_t(k)] = false;
-    if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], x, q);
+    if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], x, q, setpoint);
   }
-  void rejoin(int k, double* x) {
+  void rejoin(int k, double* x, double setpoint) {
     if (active_[std::size_t(k)]) return;
     const auto q = positions(x);
     int p = k - 1;
@@ -314,8 +345,8 @@ class Formation final : public sim::HybridSystem {
     for (int i = k + 1; i <= c_.vehicles && !f; ++i)
       if (active_[std::size_t(i)] && parent_[std::size_t(i)] == p) f = i;
     active_[std::size_t(k)] = true;
-    attach(k, p, x, q);
-    if (f) attach(f, k, x, q);
+    attach(k, p, x, q, setpoint);
+    if (f) attach(f, k, x, q, setpoint);
   }
 
   FormationConfig c_;

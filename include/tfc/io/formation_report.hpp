@@ -58,11 +58,20 @@ inline nlohmann::json formation_metrics(const Formation& formation, const sim::S
                          {"peak_speed_m_s", peak}});
     }
     const double rms = samples ? std::sqrt(sum2 / double(samples)) : 0.0;
+    // Force activity from the samples (a relay's filtered ripple between samples is not seen).
+    const auto force = table.column(prefix + "_force_n");
+    double variation = 0, energy = 0;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      variation += std::abs(force[i] - force[i - 1]);
+      energy += 0.5 * (force[i] * force[i] + force[i - 1] * force[i - 1]) * (t[i] - t[i - 1]);
+    }
     worst_rms = std::max(worst_rms, rms);
     links.push_back({{"link", j},
                      {"setpoint_changes", changes},
                      {"disturbance_error_rms_m", rms},
-                     {"disturbance_error_max_m", max_error}});
+                     {"disturbance_error_max_m", max_error},
+                     {"force_total_variation_n", variation},
+                     {"force_energy_n2_s", energy}});
   }
   nlohmann::json m{{"links", links}, {"disturbance_error_rms_worst_m", worst_rms},
                    {"relay_switches", c.controller.type == LinkController::smc ? result.stats.switches : 0},

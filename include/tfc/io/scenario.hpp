@@ -11,6 +11,7 @@
 #include "tfc/nxt/experiment.hpp"
 #include "tfc/sim/simulator.hpp"
 #include "tfc/systems/heading_autopilot.hpp"
+#include "tfc/systems/manoeuvre_trial.hpp"
 
 namespace tfc::io {
 
@@ -20,6 +21,7 @@ struct Scenario {
   HeadingAutopilotConfig heading;  ///< kind heading or waypoint
   FormationConfig formation;       ///< kind formation
   nxt::NxtExperimentConfig nxt;    ///< kind nxt
+  ManoeuvreConfig manoeuvre;       ///< kind manoeuvre
   toml::table source;              ///< the table as read, overrides applied (for the summary)
 };
 
@@ -42,24 +44,46 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   return o;
 }
 
-inline void read_ship(TableReader t, HeadingAutopilotConfig& c, double default_rudder_deg) {
-  const auto model = t.string("model", "nomoto1", {"nomoto1", "nomoto2", "mariner"});
-  c.model = model == "nomoto1"   ? ShipModel::nomoto_first_order
-            : model == "nomoto2" ? ShipModel::nomoto_second_order
-                                 : ShipModel::mariner;
+/// K .. T3 (the Nomoto models) and, with `mariner`, the nonlinear ship's keys.
+inline void read_ship_parameters(TableReader& t, HeadingAutopilotConfig& c, bool mariner) {
   const double K = t.number("K", 0.185, 1e-9, 1e3);
   const double T1 = t.number("T1", 118.0, 1e-6, 1e6), T2 = t.number("T2", 7.8, 1e-6, 1e6);
   const double T3 = t.number("T3", 18.5, 0.0, 1e6);
   c.first_order = {K, T1 + T2 - T3};
   c.second_order = {K, T1, T2, T3};
   if (!(T1 + T2 - T3 > 0)) t.fail("T3", nullptr, "T1 + T2 - T3 must be positive");
-  c.rudder_limit = deg2rad(t.number("rudder_limit_deg", default_rudder_deg, 1e-3, 90));
-  if (c.model == ShipModel::mariner) {  // the nonlinear ship; K .. T3 above are its Nomoto design model
+  if (mariner) {  // the nonlinear ship; K .. T3 above are its Nomoto design model
     c.mariner.constant_terms = t.boolean("constant_terms", true);
     c.mariner.rudder_limit = deg2rad(t.number("servo_limit_deg", 40.0, 1e-3, 90));
     c.mariner.rudder_rate_limit = deg2rad(t.number("servo_rate_limit_deg_s", 5.0, 1e-3, 1e3));
     c.mariner.rudder_time_constant = t.number("servo_time_constant_s", 1.0, 1e-3, 100);
   }
+}
+
+inline void read_ship(TableReader t, HeadingAutopilotConfig& c, double default_rudder_deg) {
+  const auto model = t.string("model", "nomoto1", {"nomoto1", "nomoto2", "mariner"});
+  c.model = model == "nomoto1"   ? ShipModel::nomoto_first_order
+            : model == "nomoto2" ? ShipModel::nomoto_second_order
+                                 : ShipModel::mariner;
+  read_ship_parameters(t, c, c.model == ShipModel::mariner);
+  c.rudder_limit = deg2rad(t.number("rudder_limit_deg", default_rudder_deg, 1e-3, 90));
+  t.finish();
+}
+
+inline void read_manoeuvre(TableReader& root, Scenario& s) {
+  {
+    TableReader t = root.table("ship");
+    HeadingAutopilotConfig ships;
+    read_ship_parameters(t, ships, true);
+    t.finish();
+    s.manoeuvre.first_order = ships.first_order;
+    s.manoeuvre.second_order = ships.second_order;
+    s.manoeuvre.mariner = ships.mariner;
+  }
+  TableReader t = root.table("manoeuvre");
+  s.manoeuvre.kind = t.string("type", std::nullopt, {"step", "zigzag"}) == "step" ? Manoeuvre::step : Manoeuvre::zigzag;
+  s.manoeuvre.rudder = deg2rad(t.number("rudder_deg", std::nullopt, -90, 90));
+  if (s.manoeuvre.kind == Manoeuvre::zigzag) s.manoeuvre.trigger = deg2rad(t.number("trigger_deg", std::nullopt, 1e-3, 180));
   t.finish();
 }
 
@@ -166,10 +190,24 @@ inline void read_link_controller(TableReader t, LinkControllerConfig& c) {
     c.type = LinkController::smc;
     c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);
     c.surface.beta = t.number("beta", std::nullopt, 1e-12, 1e9);
-    c.relay_amplitude = t.number("relay_amplitude_n", 10000.0, 1e-9, 1e12);
-    c.hysteresis = t.number("hysteresis", 0.1, 0.0, 1e6);
-    c.relay_filter.wn = t.number("filter_wn_rad_s", 300.0, 1e-6, 1e6);
-    c.relay_filter.zeta = t.number("filter_zeta", 0.9, 1e-3, 10);
+    c.relay_amplitude = t.number("relay_amplitude_n", 10000.0, 1e-9, 1e12);  // the force limit of every variant
+    const auto variant = t.string("variant", "relay", {"relay", "boundary_layer", "super_twisting"});
+    c.smc_variant = variant == "relay"            ? SmcVariant::relay
+                    : variant == "boundary_layer" ? SmcVariant::boundary_layer
+                                                  : SmcVariant::super_twisting;
+    if (c.smc_variant == SmcVariant::boundary_layer) {
+      c.boundary_layer = t.number("layer", 1.0, 1e-9, 1e6);
+    } else {
+      c.hysteresis = t.number("hysteresis", 0.1, 0.0, 1e6);
+    }
+    if (c.smc_variant == SmcVariant::relay) {
+      c.relay_filter.wn = t.number("filter_wn_rad_s", 300.0, 1e-6, 1e6);
+      c.relay_filter.zeta = t.number("filter_zeta", 0.9, 1e-3, 10);
+    }
+    if (c.smc_variant == SmcVariant::super_twisting) {
+      c.twisting_k1 = t.number("k1", std::nullopt, 0.0, 1e9);
+      c.twisting_k2 = t.number("k2", std::nullopt, 0.0, 1e9);
+    }
   }
   t.finish();
 }
@@ -375,7 +413,13 @@ inline Scenario read_scenario(const std::string& path, const std::vector<std::st
   TableReader root(s.source, path);
   s.name = root.string("name", std::nullopt);
   s.description = root.string("description", "");
-  s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation", "nxt"});
+  s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation", "nxt", "manoeuvre"});
+  if (s.kind == "manoeuvre") {
+    s.simulation = read_simulation(root.table("simulation"));
+    read_manoeuvre(root, s);
+    root.finish();
+    return s;
+  }
   if (s.kind == "nxt") {
     s.simulation = read_simulation(root.table("simulation"));
     read_nxt(root, s);

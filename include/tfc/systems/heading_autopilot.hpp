@@ -29,8 +29,6 @@ namespace tfc {
 
 enum class ShipModel { nomoto_first_order, nomoto_second_order, mariner };
 enum class HeadingController { smc, pid, lqr };
-/// How the sliding-mode controller acts on S: the dissertation's relay, or without chattering.
-enum class SmcVariant { relay, boundary_layer, super_twisting };
 
 struct HeadingAutopilotConfig {
   ShipModel model = ShipModel::nomoto_first_order;
