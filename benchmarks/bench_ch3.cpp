@@ -1,5 +1,6 @@
-// Wall time and solver statistics of each chapter 3 scenario: median of repeated
-// runs, and the SMC's cost per located relay switch.
+// Wall time and solver statistics of each chapter 3 scenario (and of the same designs on the
+// nonlinear Mariner, and the chattering-free SMC variants): median of repeated runs, and the
+// SMC's cost per located relay switch.
 #include <cstdio>
 #include <string>
 #include <tfc/io/scenario.hpp>
@@ -12,7 +13,9 @@ int main() {
   std::puts("|---|---:|---:|---:|---:|---:|---:|");
   double lqr_heading = 0;
   for (const char* name : {"ch3_heading_lqr", "ch3_heading_pd", "ch3_heading_smc", "ch3_waypoint_lqr",
-                           "ch3_waypoint_pd", "ch3_waypoint_smc"}) {
+                           "ch3_waypoint_pd", "ch3_waypoint_smc", "ch3_heading_smc_bl", "ch3_heading_smc_st",
+                           "mariner_heading_lqr", "mariner_heading_smc", "mariner_heading_smc_bl",
+                           "mariner_heading_smc_st"}) {
     const auto scenario = tfc::io::read_scenario(dir + name + ".toml");
     tfc::sim::SimulationStats stats;
     const auto timing = tfc::bench::time_call(

@@ -18,10 +18,11 @@ int main() {
   const std::string dir = std::string(TFC_SOURCE_DIR) + "/scenarios/";
   std::puts("| scenario | median wall | steps | RHS evals | switches | switches/s |");
   std::puts("|---|---:|---:|---:|---:|---:|");
-  for (const char* name : {"ch4_formation_lqr", "ch4_formation_pid", "ch4_formation_smc"}) {
+  for (const char* name : {"ch4_formation_lqr", "ch4_formation_pid", "ch4_formation_smc", "ch4_formation_smc_bl",
+                           "ch4_formation_smc_st"}) {
     const auto s = tfc::io::read_scenario(dir + name + ".toml");
     tfc::sim::SimulationStats stats;
-    const auto timing = tfc::bench::time_call([&] { stats = run_once(s); }, std::string(name).find("smc") ? 3 : 11);
+    const auto timing = tfc::bench::time_call([&] { stats = run_once(s); }, std::string(name).find("smc") != std::string::npos ? 3 : 11);
     std::printf("| %s | %.3f s | %ld | %ld | %ld | %.0f |\n", name, timing.median_s, stats.solver.steps,
                 stats.solver.rhs_evaluations, stats.switches, double(stats.switches) / s.simulation.t_end);
   }

@@ -144,3 +144,23 @@ TEST_CASE("scaling: any number of vehicles, banded Jacobian") {
   CHECK(r.formation->links() == 39);
   CHECK(r.result.table.column("link39_d_m").back() == Approx(26).margin(0.05));
 }
+
+TEST_CASE("ch4 chattering-free links: boundary layer and super-twisting reach as fast as the relay with 10x less force variation") {
+  const std::vector<std::string> first_150_s{"simulation.t_end_s=150"};
+  const auto relay = run("ch4_formation_smc", first_150_s);
+  const auto& relay_link = relay.metrics["links"][0];
+  const double relay_reached = first_change(relay)["reached_s"], relay_tv = relay_link["force_total_variation_n"];
+  for (const char* name : {"ch4_formation_smc_bl", "ch4_formation_smc_st"}) {
+    const auto r = run(name, first_150_s);
+    INFO(name << ": " << r.metrics.dump());
+    for (int j = 0; j < 3; ++j) {
+      const auto& link = r.metrics["links"][j];
+      REQUIRE(link["setpoint_changes"][0]["reached_s"].is_number());
+      CHECK(link["setpoint_changes"][0]["reached_s"].get<double>() <= 1.2 * relay_reached);
+      CHECK(link["setpoint_changes"][0]["peak_speed_m_s"].get<double>() > 20);  // still the SMC's fast reaching
+      CHECK(link["force_total_variation_n"].get<double>() * 10 <= relay_tv);
+      CHECK(link["disturbance_error_rms_m"].get<double>() < relay_link["disturbance_error_rms_m"].get<double>());
+    }
+    CHECK(std::abs(r.formation->config().controller.relay_amplitude - 10000) < 1e-9);
+  }
+}

@@ -152,6 +152,11 @@ TEST_CASE("Manoeuvres side by side: the Nomoto models hold for small rudder only
   CHECK(small["nomoto1"]["yaw_rate_gain_1_s"].get<double>() == Approx(0.185).margin(1e-4));
   CHECK(small["nomoto2"]["yaw_rate_gain_1_s"].get<double>() == Approx(0.185).margin(1e-4));
   CHECK(small["mariner"]["yaw_rate_gain_1_s"].get<double>() == Approx(0.156).margin(0.002));
+  // The gain falls as the rudder grows: the linear models hold for small angles only.
+  const double gain5 = run_manoeuvre("mariner_step_5deg")["ships"]["mariner"]["yaw_rate_gain_1_s"];
+  const double gain20 = run_manoeuvre("mariner_step_20deg")["ships"]["mariner"]["yaw_rate_gain_1_s"];
+  CHECK(gain5 == Approx(0.078).margin(0.002));
+  CHECK(gain20 < 0.2 * 0.185);
   const auto circle = run_manoeuvre("mariner_turning_circle")["ships"];
   CHECK(circle["mariner"]["tactical_diameter_m"].get<double>() == Approx(1030).margin(60));
   // The linear models turn on a circle a third the size and keep their speed.

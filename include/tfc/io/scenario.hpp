@@ -95,16 +95,19 @@ inline void read_pid(TableReader& t, Pid& pid) {
   pid.anti_windup = t.boolean("anti_windup", false);
 }
 
+inline SmcVariant read_smc_variant(TableReader& t) {
+  const auto variant = t.string("variant", "relay", {"relay", "boundary_layer", "super_twisting"});
+  return variant == "relay" ? SmcVariant::relay : variant == "boundary_layer" ? SmcVariant::boundary_layer
+                                                                                 : SmcVariant::super_twisting;
+}
+
 inline void read_controller(TableReader t, HeadingAutopilotConfig& c) {
   const auto type = t.string("type", std::nullopt, {"smc", "pid", "lqr"});
   if (type == "smc") {
     c.controller = HeadingController::smc;
     c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);
     c.surface.beta = t.number("beta", std::nullopt, 1e-12, 1e9);
-    const auto variant = t.string("variant", "relay", {"relay", "boundary_layer", "super_twisting"});
-    c.smc_variant = variant == "relay"            ? SmcVariant::relay
-                    : variant == "boundary_layer" ? SmcVariant::boundary_layer
-                                                  : SmcVariant::super_twisting;
+    c.smc_variant = read_smc_variant(t);
     if (c.smc_variant == SmcVariant::boundary_layer)
       c.boundary_layer = deg2rad(t.number("layer_deg", 1.0, 1e-9, 1e6));
     else
@@ -191,10 +194,7 @@ inline void read_link_controller(TableReader t, LinkControllerConfig& c) {
     c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);
     c.surface.beta = t.number("beta", std::nullopt, 1e-12, 1e9);
     c.relay_amplitude = t.number("relay_amplitude_n", 10000.0, 1e-9, 1e12);  // the force limit of every variant
-    const auto variant = t.string("variant", "relay", {"relay", "boundary_layer", "super_twisting"});
-    c.smc_variant = variant == "relay"            ? SmcVariant::relay
-                    : variant == "boundary_layer" ? SmcVariant::boundary_layer
-                                                  : SmcVariant::super_twisting;
+    c.smc_variant = read_smc_variant(t);
     if (c.smc_variant == SmcVariant::boundary_layer) {
       c.boundary_layer = t.number("layer", 1.0, 1e-9, 1e6);
     } else {
