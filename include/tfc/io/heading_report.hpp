@@ -37,6 +37,9 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
                                 ? 2 * rad2deg(c.rudder_limit) * double(result.stats.switches)
                                 : sampled_variation(delta);
   m["rudder_command_total_variation_deg"] = command_tv;
+  double energy = 0;  // integral of the commanded rudder squared (exact for a relay: |delta| = U)
+  for (std::size_t i = 1; i < t.size(); ++i) energy += 0.5 * (delta[i] * delta[i] + delta[i - 1] * delta[i - 1]) * (t[i] - t[i - 1]);
+  m["rudder_energy_deg2_s"] = energy;
   if (c.model == ShipModel::mariner) {
     const auto rudder = table.column("rudder_deg"), speed = table.column("speed_m_s");
     m["rudder_total_variation_deg"] = sampled_variation(rudder);  // the servo is rate limited: continuous
