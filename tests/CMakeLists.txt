@@ -35,6 +35,11 @@ add_test(NAME formation_sim_plot COMMAND formation_sim --scenario ${PROJECT_SOUR
   --out ${CMAKE_CURRENT_BINARY_DIR}/plot_run --plot)
 add_test(NAME formation_sim_nxt_plot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch5_nxt_pid_hold.toml
   --out ${CMAKE_CURRENT_BINARY_DIR}/nxt_plot_run --plot)
+# Scenarios whose tests call the library directly also run once through the program.
+foreach(scenario ch4_formation_smc_bl ch4_formation_smc_st)
+  add_test(NAME formation_sim_${scenario} COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/${scenario}.toml
+    --out ${CMAKE_CURRENT_BINARY_DIR}/${scenario}_run)
+endforeach()
 add_test(NAME formation_sim_refuses_bad_set COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_lqr.toml
   --set ship.rudder_limit_deg=400 --out ${CMAKE_CURRENT_BINARY_DIR}/refused_run)
 set_tests_properties(formation_sim_refuses_bad_set PROPERTIES WILL_FAIL ON)
