@@ -12,7 +12,9 @@ function(tfc_add_test name)
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS} $<TARGET_OBJECTS:tfc_catch_main>)
   target_link_libraries(${name} PRIVATE tfc::tfc Catch2::Catch2 tfc_build_flags ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE TFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+  # A ';' in a test name splits it in ctest into filters that match nothing; --warn NoTests
+  # makes such a filter fail instead of passing silently.
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests)
 endfunction()
 
 tfc_add_test(test_care test_care.cpp)

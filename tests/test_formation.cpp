@@ -44,7 +44,7 @@ TEST_CASE("ch4 LQR links: K = [-2.83, 20.37, 44.19], 26 m in about 21 s, speed u
   CHECK(r.metrics["waypoints_reached"].get<std::size_t>() >= 2);
 }
 
-TEST_CASE("ch4 PID and SMC links reach every setpoint; LQR rejects the disturbance best") {
+TEST_CASE("ch4 PID and SMC links reach every setpoint, LQR rejects the disturbance best") {
   const auto lqr = run("ch4_formation_lqr");
   const auto pid = run("ch4_formation_pid");
   // I = 0 leaves a steady error |w| / (k + P) of up to 2 m, so the 2 % band can stay
@@ -71,7 +71,7 @@ TEST_CASE("ch4 PID and SMC links reach every setpoint; LQR rejects the disturban
   CHECK(smc.metrics["disturbance_error_rms_worst_m"].get<double>() > lqr_rms);
 }
 
-TEST_CASE("rest length = setpoint: force ~ 0 at equilibrium; rest length 0: force ~ k d") {
+TEST_CASE("rest length = setpoint: force ~ 0 at equilibrium, rest length 0: force ~ k d") {
   const auto free = run("ch4_formation_lqr", {"disturbance.enabled=false", "simulation.t_end_s=100"});
   const auto F = free.result.table.column("link1_force_n");
   CHECK(std::abs(F.back()) < 1e-3);
@@ -97,7 +97,7 @@ TEST_CASE("eq. 4.1: each follower sits at d (cos(theta + psi), sin(theta + psi))
   }
 }
 
-TEST_CASE("vehicle loss: the chain re-forms, holds its setpoints, no position jumps; re-join") {
+TEST_CASE("vehicle loss: the chain re-forms, holds its setpoints, no position jumps, re-join") {
   const auto r = run("ch4_dropout");
   const auto& table = r.result.table;
   const auto t = table.column("t");

@@ -93,7 +93,7 @@ TEST_CASE("Mariner 35 deg turning circle: tactical diameter about 1 km, speed do
   CHECK(tfc::rad2deg(delta.back()) == Approx(35).margin(1e-6));
 }
 
-TEST_CASE("Chapter 3 designs on the nonlinear Mariner: every scenario runs; the LQR servo still settles") {
+TEST_CASE("Chapter 3 designs on the nonlinear Mariner: every scenario runs, the LQR servo still settles") {
   const auto lqr = run("mariner_heading_lqr");
   CHECK(worst(lqr["steps"], "settling_time_s") < 125);
   CHECK(worst(lqr["steps"], "overshoot_pct") < 5);

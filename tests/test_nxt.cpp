@@ -38,7 +38,7 @@ double stddev(const std::vector<double>& v) {
 }
 }  // namespace
 
-TEST_CASE("NXT drive: 170 rpm on 56 mm wheels is 0.498 m/s at 100 %; a weaker wheel turns the robot") {
+TEST_CASE("NXT drive: 170 rpm on 56 mm wheels is 0.498 m/s at 100 %, a weaker wheel turns the robot") {
   tfc::DifferentialDrive drive;
   CHECK(drive.top_speed() == Approx(170 * tfc::pi * 0.056 / 60).epsilon(1e-12));
   double x[5] = {0, 0, 0, drive.top_speed() * 0.3, drive.top_speed() * 0.3}, dx[5];
@@ -113,7 +113,7 @@ TEST_CASE("Bluetooth: 64-byte text messages, latency, loss rate, a dropped link 
   CHECK(clean.lost() == 1);
 }
 
-TEST_CASE("Random stream: the same seed gives the same numbers; normal has mean 0, sigma 1") {
+TEST_CASE("Random stream: the same seed gives the same numbers, normal has mean 0, sigma 1") {
   tfc::sim::Random a(11), b(11), c(12);
   std::vector<double> xs;
   for (int i = 0; i < 20000; ++i) {
@@ -156,7 +156,7 @@ TEST_CASE("ch5 step 0.4 -> 0.3 m: the LQR settles without overshoot beyond 0.01 
   CHECK(lqr.metrics["max_abs_error_moving_m"].get<double>() < 0.05);
 }
 
-TEST_CASE("ch5 step 0.4 -> 0.3 m, PID: settles, but overshoots (the dissertation's does not; docs/reproduction.md)") {
+TEST_CASE("ch5 step 0.4 -> 0.3 m, PID: settles, but overshoots (the dissertation's does not, docs/reproduction.md)") {
   const auto pid = run("ch5_nxt_pid_step");
   const auto& step = pid.metrics["setpoint_changes"][1];
   INFO(step.dump());
@@ -206,7 +206,7 @@ TEST_CASE("ch5 safety: an obstacle at 15 cm stops all three motors") {
   CHECK(r.metrics["halted_s"].get<double>() == Approx(70).margin(0.05));
 }
 
-TEST_CASE("ch5 Bluetooth: with 30 % loss the follower still takes the leader's setpoint; a lost link holds the last") {
+TEST_CASE("ch5 Bluetooth: with 30 % loss the follower still takes the leader's setpoint, a lost link holds the last") {
   const auto lossy = run("ch5_nxt_lqr_step", {"bluetooth.loss_probability=0.3"});
   const auto& bt = lossy.metrics["bluetooth"];
   CHECK(double(bt["lost"].get<long>()) / double(bt["sent"].get<long>()) == Approx(0.3).margin(0.05));
