@@ -20,6 +20,15 @@ endif()
 
 include(cmake/tfcDependencies.cmake)
 
+# ccache when installed. Sources reach the compiler by relative paths under
+# CCACHE_BASEDIR (scripts/test.sh sets it), and no absolute path of the checkout is baked
+# into a compile line (see tfc_paths below), so a clean clone elsewhere hits the cache.
+option(TFC_CCACHE "Compile through ccache when it is installed" ON)
+find_program(TFC_CCACHE_PROGRAM ccache)
+if(TFC_CCACHE AND TFC_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${TFC_CCACHE_PROGRAM})
+endif()
+
 # The header-only core: Eigen for the linear algebra, CVODE for the engine.
 add_library(tfc INTERFACE)
 add_library(tfc::tfc ALIAS tfc)
@@ -43,6 +52,15 @@ endif()
 
 if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS)
   include(cmake/tfcIo.cmake)
+  # The Riccati stack compiled once for all of tfc's own programs (see the end of
+  # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
+  add_library(tfc_riccati STATIC src/riccati.cpp)
+  target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
+  target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
+  # Paths of the checkout, kept out of the compile lines of every other unit (ccache).
+  configure_file(src/paths.cpp.in ${PROJECT_BINARY_DIR}/tfc_paths.cpp @ONLY)
+  add_library(tfc_paths STATIC ${PROJECT_BINARY_DIR}/tfc_paths.cpp)
+  target_include_directories(tfc_paths PUBLIC src)
 endif()
 if(TFC_BUILD_APPS)
   add_subdirectory(apps)

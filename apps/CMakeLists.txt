@@ -1,9 +1,8 @@
 add_executable(lqr_designs lqr_designs.cpp)
-target_link_libraries(lqr_designs PRIVATE tfc::tfc tfc_build_flags)
+target_link_libraries(lqr_designs PRIVATE tfc::tfc tfc_riccati tfc_build_flags)
 
 add_executable(formation_sim formation_sim.cpp)
-target_link_libraries(formation_sim PRIVATE tfc::io tfc_build_flags)
-target_compile_definitions(formation_sim PRIVATE TFC_VERSION="${PROJECT_VERSION}"
-  TFC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+target_link_libraries(formation_sim PRIVATE tfc::io tfc_riccati tfc_paths tfc_build_flags)
+target_compile_definitions(formation_sim PRIVATE TFC_VERSION="${PROJECT_VERSION}")
 
 install(TARGETS lqr_designs formation_sim)

@@ -7,13 +7,11 @@
 #include <tfc/io/run.hpp>
 #include <tfc/io/scenario_list.hpp>
 
-#ifndef TFC_SCENARIO_DIR
-#define TFC_SCENARIO_DIR "scenarios"
-#endif
+#include "paths.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"tfc formation simulator: runs a scenario and writes CSV, JSON and plots"};
-  std::string scenario_file, out_dir, scenario_dir = TFC_SCENARIO_DIR;
+  std::string scenario_file, out_dir, scenario_dir = tfc::paths::scenario_dir;
   bool plot = false, list = false;
   std::vector<std::string> overrides;
   app.add_option("--scenario", scenario_file, "scenario file (TOML)");
@@ -23,7 +21,11 @@ int main(int argc, char** argv) {
   app.add_flag("--list", list, "list the scenarios in the scenario folder");
   app.add_option("--scenario-dir", scenario_dir, "folder searched by --list")->capture_default_str();
   app.set_version_flag("--version", std::string("formation_sim (tfc) ") + TFC_VERSION);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;  // --help and --version exit 0, usage errors 1
+  }
 
   if (list) {
     for (const auto& entry : tfc::io::list_scenarios(scenario_dir))

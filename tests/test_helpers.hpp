@@ -1,9 +1,44 @@
 #pragma once
-// Shared test helpers: message matching for tfc errors and deterministic random systems.
+// Shared test helpers: message matching for tfc errors, deterministic random systems,
+// the checkout's scenarios and a scratch folder of its own for every test.
+#include <Eigen/Core>
 #include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
 #include <tfc/core/error.hpp>
+
+#include "paths.hpp"
+
+namespace tfc_test {
+
+/// The shipped scenario file scenarios/<name>.toml.
+inline std::string scenario(const std::string& name) {
+  return std::string(tfc::paths::scenario_dir) + "/" + name + ".toml";
+}
+
+/// A new empty folder under the system's temporary folder, unique to this call (mkdtemp),
+/// so that `ctest -j`, or two builds at once, never share a path. Removed at the end
+/// of the test program unless TFC_KEEP_SCRATCH is set.
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  struct Registry {
+    std::vector<std::filesystem::path> dirs;
+    ~Registry() {
+      if (std::getenv("TFC_KEEP_SCRATCH")) return;
+      std::error_code ec;
+      for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+    }
+  };
+  static Registry registry;
+  std::string pattern = (std::filesystem::temp_directory_path() / ("tfc_" + name + "_XXXXXX")).string();
+  if (!mkdtemp(pattern.data())) FAIL("cannot create a scratch folder " << pattern);
+  registry.dirs.emplace_back(pattern);
+  return pattern;
+}
+
+}  // namespace tfc_test
 
 /// Asserts that `expr` throws a tfc::Error with `code` whose message contains `text`.
 #define REQUIRE_TFC_ERROR(expr, code_, text)                                    \

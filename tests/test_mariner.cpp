@@ -7,7 +7,6 @@
 #include "test_helpers.hpp"
 
 namespace {
-const std::string scenarios = std::string(TFC_SOURCE_DIR) + "/scenarios/";
 
 /// The Mariner with its rudder servo commanded to a fixed angle.
 class FixedRudder final : public tfc::sim::HybridSystem {
@@ -39,9 +38,8 @@ tfc::sim::Recorder turn(const tfc::MarinerNonlinear& ship, double rudder_deg, do
 }
 
 nlohmann::json run(const std::string& name) {
-  const auto scenario = tfc::io::read_scenario(scenarios + name + ".toml");
-  const auto dir = std::filesystem::temp_directory_path() / ("tfc_test_" + name);
-  std::filesystem::remove_all(dir);
+  const auto scenario = tfc::io::read_scenario(tfc_test::scenario(name));
+  const auto dir = tfc_test::scratch_dir(name) / "out";
   const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
   CHECK(std::filesystem::exists(dir / "timeseries.csv"));
   CHECK(std::filesystem::exists(dir / "summary.json"));
@@ -129,22 +127,21 @@ TEST_CASE("Boundary-layer and super-twisting SMC: rudder variation 10x below the
 }
 
 TEST_CASE("SMC variant keys are checked") {
-  const auto file = scenarios + "ch3_heading_smc_bl.toml";
+  const auto file = tfc_test::scenario("ch3_heading_smc_bl");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.variant=\"twisting\""}), tfc::ErrorCode::scenario,
                     "'twisting' is not one of: relay, boundary_layer, super_twisting");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.layer_deg=0"}), tfc::ErrorCode::scenario,
                     "controller.layer_deg");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.hysteresis_deg=0.1"}), tfc::ErrorCode::scenario,
                     "key 'controller.hysteresis_deg': unknown key");
-  REQUIRE_TFC_ERROR(tfc::io::read_scenario(scenarios + "mariner_heading_lqr.toml", {"ship.servo_rate_limit_deg_s=0"}),
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc_test::scenario("mariner_heading_lqr"), {"ship.servo_rate_limit_deg_s=0"}),
                     tfc::ErrorCode::scenario, "ship.servo_rate_limit_deg_s");
 }
 
 TEST_CASE("Manoeuvres side by side: the Nomoto models hold for small rudder only") {
   const auto run_manoeuvre = [](const std::string& name) {
-    const auto dir = std::filesystem::temp_directory_path() / ("tfc_test_" + name);
-    std::filesystem::remove_all(dir);
-    const auto summary = tfc::io::run_manoeuvre_scenario(tfc::io::read_scenario(scenarios + name + ".toml"), dir, false);
+    const auto dir = tfc_test::scratch_dir(name) / "out";
+    const auto summary = tfc::io::run_manoeuvre_scenario(tfc::io::read_scenario(tfc_test::scenario(name)), dir, false);
     CHECK(std::filesystem::exists(dir / "timeseries.csv"));
     return summary["metrics"];
   };

@@ -9,7 +9,6 @@
 #include "test_helpers.hpp"
 
 namespace {
-const std::string scenarios = std::string(TFC_SOURCE_DIR) + "/scenarios/";
 
 struct Run {
   tfc::io::Scenario scenario;
@@ -19,7 +18,7 @@ struct Run {
   std::vector<double> column(const std::string& name) const { return result.table.column(name); }
 };
 Run run(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  Run r{tfc::io::read_scenario(scenarios + name + ".toml", overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
+  Run r{tfc::io::read_scenario(tfc_test::scenario(name), overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
   r.experiment = std::make_unique<tfc::nxt::NxtExperiment>(r.scenario.nxt);
   r.result = tfc::sim::simulate(*r.experiment, r.scenario.simulation);
   r.metrics = tfc::io::nxt_metrics(*r.experiment, r.result, r.scenario.simulation.t_end);
@@ -236,7 +235,7 @@ TEST_CASE("ch5 runs are reproducible from the seed") {
 }
 
 TEST_CASE("ch5 scenario errors name the file, the key and what is wrong") {
-  const auto file = scenarios + "ch5_nxt_lqr_hold.toml";
+  const auto file = tfc_test::scenario("ch5_nxt_lqr_hold");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.K=[1, 2]"}), tfc::ErrorCode::scenario,
                     "key 'controller.K': needs [Ki, Kd, Kv]");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"follower.halt_below_cm=120"}), tfc::ErrorCode::scenario,
@@ -251,11 +250,11 @@ TEST_CASE("ch5 scenario errors name the file, the key and what is wrong") {
 }
 
 TEST_CASE("ch5 LQR gains from Q = diag(4, 100, 1000), R = 6 agree with the program's K within 0.03 %") {
-  std::ifstream in(scenarios + "ch5_nxt_lqr_hold.toml");
+  std::ifstream in(tfc_test::scenario("ch5_nxt_lqr_hold"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string k_line = "\nK = [-0.8165, 5.2837, 12.3504]";  // the key, not the description
   REQUIRE(text.find(k_line) != std::string::npos);
-  const auto designed = std::filesystem::temp_directory_path() / "tfc_ch5_designed.toml";
+  const auto designed = tfc_test::scratch_dir("ch5_designed") / "designed.toml";
   std::ofstream(designed) << std::string(text).replace(text.find(k_line), k_line.size(), "\nQ = [4, 100, 1000]\nR = 6");
   const auto law = tfc::io::read_scenario(designed.string()).nxt.follower.lqr;
   CHECK(law.Ki == Approx(-0.8165).epsilon(3e-4));

@@ -7,12 +7,10 @@
 
 namespace {
 namespace fs = std::filesystem;
-const std::string scenarios = std::string(TFC_SOURCE_DIR) + "/scenarios/";
 
 nlohmann::json run(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  const auto scenario = tfc::io::read_scenario(scenarios + name + ".toml", overrides);
-  const fs::path dir = fs::temp_directory_path() / ("tfc_test_" + name);
-  fs::remove_all(dir);
+  const auto scenario = tfc::io::read_scenario(tfc_test::scenario(name), overrides);
+  const fs::path dir = tfc_test::scratch_dir(name) / "out";
   const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
   CHECK(fs::exists(dir / "timeseries.csv"));
   CHECK(fs::exists(dir / "summary.json"));
@@ -33,7 +31,7 @@ void check_steps(const nlohmann::json& summary, double lo, double hi, double max
 }
 
 fs::path write_file(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / name;
+  const fs::path p = tfc_test::scratch_dir("file") / name;
   std::ofstream(p) << text;
   return p;
 }
@@ -88,7 +86,7 @@ TEST_CASE("waypoint heading error is wrapped: no turn goes the long way round") 
   const double b = tfc::deg2rad(-170);
   const std::string wp = "[[" + std::to_string(300 * std::cos(b)) + ", " + std::to_string(300 * std::sin(b)) + "]]";
   const auto scenario = tfc::io::read_scenario(
-      scenarios + "ch3_waypoint_lqr.toml",
+      tfc_test::scenario("ch3_waypoint_lqr"),
       {"route.initial_heading_deg=170", "route.waypoints_m=" + wp, "simulation.t_end_s=400"});
   tfc::HeadingAutopilot system(scenario.heading);
   const auto result = tfc::sim::simulate(system, scenario.simulation);
@@ -128,8 +126,7 @@ TEST_CASE("bad scenario files are refused with file, key and line") {
 }
 
 TEST_CASE("outputs appear only when complete") {
-  const fs::path dir = fs::temp_directory_path() / "tfc_test_partial";
-  fs::remove_all(dir);
+  const fs::path dir = tfc_test::scratch_dir("partial") / "out";
   {
     tfc::io::OutputSet out(dir);
     std::ofstream(out.stage("timeseries.csv")) << "t\n0\n";

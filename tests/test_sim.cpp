@@ -2,6 +2,7 @@
 #include <tfc/control/filters.hpp>
 #include <tfc/control/limits.hpp>
 #include <tfc/control/pid.hpp>
+#include <tfc/control/sliding_mode.hpp>
 #include <tfc/sim.hpp>
 
 #include "test_helpers.hpp"

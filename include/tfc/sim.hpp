@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// Umbrella header of the simulation engine (needs SUNDIALS CVODE): the CVODE
-/// wrapper, hybrid systems, signal sources, random stream, recorder, metrics, and the
-/// systems of chapters 3-5 (heading autopilot, formation, NXT experiment).
+/// wrapper, hybrid systems, signal sources, random stream, recorder and metrics. The
+/// systems built on it have headers of their own: tfc/systems/heading_autopilot.hpp,
+/// tfc/formation/formation.hpp, tfc/nxt/experiment.hpp.
 
 #include "tfc/sim/cvode.hpp"
 #include "tfc/sim/hybrid_system.hpp"
@@ -11,6 +12,3 @@
 #include "tfc/sim/recorder.hpp"
 #include "tfc/sim/signals.hpp"
 #include "tfc/sim/simulator.hpp"
-#include "tfc/formation/formation.hpp"
-#include "tfc/nxt/experiment.hpp"
-#include "tfc/systems/heading_autopilot.hpp"

@@ -31,9 +31,15 @@ struct UncontrollableMode {
 };
 
 namespace detail {
-template <typename Scalar, typename DA, typename DB>
-std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const Eigen::MatrixBase<DA>& A,
-                                                             const Eigen::MatrixBase<DB>& B,
+template <typename Scalar>
+using DynamicMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// Every eigenvalue lambda of A with sigma_min([A - lambda I, B]) <= tol ||[A B]||_F
+/// (only those with Re >= -tol ||[A B]|| if unstable_only). On dynamic matrices, so
+/// that one instance serves every size.
+template <typename Scalar>
+std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const DynamicMatrix<Scalar>& A,
+                                                             const DynamicMatrix<Scalar>& B,
                                                              bool unstable_only, Scalar tol) {
   using Complex = std::complex<Scalar>;
   using ComplexMatrix = Eigen::Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic>;
@@ -43,8 +49,7 @@ std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const Eigen::Matrix
   // Frobenius norm as the scale: within sqrt(n) of the 2-norm, and one SVD fewer.
   const Scalar scale = std::sqrt(A.squaredNorm() + B.squaredNorm());
   if (!(scale > 0)) return modes;
-  using RealMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  const ComplexMatrix triangular = Eigen::ComplexSchur<RealMatrix>(RealMatrix(A), false).matrixT();
+  const ComplexMatrix triangular = Eigen::ComplexSchur<DynamicMatrix<Scalar>>(A, false).matrixT();
   const Eigen::Matrix<Complex, Eigen::Dynamic, 1> eigenvalues = triangular.diagonal();
   ComplexMatrix pencil(n, n + m);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -56,6 +61,15 @@ std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const Eigen::Matrix
     if (sigma_min <= tol * scale) modes.push_back({lambda, sigma_min / scale});
   }
   return modes;
+}
+
+/// Numerical rank of W: singular values above tol * (the largest) count.
+template <typename Scalar>
+Eigen::Index numerical_rank(const DynamicMatrix<Scalar>& W, Scalar tol) {
+  if (W.size() == 0) return 0;
+  Eigen::JacobiSVD<DynamicMatrix<Scalar>> svd(W);
+  svd.setThreshold(tol);
+  return svd.rank();
 }
 }  // namespace detail
 
@@ -94,11 +108,7 @@ struct StateSpace {
 
   /// Numerical rank of the controllability matrix (SVD, relative tolerance).
   Eigen::Index controllability_rank(Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
-    const auto W = controllability_matrix();
-    if (W.size() == 0) return 0;
-    Eigen::JacobiSVD<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> svd(W);
-    svd.setThreshold(tol);
-    return svd.rank();
+    return detail::numerical_rank<Scalar>(controllability_matrix(), tol);
   }
 
   bool is_controllable() const { return controllability_rank() == states(); }
@@ -122,6 +132,14 @@ struct StateSpace {
     return !unstabilisable_mode(tol).has_value();
   }
 };
+
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_RICCATI)
+// Compiled once with the CARE solver (see the end of tfc/linalg/care.hpp).
+extern template std::vector<UncontrollableMode<double>> detail::uncontrollable_modes<double>(
+    const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&, bool, double);
+extern template Eigen::Index detail::numerical_rank<double>(const detail::DynamicMatrix<double>&,
+                                                             double);
+#endif
 
 /// Deduces the sizes: make_state_space(A, B, C, D).
 template <typename DA, typename DB, typename DC, typename DD>

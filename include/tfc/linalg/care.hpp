@@ -115,50 +115,37 @@ template <typename MatA, typename MatB>
 #pragma GCC diagnostic ignored "-Warray-bounds"
 #endif
 
-/// Stabilising solution of A^T P + P A - P B R^-1 B^T P + Q = 0.
-///
-/// Sizes: A n x n, B n x m (a column vector for one input), Q n x n symmetric
-/// positive semidefinite, R m x m symmetric positive definite (1 x 1 for one input).
-/// Fixed-size and dynamic Eigen matrices are accepted alike; fixed sizes allocate nothing.
-/// Throws InputError for bad arguments (dimension mismatch, non-finite entry, R not
-/// SPD, Q not PSD) and RiccatiError when (A, B) is not stabilisable (naming the
-/// eigenvalue), when the Hamiltonian has eigenvalues on the imaginary axis, or when
-/// the solution's relative residual exceeds options.residual_tolerance.
-template <typename DA, typename DB, typename DQ, typename DR>
-auto care(const Eigen::MatrixBase<DA>& A_in, const Eigen::MatrixBase<DB>& B_in,
-          const Eigen::MatrixBase<DQ>& Q_in, const Eigen::MatrixBase<DR>& R_in,
-          const CareOptions& options = {}) {
-  using Scalar = typename DA::Scalar;
-  constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
-  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
-  constexpr int N2 = detail::mul_sizes(2, N);
-  using MatN = Matrix<Scalar, N, N>;
-  using MatR = Matrix<Scalar, M, M>;
-  using MatB = Matrix<Scalar, N, M>;
+namespace detail {
+
+/// The solver behind tfc::care, on dynamic matrices: one instance serves every size, so a
+/// unit that designs at three sizes compiles the Eigen decompositions once, not three times.
+/// Shapes are checked by the front end; here the values are checked and the CARE solved.
+/// Declared `extern` when TFC_PRECOMPILED_RICCATI is defined (end of this file).
+template <typename Scalar>
+CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
+                                              const DynamicMatrix<Scalar>& B,
+                                              const DynamicMatrix<Scalar>& Q_in,
+                                              const DynamicMatrix<Scalar>& R_in,
+                                              const CareOptions& options) {
+  using MatN = DynamicMatrix<Scalar>;
   using Complex = std::complex<Scalar>;
 
-  const Eigen::Index n = A_in.rows(), m = B_in.cols();
-  detail::require_shape("A", A_in, n, n, "A must be square");
-  detail::require_shape("B", B_in, n, m, "B needs one row per state of A");
-  detail::require_shape("Q", Q_in, n, n, "Q weights the states of A");
-  detail::require_shape("R", R_in, m, m, "R weights the inputs, the columns of B");
-  detail::require_finite("A", A_in, "B", B_in, "Q", Q_in, "R", R_in);
+  const Eigen::Index n = A.rows();
+  detail::require_finite("A", A, "B", B, "Q", Q_in, "R", R_in);
   detail::require_psd("Q", Q_in);
   detail::require_spd("R", R_in);
 
-  const MatN A = A_in, Q = (Q_in + Q_in.transpose()) / Scalar(2);
-  const MatB B = B_in;
-  const MatR R = (R_in + R_in.transpose()) / Scalar(2);
-  const MatN G = B * Eigen::LLT<MatR>(R).solve(B.transpose());
-
-  Vector<Scalar, N> d = Vector<Scalar, N>::Ones(n);
+  const MatN Q = (Q_in + Q_in.transpose()) / Scalar(2);
+  const MatN R = (R_in + R_in.transpose()) / Scalar(2);
+  const MatN G = B * Eigen::LLT<MatN>(R).solve(B.transpose());
+  Vector<Scalar, Eigen::Dynamic> d = Vector<Scalar, Eigen::Dynamic>::Ones(n);
   if (options.balance) d = detail::symplectic_balance(A, G, Q);
   const auto Dinv = d.cwiseInverse().asDiagonal();
   const MatN Ab = Dinv * A * d.asDiagonal();
   const MatN Gb = Dinv * G * Dinv;
   const MatN Qb = d.asDiagonal() * Q * d.asDiagonal();
 
-  Matrix<Scalar, N2, N2> H(2 * n, 2 * n);
+  MatN H(2 * n, 2 * n);
   H << Ab, -Gb, -Qb, -Ab.transpose();
   const Scalar h_norm = H.cwiseAbs().rowwise().sum().maxCoeff();
 
@@ -178,7 +165,7 @@ auto care(const Eigen::MatrixBase<DA>& A_in, const Eigen::MatrixBase<DB>& B_in,
     detail::throw_no_stabilising_solution(
         A, B, detail::concat("the Hamiltonian has ", schur.selected, " stable eigenvalues, not ", n));
 
-  using ComplexN = Matrix<Complex, N, N>;
+  using ComplexN = Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic>;
   const ComplexN U11 = schur.U.topLeftCorner(n, n);
   const ComplexN U21 = schur.U.bottomLeftCorner(n, n);
   const Eigen::PartialPivLU<ComplexN> lu(U11.transpose());
@@ -189,7 +176,7 @@ auto care(const Eigen::MatrixBase<DA>& A_in, const Eigen::MatrixBase<DB>& B_in,
                              ")"));
   const MatN Pb = lu.solve(U21.transpose()).transpose().real();
 
-  CareResult<Scalar, N> result;
+  CareResult<Scalar, Eigen::Dynamic> result;
   result.P = Dinv * ((Pb + Pb.transpose()) / Scalar(2)) * Dinv;
   result.closed_loop_poles = schur.T.diagonal().head(n);
   result.relative_residual = detail::care_relative_residual(A, G, Q, result.P);
@@ -214,8 +201,47 @@ auto care(const Eigen::MatrixBase<DA>& A_in, const Eigen::MatrixBase<DB>& B_in,
   return result;
 }
 
+}  // namespace detail
+
+/// Stabilising solution of A^T P + P A - P B R^-1 B^T P + Q = 0.
+///
+/// Sizes: A n x n, B n x m (a column vector for one input), Q n x n symmetric
+/// positive semidefinite, R m x m symmetric positive definite (1 x 1 for one input).
+/// Fixed-size and dynamic Eigen matrices are accepted alike; the result has the sizes of
+/// the arguments, the work is done on dynamic matrices (see detail::care_solve).
+/// Throws InputError for bad arguments (dimension mismatch, non-finite entry, R not
+/// SPD, Q not PSD) and RiccatiError when (A, B) is not stabilisable (naming the
+/// eigenvalue), when the Hamiltonian has eigenvalues on the imaginary axis, or when
+/// the solution's relative residual exceeds options.residual_tolerance.
+template <typename DA, typename DB, typename DQ, typename DR>
+auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const CareOptions& options = {}) {
+  using Scalar = typename DA::Scalar;
+  constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
+  const Eigen::Index n = A.rows(), m = B.cols();
+  detail::require_shape("A", A, n, n, "A must be square");
+  detail::require_shape("B", B, n, m, "B needs one row per state of A");
+  detail::require_shape("Q", Q, n, n, "Q weights the states of A");
+  detail::require_shape("R", R, m, m, "R weights the inputs, the columns of B");
+  auto solution = detail::care_solve<Scalar>(A, B, Q, R, options);
+  return CareResult<Scalar, N>{std::move(solution.P), std::move(solution.closed_loop_poles),
+                               solution.relative_residual, solution.refined};
+}
+
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
+
+// TFC_PRECOMPILED_RICCATI: the solver is compiled once, in a unit that defines
+// TFC_INSTANTIATE_RICCATI and instantiates it (tfc's own tests and programs link the
+// CMake target tfc_riccati); every other unit only declares it. Without the macro, as
+// for any user of the header-only library, each unit instantiates it where it is used.
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_RICCATI)
+extern template CareResult<double, Eigen::Dynamic> detail::care_solve<double>(
+    const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,
+    const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,
+    const CareOptions&);
 #endif
 
 }  // namespace tfc

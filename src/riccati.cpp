@@ -1,0 +1,16 @@
+// The Riccati stack (CARE solver, ordered Schur form, Lyapunov solver, PBH and rank
+// tests), compiled once for tfc's own tests, programs and benchmarks: they are built with
+// TFC_PRECOMPILED_RICCATI and link this unit (CMake target tfc_riccati) instead of
+// instantiating the stack in every translation unit.
+#define TFC_INSTANTIATE_RICCATI
+#include <tfc/linalg/care.hpp>
+
+template tfc::CareResult<double, Eigen::Dynamic> tfc::detail::care_solve<double>(
+    const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
+    const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
+    const tfc::CareOptions&);
+template std::vector<tfc::UncontrollableMode<double>> tfc::detail::uncontrollable_modes<double>(
+    const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&, bool,
+    double);
+template Eigen::Index tfc::detail::numerical_rank<double>(const tfc::detail::DynamicMatrix<double>&,
+                                                          double);
