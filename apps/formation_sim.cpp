@@ -1,9 +1,11 @@
 // formation_sim: runs a scenario file and writes timeseries.csv, summary.json and,
 // with --plot, PNG figures. All logic lives in the library (tfc/io).
-// Exit status: 0 success, 1 usage, 2 invalid scenario, 3 simulation failed, 4 output failed.
+// Exit status: 0 success, 1 usage, 2 invalid scenario, 3 simulation failed, 4 output failed,
+// 5 the run differs from its answer file (--answer).
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <tfc/io/answer_file.hpp>
 #include <tfc/io/run.hpp>
 #include <tfc/io/scenario_list.hpp>
 
@@ -11,7 +13,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"tfc formation simulator: runs a scenario and writes CSV, JSON and plots"};
-  std::string scenario_file, out_dir, scenario_dir = tfc::paths::scenario_dir;
+  std::string scenario_file, out_dir, answer_file, write_answer, scenario_dir = tfc::paths::scenario_dir;
   bool plot = false, list = false;
   std::vector<std::string> overrides;
   app.add_option("--scenario", scenario_file, "scenario file (TOML)");
@@ -19,6 +21,8 @@ int main(int argc, char** argv) {
   app.add_flag("--plot", plot, "also draw PNG figures with gnuplot");
   app.add_option("--set", overrides, "override a scenario key: --set controller.lambda=5");
   app.add_flag("--list", list, "list the scenarios in the scenario folder");
+  app.add_option("--answer", answer_file, "compare the run's metrics with this answer file (exit 5 if they differ)");
+  app.add_option("--write-answer", write_answer, "write the run's metrics as an answer file (tests/answers)");
   app.add_option("--scenario-dir", scenario_dir, "folder searched by --list")->capture_default_str();
   app.set_version_flag("--version", std::string("formation_sim (tfc) ") + TFC_VERSION);
   try {
@@ -48,6 +52,17 @@ int main(int argc, char** argv) {
     const auto summary = tfc::io::run_scenario(scenario, out_dir, plot);
     std::cout << scenario.name << ": wrote " << out_dir << " (" << summary["solver"]["steps"] << " steps, "
               << summary["solver"]["switches"] << " switches, " << summary["solver"]["wall_time_s"] << " s)\n";
+    if (!write_answer.empty()) tfc::io::write_answer_file(summary, write_answer);
+    if (!answer_file.empty()) {
+      const auto differences = tfc::io::compare_to_answer(summary, tfc::io::read_answer_file(answer_file));
+      for (const auto& d : differences) std::cerr << "formation_sim: " << answer_file << ": " << d << "\n";
+      if (!differences.empty()) {
+        std::cerr << "formation_sim: the run differs from its answer file in " << differences.size()
+                  << " values (regenerate with scripts/answers.sh if the change is intended)\n";
+        return 5;
+      }
+      std::cout << scenario.name << ": agrees with " << answer_file << "\n";
+    }
   } catch (const tfc::SolverError& e) {
     std::cerr << "formation_sim: simulation failed: " << e.what() << "\n";
     return 3;

@@ -1,11 +1,18 @@
-# Benchmarks: ctest label 'benchmark', run serially; `ctest -LE benchmark` skips them.
+find_package(benchmark REQUIRED)
+
+# tfc_add_benchmark(name source... [LIBS lib...]): a Google Benchmark program, registered
+# twice with ctest: `name` (label benchmark: every case, repetitions, medians, JSON in
+# the build folder) and `name_smoke` (label smoke: one small case each, once).
 function(tfc_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE tfc::tfc tfc_build_flags ${ARG_LIBS})
-  target_compile_definitions(${name} PRIVATE TFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS benchmark RUN_SERIAL ON TIMEOUT 900)
+  target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_paths benchmark::benchmark tfc_build_flags
+    ${ARG_LIBS})
+  add_test(NAME ${name} COMMAND ${name} --benchmark_out=${CMAKE_CURRENT_BINARY_DIR}/${name}.json
+    --benchmark_out_format=json)
+  set_tests_properties(${name} PROPERTIES LABELS benchmark RUN_SERIAL ON TIMEOUT 1800)
+  add_test(NAME ${name}_smoke COMMAND ${name} --smoke)
+  set_tests_properties(${name}_smoke PROPERTIES LABELS smoke)
 endfunction()
 
 tfc_add_benchmark(bench_care bench_care.cpp)

@@ -1,36 +1,33 @@
-// Wall time and solver statistics of each chapter 3 scenario (and of the same designs on the
-// nonlinear Mariner, and the chattering-free SMC variants): median of repeated runs, and the
-// SMC's cost per located relay switch.
-#include <cstdio>
-#include <string>
+// Wall time and solver statistics of each chapter 3 scenario (and of the same designs on
+// the nonlinear Mariner, and the chattering-free SMC variants), and the SMC's cost per
+// located relay switch.
 #include <tfc/io/scenario.hpp>
 
-#include "timing.hpp"
+#include "bench_main.hpp"
 
-int main() {
-  const std::string dir = std::string(TFC_SOURCE_DIR) + "/scenarios/";
-  std::puts("| scenario | median wall | steps | RHS evals | switches | restarts | cost per switch |");
-  std::puts("|---|---:|---:|---:|---:|---:|---:|");
-  double lqr_heading = 0;
-  for (const char* name : {"ch3_heading_lqr", "ch3_heading_pd", "ch3_heading_smc", "ch3_waypoint_lqr",
-                           "ch3_waypoint_pd", "ch3_waypoint_smc", "ch3_heading_smc_bl", "ch3_heading_smc_st",
-                           "mariner_heading_lqr", "mariner_heading_smc", "mariner_heading_smc_bl",
-                           "mariner_heading_smc_st"}) {
-    const auto scenario = tfc::io::read_scenario(dir + name + ".toml");
-    tfc::sim::SimulationStats stats;
-    const auto timing = tfc::bench::time_call(
-        [&] {
-          tfc::HeadingAutopilot system(scenario.heading);
-          stats = tfc::sim::simulate(system, scenario.simulation).stats;
-        },
-        11);
-    if (std::string(name) == "ch3_heading_lqr") lqr_heading = timing.median_s;
-    const double per_switch = stats.switches ? timing.median_s / double(stats.switches) * 1e6 : 0;
-    std::printf("| %s | %.2f ms | %ld | %ld | %ld | %ld | %s |\n", name, timing.median_s * 1e3, stats.solver.steps,
-                stats.solver.rhs_evaluations, stats.switches, stats.solver.restarts,
-                stats.switches ? (std::to_string(per_switch).substr(0, 5) + " us").c_str() : "-");
-    if (std::string(name) == "ch3_heading_smc")
-      std::printf("|  SMC / LQR heading wall-time ratio: %.1f |\n", timing.median_s / lqr_heading);
+namespace {
+void register_all(tfc::bench::Registry& reg) {
+  const auto names = reg.sizes<std::string>(
+      {"ch3_heading_lqr", "ch3_heading_pd", "ch3_heading_smc", "ch3_waypoint_lqr", "ch3_waypoint_pd",
+       "ch3_waypoint_smc", "ch3_heading_smc_bl", "ch3_heading_smc_st", "mariner_heading_lqr",
+       "mariner_heading_smc", "mariner_heading_smc_bl", "mariner_heading_smc_st"},
+      {"ch3_heading_smc", "mariner_heading_lqr"});
+  for (const auto& name : names) {
+    const auto scenario = tfc::io::read_scenario(tfc::bench::scenario(name));
+    reg.add(name, [scenario](benchmark::State& state) {
+      tfc::sim::SimulationStats stats;
+      for (auto _ : state) {
+        tfc::HeadingAutopilot system(scenario.heading);
+        stats = tfc::sim::simulate(system, scenario.simulation).stats;
+      }
+      state.counters["steps"] = double(stats.solver.steps);
+      state.counters["rhs"] = double(stats.solver.rhs_evaluations);
+      state.counters["switches"] = double(stats.switches);
+      state.counters["restarts"] = double(stats.solver.restarts);
+      if (stats.switches) state.counters["s_per_switch"] = tfc::bench::per_unit(double(stats.switches));
+    });
   }
-  return 0;
 }
+}  // namespace
+
+TFC_BENCHMARK_MAIN(register_all)

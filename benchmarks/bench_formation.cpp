@@ -1,41 +1,51 @@
-// Chapter 4: wall time of the 4-vehicle LQR, PID and SMC runs, and of the LQR
-// formation for m = 10 ... 10 000 vehicles with the ratio to m = 10 (linear cost
+// Chapter 4: wall time of the 4-vehicle LQR, PID and SMC runs, and of the LQR formation
+// for m = 10 ... 10 000 vehicles; Google Benchmark fits the growth in m (linear expected,
 // through the banded Jacobian).
-#include <cstdio>
-#include <string>
 #include <tfc/io/scenario.hpp>
 
-#include "timing.hpp"
+#include "bench_main.hpp"
 
 namespace {
 tfc::sim::SimulationStats run_once(const tfc::io::Scenario& s) {
   tfc::Formation formation(s.formation);
   return tfc::sim::simulate(formation, s.simulation).stats;
 }
+
+void count(benchmark::State& state, const tfc::sim::SimulationStats& stats, double t_end) {
+  state.counters["steps"] = double(stats.solver.steps);
+  state.counters["rhs"] = double(stats.solver.rhs_evaluations);
+  state.counters["switches"] = double(stats.switches);
+  state.counters["switches_per_sim_s"] = double(stats.switches) / t_end;
+}
+
+void register_all(tfc::bench::Registry& reg) {
+  const auto names = reg.sizes<std::string>(
+      {"ch4_formation_lqr", "ch4_formation_pid", "ch4_formation_smc", "ch4_formation_smc_bl",
+       "ch4_formation_smc_st"},
+      {"ch4_formation_lqr"});
+  for (const auto& name : names) {
+    const auto scenario = tfc::io::read_scenario(tfc::bench::scenario(name));
+    const bool smc = name.find("smc") != std::string::npos;
+    reg.add(name, [scenario](benchmark::State& state) {
+      tfc::sim::SimulationStats stats;
+      for (auto _ : state) stats = run_once(scenario);
+      count(state, stats, scenario.simulation.t_end);
+    }, smc ? 3 : 5);
+  }
+  const auto vehicles = reg.sizes<int>({10, 100, 1000, 10000}, {10});
+  auto* b = reg.add("ch4_scaling", [](benchmark::State& state) {
+    const auto m = state.range(0);
+    const auto scenario = tfc::io::read_scenario(tfc::bench::scenario("ch4_scaling"),
+                                                 {"formation.vehicles=" + std::to_string(m)});
+    tfc::sim::SimulationStats stats;
+    for (auto _ : state) stats = run_once(scenario);
+    count(state, stats, scenario.simulation.t_end);
+    state.counters["s_per_vehicle"] = tfc::bench::per_unit(double(m));
+    state.SetComplexityN(m);
+  }, 3);
+  for (const int m : vehicles) b->Arg(m);
+  if (!reg.smoke) b->Complexity(benchmark::oAuto);
+}
 }  // namespace
 
-int main() {
-  const std::string dir = std::string(TFC_SOURCE_DIR) + "/scenarios/";
-  std::puts("| scenario | median wall | steps | RHS evals | switches | switches/s |");
-  std::puts("|---|---:|---:|---:|---:|---:|");
-  for (const char* name : {"ch4_formation_lqr", "ch4_formation_pid", "ch4_formation_smc", "ch4_formation_smc_bl",
-                           "ch4_formation_smc_st"}) {
-    const auto s = tfc::io::read_scenario(dir + name + ".toml");
-    tfc::sim::SimulationStats stats;
-    const auto timing = tfc::bench::time_call([&] { stats = run_once(s); }, std::string(name).find("smc") != std::string::npos ? 3 : 11);
-    std::printf("| %s | %.3f s | %ld | %ld | %ld | %.0f |\n", name, timing.median_s, stats.solver.steps,
-                stats.solver.rhs_evaluations, stats.switches, double(stats.switches) / s.simulation.t_end);
-  }
-  std::puts("\n| vehicles | median wall | ratio to m = 10 | per vehicle | steps |");
-  std::puts("|---:|---:|---:|---:|---:|");
-  double base = 0;
-  for (int m : {10, 100, 1000, 10000}) {
-    const auto s = tfc::io::read_scenario(dir + "ch4_scaling.toml", {"formation.vehicles=" + std::to_string(m)});
-    tfc::sim::SimulationStats stats;
-    const auto timing = tfc::bench::time_call([&] { stats = run_once(s); }, m >= 1000 ? 3 : 7);
-    if (m == 10) base = timing.median_s;
-    std::printf("| %d | %.3f s | %.1f | %.1f us | %ld |\n", m, timing.median_s, timing.median_s / base,
-                timing.median_s / m * 1e6, stats.solver.steps);
-  }
-  return 0;
-}
+TFC_BENCHMARK_MAIN(register_all)

@@ -3,6 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+export CCACHE_BASEDIR="$PWD"  # the compiler cache, when installed, serves every clone
 cmake -S . -B build -G Ninja -DTFC_BUILD_TESTS=OFF -DTFC_BUILD_BENCHMARKS=OFF
 cmake --build build --parallel 2 --target lqr_designs formation_sim
 ./build/apps/lqr_designs

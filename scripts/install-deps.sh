@@ -12,6 +12,8 @@ packages=(
   libtomlplusplus-dev    # toml++ (scenario files)
   libcli11-dev           # CLI11 (command line)
   nlohmann-json3-dev     # JSON output
+  libbenchmark-dev       # Google Benchmark (benchmarks/)
+  ccache                 # compiler cache (used when present)
 )
 
 missing=()

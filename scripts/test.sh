@@ -1,18 +1,33 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds tfc and runs the test suite (benchmarks excluded;
-# run them with `ctest --test-dir build -L benchmark`).
-# Environment: BUILD_DIR (default build), TFC_SANITIZE (e.g. address,undefined),
+# run them with `ctest --test-dir build -L benchmark`, their smoke run with `-L smoke`).
+# Prints one line per stage with its wall time.
+# Environment: BUILD_DIR (default build); TFC_SANITIZE (e.g. address,undefined) builds
+# at -O1 with the sanitizers, without benchmarks and without the long scenario runs;
 # CI=true turns warnings into errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
+stage() {  # stage NAME COMMAND...: runs the command, then prints the stage's time
+  local name=$1 start=$SECONDS
+  shift
+  "$@"
+  echo "== stage: $name: $((SECONDS - start)) s"
+}
+stage install-deps bash scripts/install-deps.sh
 build=${BUILD_DIR:-build}
+# Sources reach ccache relative to the checkout, so that another clone hits the cache.
+export CCACHE_BASEDIR="$PWD"
 args=(-DTFC_BUILD_TESTS=ON -DTFC_BUILD_BENCHMARKS=ON
       -DTFC_WERROR="$([ "${CI:-}" = true ] && echo ON || echo OFF)")
+exclude='benchmark|smoke'
+label=""
 if [ -n "${TFC_SANITIZE:-}" ]; then
   # Sanitizers want frame pointers and little inlining; -O1 keeps the tests quick.
-  args+=(-DTFC_SANITIZE="$TFC_SANITIZE" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1)
+  args+=(-DTFC_SANITIZE="$TFC_SANITIZE" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1
+         -DTFC_BUILD_BENCHMARKS=OFF -DTFC_LONG_TESTS=OFF)
+  exclude='benchmark|smoke|long|packaging'
+  label="sanitizer "
 fi
-cmake -S . -B "$build" -G Ninja "${args[@]}"
-cmake --build "$build" --parallel 2
-ctest --test-dir "$build" --output-on-failure --parallel 2 -LE benchmark
+stage "${label}configure" cmake -S . -B "$build" -G Ninja "${args[@]}"
+stage "${label}build" cmake --build "$build" --parallel 2
+stage "${label}tests" ctest --test-dir "$build" --output-on-failure --parallel 2 -LE "$exclude"

@@ -43,7 +43,7 @@ TEST_CASE("ch4 LQR links: K = [-2.83, 20.37, 44.19], 26 m in about 21 s, speed u
   CHECK(r.metrics["waypoints_reached"].get<std::size_t>() >= 2);
 }
 
-TEST_CASE("ch4 PID and SMC links reach every setpoint, LQR rejects the disturbance best") {
+TEST_CASE("ch4 PID and SMC links reach every setpoint, LQR rejects the disturbance best", "[long]") {
   const auto lqr = run("ch4_formation_lqr");
   const auto pid = run("ch4_formation_pid");
   // I = 0 leaves a steady error |w| / (k + P) of up to 2 m, so the 2 % band can stay
@@ -144,7 +144,7 @@ TEST_CASE("scaling: any number of vehicles, banded Jacobian") {
   CHECK(r.result.table.column("link39_d_m").back() == Approx(26).margin(0.05));
 }
 
-TEST_CASE("ch4 chattering-free links: boundary layer and super-twisting reach as fast as the relay with 10x less force variation") {
+TEST_CASE("ch4 chattering-free links: boundary layer and super-twisting reach as fast as the relay with 10x less force variation", "[long]") {
   const std::vector<std::string> first_150_s{"simulation.t_end_s=150"};
   const auto relay = run("ch4_formation_smc", first_150_s);
   const auto& relay_link = relay.metrics["links"][0];

@@ -106,7 +106,7 @@ TEST_CASE("Chapter 3 designs on the nonlinear Mariner: every scenario runs, the 
     CHECK(run(name)["all_waypoints_reached"].get<bool>());
 }
 
-TEST_CASE("Boundary-layer and super-twisting SMC: rudder variation 10x below the relay's, settling within 20 %") {
+TEST_CASE("Boundary-layer and super-twisting SMC: rudder variation 10x below the relay's, settling within 20 %", "[long]") {
   const auto relay = run("ch3_heading_smc");
   const double relay_tv = relay["rudder_command_total_variation_deg"], relay_settling = worst(relay["steps"], "settling_time_s");
   CHECK(relay_tv == Approx(2 * 45 * relay["relay_switches"].get<double>()));

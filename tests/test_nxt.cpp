@@ -125,7 +125,7 @@ TEST_CASE("Random stream: the same seed gives the same numbers, normal has mean 
   CHECK(stddev(xs) == Approx(1).margin(0.02));
 }
 
-TEST_CASE("ch5 hold 0.4 m: LQR error < 0.05 m and PID < 0.1 m while the leader moves, LQR tighter, power about 30 %") {
+TEST_CASE("ch5 hold 0.4 m: LQR error < 0.05 m and PID < 0.1 m while the leader moves, LQR tighter, power about 30 %", "[long]") {
   const auto lqr = run("ch5_nxt_lqr_hold"), pid = run("ch5_nxt_pid_hold");
   INFO("LQR " << lqr.metrics.dump() << "\nPID " << pid.metrics.dump());
   const double lqr_max = lqr.metrics["max_abs_error_moving_m"], pid_max = pid.metrics["max_abs_error_moving_m"];
@@ -144,7 +144,7 @@ TEST_CASE("ch5 hold 0.4 m: LQR error < 0.05 m and PID < 0.1 m while the leader m
   }
 }
 
-TEST_CASE("ch5 step 0.4 -> 0.3 m: the LQR settles without overshoot beyond 0.01 m") {
+TEST_CASE("ch5 step 0.4 -> 0.3 m: the LQR settles without overshoot beyond 0.01 m", "[long]") {
   const auto lqr = run("ch5_nxt_lqr_step");
   const auto& step = lqr.metrics["setpoint_changes"][1];
   INFO(step.dump());
@@ -155,7 +155,7 @@ TEST_CASE("ch5 step 0.4 -> 0.3 m: the LQR settles without overshoot beyond 0.01 
   CHECK(lqr.metrics["max_abs_error_moving_m"].get<double>() < 0.05);
 }
 
-TEST_CASE("ch5 step 0.4 -> 0.3 m, PID: settles, but overshoots (the dissertation's does not, docs/reproduction.md)") {
+TEST_CASE("ch5 step 0.4 -> 0.3 m, PID: settles, but overshoots (the dissertation's does not, docs/reproduction.md)", "[long]") {
   const auto pid = run("ch5_nxt_pid_step");
   const auto& step = pid.metrics["setpoint_changes"][1];
   INFO(step.dump());
@@ -167,7 +167,7 @@ TEST_CASE("ch5 step 0.4 -> 0.3 m, PID: settles, but overshoots (the dissertation
   CHECK(pid.metrics["max_abs_error_moving_m"].get<double>() < 0.1);
 }
 
-TEST_CASE("ch5 safety: beyond 100 cm the follower stops and keeps tracking, and resumes in range") {
+TEST_CASE("ch5 safety: beyond 100 cm the follower stops and keeps tracking, and resumes in range", "[long]") {
   const auto r = run("ch5_nxt_out_of_range");
   const auto t = r.column("t"), mode = r.column("follower_mode"), speed = r.column("follower_power_pct"),
              meas = r.column("distance_meas_m"), head = r.column("head_power_pct");
@@ -205,7 +205,7 @@ TEST_CASE("ch5 safety: an obstacle at 15 cm stops all three motors") {
   CHECK(r.metrics["halted_s"].get<double>() == Approx(70).margin(0.05));
 }
 
-TEST_CASE("ch5 Bluetooth: with 30 % loss the follower still takes the leader's setpoint, a lost link holds the last") {
+TEST_CASE("ch5 Bluetooth: with 30 % loss the follower still takes the leader's setpoint, a lost link holds the last", "[long]") {
   const auto lossy = run("ch5_nxt_lqr_step", {"bluetooth.loss_probability=0.3"});
   const auto& bt = lossy.metrics["bluetooth"];
   CHECK(double(bt["lost"].get<long>()) / double(bt["sent"].get<long>()) == Approx(0.3).margin(0.05));
@@ -226,7 +226,7 @@ TEST_CASE("ch5 Bluetooth: with 30 % loss the follower still takes the leader's s
   CHECK(truth.back() == Approx(0.4).margin(0.015));
 }
 
-TEST_CASE("ch5 runs are reproducible from the seed") {
+TEST_CASE("ch5 runs are reproducible from the seed", "[long]") {
   const auto a = run("ch5_nxt_pid_hold", {"simulation.t_end_s=30"}), b = run("ch5_nxt_pid_hold", {"simulation.t_end_s=30"}),
              c = run("ch5_nxt_pid_hold", {"simulation.t_end_s=30", "seed=2"});
   CHECK(a.column("distance_meas_m") == b.column("distance_meas_m"));

@@ -61,7 +61,7 @@ TEST_CASE("ch3 LQR servo heading: settles in about 90 s without overshoot") {
   CHECK(K[2].get<double>() == Approx(80.24071).epsilon(5e-7));
 }
 
-TEST_CASE("ch3 waypoints: every waypoint reached in order by all three controllers") {
+TEST_CASE("ch3 waypoints: every waypoint reached in order by all three controllers", "[long]") {
   for (const std::string c : {"smc", "pd", "lqr"}) {
     INFO(c);
     const auto s = run("ch3_waypoint_" + c);
