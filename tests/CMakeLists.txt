@@ -75,6 +75,9 @@ tfc_add_refusal(formation_sim_refuses_missing_file 2 "invalid scenario: .*no_suc
   --scenario ${CMAKE_CURRENT_BINARY_DIR}/no_such_scenario.toml --out ${refused_out})
 tfc_add_refusal(formation_sim_refuses_unknown_key 2 "invalid scenario: .*ch4_formation_lqr.toml: .*'formation.vehicels'"
   --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch4_formation_lqr.toml --set formation.vehicels=3 --out ${refused_out})
+tfc_add_refusal(formation_sim_refuses_other_answer 5 "/scenario: \"ch3_heading_pd\" where the answer has \"ch3_heading_lqr\".*differs from its answer file"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_pd.toml --answer ${CMAKE_CURRENT_SOURCE_DIR}/answers/ch3_heading_lqr.json
+  --out ${refused_out})
 tfc_add_refusal(formation_sim_requires_scenario 1 "--scenario FILE is required")
 tfc_add_refusal(formation_sim_refuses_unknown_option 1 "The following argument was not expected: --bogus|--bogus"
   --bogus)

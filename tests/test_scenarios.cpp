@@ -1,6 +1,7 @@
 // Chapter 3 scenarios end to end (SPEC section 3 table) and scenario-file validation.
 #include <filesystem>
 #include <fstream>
+#include <tfc/io/answer_file.hpp>
 #include <tfc/io/heading_report.hpp>
 
 #include "test_helpers.hpp"
@@ -140,4 +141,55 @@ TEST_CASE("outputs appear only when complete") {
     out.commit();
   }
   CHECK(fs::exists(dir / "timeseries.csv"));
+}
+
+TEST_CASE("answer files: numbers within tolerance agree, every other difference is named by its pointer") {
+  const auto summary = nlohmann::json::parse(R"({"scenario": "s", "solver": {"switches": 10, "events": 3, "steps": 99},
+      "metrics": {"a": 1.0, "steps": [{"t": 2.0}], "name": "x"}})");
+  auto answer = tfc::io::answer_of(summary);
+  CHECK(answer["counts"]["switches"] == 10);
+  CHECK_FALSE(answer.contains("solver"));  // step counts and wall time are the engine's
+  CHECK(tfc::io::compare_to_answer(summary, answer).empty());
+
+  answer["metrics"]["a"] = 1.0 + 5e-7;  // inside the default 1e-9 + 1e-6 |answer|
+  CHECK(tfc::io::compare_to_answer(summary, answer).empty());
+  answer["metrics"]["a"] = 1.01;
+  auto d = tfc::io::compare_to_answer(summary, answer);
+  REQUIRE(d.size() == 1);
+  CHECK_THAT(d[0], Catch::Matchers::StartsWith("/metrics/a: 1.0 differs from the answer 1.01"));
+  answer["tolerances"] = {{"/metrics/a", {{"relative", 0.02}}}};  // a looser band for one value
+  CHECK(tfc::io::compare_to_answer(summary, answer).empty());
+  answer["tolerances"] = {{"/metrics/ab", {{"relative", 0.02}}}};  // a prefix of the name only: no match
+  CHECK(tfc::io::compare_to_answer(summary, answer).size() == 1);
+  answer.erase("tolerances");
+  answer["metrics"]["a"] = 1.0;
+
+  answer["metrics"]["steps"][0]["t"] = 3.0;
+  answer["metrics"]["name"] = "y";
+  answer["metrics"]["gone"] = 1;
+  answer["counts"]["switches"] = 11;
+  d = tfc::io::compare_to_answer(summary, answer);
+  REQUIRE(d.size() == 4);
+  const auto all = [&] {
+    std::string s;
+    for (const auto& line : d) s += line + "\n";
+    return s;
+  }();
+  CHECK_THAT(all, Catch::Matchers::Contains("/metrics/steps/0/t: 2.0 differs from the answer 3.0"));
+  CHECK_THAT(all, Catch::Matchers::Contains("/metrics/name: \"x\" where the answer has \"y\""));
+  CHECK_THAT(all, Catch::Matchers::Contains("/metrics/gone: missing from the run"));
+  CHECK_THAT(all, Catch::Matchers::Contains("/counts/switches: 10 differs from the answer 11"));
+  answer = tfc::io::answer_of(summary);
+  answer["metrics"].erase("name");
+  CHECK(tfc::io::compare_to_answer(summary, answer) ==
+        std::vector<std::string>{"/metrics/name: new in the run (\"x\"), not in the answer file"});
+
+  const auto file = tfc_test::scratch_dir("answer") / "s.json";
+  answer = tfc::io::answer_of(summary);
+  answer["tolerance"] = {{"relative", 1e-3}};
+  std::ofstream(file) << answer.dump();
+  tfc::io::write_answer_file(summary, file);  // rewriting keeps the file's tolerance
+  CHECK(tfc::io::read_answer_file(file)["tolerance"]["relative"] == 1e-3);
+  REQUIRE_TFC_ERROR(tfc::io::read_answer_file(file.parent_path() / "none.json"), tfc::ErrorCode::invalid_argument,
+                    "cannot open the answer file");
 }

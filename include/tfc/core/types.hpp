@@ -22,6 +22,8 @@ constexpr int add_sizes(int a, int b) {
 constexpr int mul_sizes(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b;
 }
+/// Whether two compile-time sizes can be equal (either is Dynamic, or they are).
+constexpr bool same_size(int a, int b) { return a == Eigen::Dynamic || b == Eigen::Dynamic || a == b; }
 /// The first of two compile-time sizes that is not Dynamic.
 constexpr int known_size(int a, int b) { return a != Eigen::Dynamic ? a : b; }
 }  // namespace detail

@@ -219,6 +219,12 @@ auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const CareOptions& options = {}) {
   using Scalar = typename DA::Scalar;
   constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
+  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
+  static_assert(detail::same_size(DA::RowsAtCompileTime, DA::ColsAtCompileTime) &&
+                    detail::same_size(N, DB::RowsAtCompileTime) && detail::same_size(N, DQ::RowsAtCompileTime) &&
+                    detail::same_size(N, DQ::ColsAtCompileTime) && detail::same_size(M, DB::ColsAtCompileTime) &&
+                    detail::same_size(M, DR::RowsAtCompileTime) && detail::same_size(M, DR::ColsAtCompileTime),
+                "tfc::care: the fixed sizes of A (n x n), B (n x m), Q (n x n) and R (m x m) disagree");
   const Eigen::Index n = A.rows(), m = B.cols();
   detail::require_shape("A", A, n, n, "A must be square");
   detail::require_shape("B", B, n, m, "B needs one row per state of A");
