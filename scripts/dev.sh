@@ -3,7 +3,8 @@
 # git reports changed) and reruns the tests of exactly the programs that include them.
 #   bash scripts/dev.sh include/tfc/formation/formation.hpp
 # Needs a build folder made by scripts/test.sh (BUILD_DIR, default build): the header
-# dependencies come from its ninja log of the last build.
+# dependencies come from its ninja log of the last build. Benchmarks are rebuilt and
+# smoke-run only with TFC_DEV_BENCH=1 (CI always runs them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD_DIR:-build}
@@ -22,17 +23,22 @@ mapfile -t targets < <(ninja -C "$build" -t deps | awk -v files="${files[*]}" '
       t = substr(object, RSTART + 11, RLENGTH - 16); print t } }' | sort -u)
 [ ${#targets[@]} -gt 0 ] || { echo "dev.sh: no unit includes ${files[*]}"; exit 0; }
 regex=()
+build_targets=()
 for t in "${targets[@]}"; do
   case $t in
-    tfc_riccati | tfc_paths | tfc_catch_main) regex=(".") ;;  # linked by every program
-    test_*) regex+=("^$t: ") ;;
-    formation_sim) regex+=("^formation_sim_" "^answer_") ;;
-    bench_*) regex+=("^${t}_smoke\$") ;;
-    lqr_designs) ;;
+    tfc_riccati | tfc_paths | tfc_catch_main)  # linked by every program
+      build_targets+=(test_core test_sim test_systems formation_sim lqr_designs)
+      regex+=("^test_" "^formation_sim_" "^answer_") ;;
+    test_*) build_targets+=("$t"); regex+=("^$t: ") ;;
+    formation_sim) build_targets+=("$t"); regex+=("^formation_sim_" "^answer_") ;;
+    bench_*) [ "${TFC_DEV_BENCH:-}" = 1 ] && { build_targets+=("$t"); regex+=("^${t}_smoke\$"); } ;;
+    *) build_targets+=("$t") ;;
   esac
 done
-echo "dev.sh: ${files[*]} -> ${targets[*]}"
-cmake --build "$build" --parallel 2
+[ ${#build_targets[@]} -gt 0 ] || { echo "dev.sh: only benchmarks include ${files[*]} (TFC_DEV_BENCH=1 builds them)"; exit 0; }
+mapfile -t build_targets < <(printf '%s\n' "${build_targets[@]}" | sort -u)
+echo "dev.sh: ${files[*]} -> ${build_targets[*]}"
+cmake --build "$build" --parallel 2 --target "${build_targets[@]}"
 [ ${#regex[@]} -gt 0 ] || exit 0
 pattern=$(IFS='|'; echo "${regex[*]}")
 ctest --test-dir "$build" --output-on-failure --parallel 2 -R "$pattern" -LE '^benchmark$|packaging'
