@@ -57,7 +57,7 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS)
   add_library(tfc_riccati STATIC src/riccati.cpp)
   target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
-  # -O2: a quarter less compile time than -O3, the same solve time (docs/development.md).
+  # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).
   target_compile_options(tfc_riccati PRIVATE $<$<CONFIG:Release>:-O2>)
   # Paths of the checkout, kept out of the compile lines of every other unit (ccache).
   configure_file(src/paths.cpp.in ${PROJECT_BINARY_DIR}/tfc_paths.cpp @ONLY)

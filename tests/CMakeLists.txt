@@ -68,16 +68,15 @@ function(tfc_add_refusal name status message)
   set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}"
     FAIL_REGULAR_EXPRESSION "unexpected exit status")
 endfunction()
-set(refused_out ${CMAKE_CURRENT_BINARY_DIR}/refused_run)
 tfc_add_refusal(formation_sim_refuses_bad_set 2 "invalid scenario: .*ch3_heading_lqr.toml: key 'ship.rudder_limit_deg': value 400 is out of range"
-  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_lqr.toml --set ship.rudder_limit_deg=400 --out ${refused_out})
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_lqr.toml --set ship.rudder_limit_deg=400 --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_bad_set_run)
 tfc_add_refusal(formation_sim_refuses_missing_file 2 "invalid scenario: .*no_such_scenario.toml"
-  --scenario ${CMAKE_CURRENT_BINARY_DIR}/no_such_scenario.toml --out ${refused_out})
+  --scenario ${CMAKE_CURRENT_BINARY_DIR}/no_such_scenario.toml --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_missing_file_run)
 tfc_add_refusal(formation_sim_refuses_unknown_key 2 "invalid scenario: .*ch4_formation_lqr.toml: .*'formation.vehicels'"
-  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch4_formation_lqr.toml --set formation.vehicels=3 --out ${refused_out})
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch4_formation_lqr.toml --set formation.vehicels=3 --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_unknown_key_run)
 tfc_add_refusal(formation_sim_refuses_other_answer 5 "/scenario: \"ch3_heading_pd\" where the answer has \"ch3_heading_lqr\".*differs from its answer file"
   --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_pd.toml --answer ${CMAKE_CURRENT_SOURCE_DIR}/answers/ch3_heading_lqr.json
-  --out ${refused_out})
+  --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_other_answer_run)
 tfc_add_refusal(formation_sim_requires_scenario 1 "--scenario FILE is required")
 tfc_add_refusal(formation_sim_refuses_unknown_option 1 "The following argument was not expected: --bogus|--bogus"
   --bogus)
