@@ -29,7 +29,7 @@ for t in "${targets[@]}"; do
     tfc_riccati | tfc_paths | tfc_catch_main)  # linked by every program
       build_targets+=(test_core test_sim test_systems formation_sim lqr_designs)
       regex+=("^test_" "^formation_sim_" "^answer_") ;;
-    test_*) build_targets+=("$t"); regex+=("^$t: ") ;;
+    test_*) build_targets+=("$t"); regex+=("^$t:") ;;
     formation_sim) build_targets+=("$t"); regex+=("^formation_sim_" "^answer_") ;;
     bench_*) [ "${TFC_DEV_BENCH:-}" = 1 ] && { build_targets+=("$t"); regex+=("^${t}_smoke\$"); } ;;
     *) build_targets+=("$t") ;;

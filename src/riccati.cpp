@@ -3,7 +3,7 @@
 // TFC_PRECOMPILED_RICCATI and link this unit (CMake target tfc_riccati) instead of
 // instantiating the stack in every translation unit.
 #define TFC_INSTANTIATE_RICCATI
-#include <tfc/linalg/care.hpp>
+#include <tfc/linalg/care_solver.hpp>
 
 template tfc::CareResult<double, Eigen::Dynamic> tfc::detail::care_solve<double>(
     const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,

@@ -1,4 +1,5 @@
 // The CARE solver: closed forms, random systems, hard cases and every error path.
+#include <tfc/linalg/care_solver.hpp>  // detail::care_relative_residual
 #include <tfc/tfc.hpp>
 
 #include "test_helpers.hpp"

@@ -31,9 +31,6 @@ struct UncontrollableMode {
 };
 
 namespace detail {
-template <typename Scalar>
-using DynamicMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-
 /// Every eigenvalue lambda of A with sigma_min([A - lambda I, B]) <= tol ||[A B]||_F
 /// (only those with Re >= -tol ||[A B]|| if unstable_only). On dynamic matrices, so
 /// that one instance serves every size.
@@ -134,7 +131,7 @@ struct StateSpace {
 };
 
 #if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_RICCATI)
-// Compiled once with the CARE solver (see the end of tfc/linalg/care.hpp).
+// Compiled once with the CARE solver (TFC_PRECOMPILED_RICCATI, tfc/linalg/care.hpp).
 extern template std::vector<UncontrollableMode<double>> detail::uncontrollable_modes<double>(
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&, bool, double);
 extern template Eigen::Index detail::numerical_rank<double>(const detail::DynamicMatrix<double>&,

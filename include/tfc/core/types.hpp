@@ -14,6 +14,9 @@ template <typename Scalar, int Rows>
 using Vector = Eigen::Matrix<Scalar, Rows, 1>;
 
 namespace detail {
+template <typename Scalar>
+using DynamicMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
 /// a + b at compile time, Dynamic if either is.
 constexpr int add_sizes(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
