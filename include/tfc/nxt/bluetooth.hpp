@@ -37,7 +37,7 @@ class BluetoothLink {
   const BluetoothConfig& config() const { return c_; }
 
   static std::string encode(double distance_m) {
-    char text[BluetoothConfig::max_message_bytes + 1];
+    char text[512];  // room for any double (no truncation); the protocol's limit is checked below
     const int n = std::snprintf(text, sizeof text, "FD %.4f", distance_m);
     if (n < 0 || std::size_t(n) > BluetoothConfig::max_message_bytes)
       throw InputError(ErrorCode::invalid_argument,
