@@ -10,14 +10,14 @@ add_library(tfc_catch_main OBJECT catch_main.cpp)
 target_link_libraries(tfc_catch_main PUBLIC Catch2::Catch2 tfc_build_flags)
 
 # tfc_add_test(name source... [LIBS lib...]): one Catch2 program of several units whose
-# test cases are registered with ctest one by one. Tests are built at -O1: a fifth less
-# compile time than -O2 (docs/development.md); the scenario runs they time are few.
+# test cases are registered with ctest one by one. Tests are built at -O2, not -O3
+# (docs/development.md).
 function(tfc_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS} $<TARGET_OBJECTS:tfc_catch_main>)
   target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_paths Catch2::Catch2 tfc_build_flags
     ${ARG_LIBS})
-  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)
   set(spec)
   if(NOT TFC_LONG_TESTS)
     set(spec TEST_SPEC "~[long]")
