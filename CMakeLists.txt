@@ -52,7 +52,7 @@ endif()
 
 if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS)
   include(cmake/tfcIo.cmake)
-  # The Riccati stack compiled once for all of tfc's own programs (see the end of
+  # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
   # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
   add_library(tfc_riccati STATIC src/riccati.cpp)
   target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)

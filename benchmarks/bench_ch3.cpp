@@ -13,7 +13,7 @@ void register_all(tfc::bench::Registry& reg) {
        "mariner_heading_smc", "mariner_heading_smc_bl", "mariner_heading_smc_st"},
       {"ch3_heading_smc", "mariner_heading_lqr"});
   for (const auto& name : names) {
-    const auto scenario = tfc::io::read_scenario(tfc::bench::scenario(name));
+    const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
     reg.add(name, [scenario](benchmark::State& state) {
       tfc::sim::SimulationStats stats;
       for (auto _ : state) {

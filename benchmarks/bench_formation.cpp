@@ -24,7 +24,7 @@ void register_all(tfc::bench::Registry& reg) {
        "ch4_formation_smc_st"},
       {"ch4_formation_lqr"});
   for (const auto& name : names) {
-    const auto scenario = tfc::io::read_scenario(tfc::bench::scenario(name));
+    const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
     const bool smc = name.find("smc") != std::string::npos;
     reg.add(name, [scenario](benchmark::State& state) {
       tfc::sim::SimulationStats stats;
@@ -35,7 +35,7 @@ void register_all(tfc::bench::Registry& reg) {
   const auto vehicles = reg.sizes<int>({10, 100, 1000, 10000}, {10});
   auto* b = reg.add("ch4_scaling", [](benchmark::State& state) {
     const auto m = state.range(0);
-    const auto scenario = tfc::io::read_scenario(tfc::bench::scenario("ch4_scaling"),
+    const auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch4_scaling"),
                                                  {"formation.vehicles=" + std::to_string(m)});
     tfc::sim::SimulationStats stats;
     for (auto _ : state) stats = run_once(scenario);

@@ -32,11 +32,6 @@ struct Registry {
   }
 };
 
-/// The shipped scenario file scenarios/<name>.toml.
-inline std::string scenario(const std::string& name) {
-  return std::string(tfc::paths::scenario_dir) + "/" + name + ".toml";
-}
-
 /// Throws (which fails the program, and so the ctest of a smoke run) unless `ok`.
 inline void require(bool ok, const std::string& what) {
   if (!ok) throw std::runtime_error("benchmark check failed: " + what);

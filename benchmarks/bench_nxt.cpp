@@ -23,10 +23,10 @@ void add(tfc::bench::Registry& reg, const std::string& label, const tfc::io::Sce
 void register_all(tfc::bench::Registry& reg) {
   for (const auto& name : reg.sizes<std::string>(
            {"ch5_nxt_lqr_hold", "ch5_nxt_pid_hold", "ch5_nxt_lqr_step", "ch5_nxt_pid_step"}, {"ch5_nxt_pid_step"}))
-    add(reg, name, tfc::io::read_scenario(tfc::bench::scenario(name)));
+    add(reg, name, tfc::io::read_scenario(tfc::paths::scenario(name)));
   for (const auto& period : reg.sizes<std::string>({"0.002", "0.01", "0.02"}, {"0.02"}))
     add(reg, "ch5_nxt_lqr_hold/follower_period_s=" + period,
-        tfc::io::read_scenario(tfc::bench::scenario("ch5_nxt_lqr_hold"), {"follower.period_s=" + period}));
+        tfc::io::read_scenario(tfc::paths::scenario("ch5_nxt_lqr_hold"), {"follower.period_s=" + period}));
 }
 }  // namespace
 

@@ -14,7 +14,7 @@ struct Run {
   nlohmann::json metrics;
 };
 Run run(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  Run r{tfc::io::read_scenario(tfc_test::scenario(name), overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
+  Run r{tfc::io::read_scenario(tfc::paths::scenario(name), overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
   r.formation = std::make_unique<tfc::Formation>(r.scenario.formation);
   r.result = tfc::sim::simulate(*r.formation, r.scenario.simulation);
   r.metrics = tfc::io::formation_metrics(*r.formation, r.result, r.scenario.simulation.t_end);
@@ -130,11 +130,11 @@ TEST_CASE("vehicle loss: the chain re-forms, holds its setpoints, no position ju
 }
 
 TEST_CASE("formation refuses bad configurations") {
-  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc_test::scenario("ch4_formation_lqr"), {"formation.vehicles=1"}),
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_lqr"), {"formation.vehicles=1"}),
                     tfc::ErrorCode::scenario, "key 'formation.vehicles': value 1 is out of range");
   REQUIRE_TFC_ERROR(run("ch4_dropout", {"events=[{vehicle = 9, t_s = 1, action = \"fail\"}]"}),
                     tfc::ErrorCode::scenario, "key 'events[0].vehicle': value 9 is out of range [2, 4]");
-  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc_test::scenario("ch4_formation_lqr"), {"controller.Q=[1, 2]"}),
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_lqr"), {"controller.Q=[1, 2]"}),
                     tfc::ErrorCode::scenario, "key 'controller.Q': needs 3 diagonal weights");
 }
 

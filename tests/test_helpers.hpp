@@ -1,6 +1,6 @@
 #pragma once
 // Shared test helpers: message matching for tfc errors, deterministic random systems,
-// the checkout's scenarios and a scratch folder of its own for every test.
+// and a scratch folder of its own for every test (the scenarios: tfc::paths::scenario).
 #include <Eigen/Core>
 #include <catch2/catch.hpp>
 #include <cstdlib>
@@ -13,11 +13,6 @@
 #include "paths.hpp"
 
 namespace tfc_test {
-
-/// The shipped scenario file scenarios/<name>.toml.
-inline std::string scenario(const std::string& name) {
-  return std::string(tfc::paths::scenario_dir) + "/" + name + ".toml";
-}
 
 /// A new empty folder under the system's temporary folder, unique to this call (mkdtemp),
 /// so that `ctest -j`, or two builds at once, never share a path. Removed at the end

@@ -38,7 +38,7 @@ tfc::sim::Recorder turn(const tfc::MarinerNonlinear& ship, double rudder_deg, do
 }
 
 nlohmann::json run(const std::string& name) {
-  const auto scenario = tfc::io::read_scenario(tfc_test::scenario(name));
+  const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
   const auto dir = tfc_test::scratch_dir(name) / "out";
   const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
   CHECK(std::filesystem::exists(dir / "timeseries.csv"));
@@ -127,21 +127,21 @@ TEST_CASE("Boundary-layer and super-twisting SMC: rudder variation 10x below the
 }
 
 TEST_CASE("SMC variant keys are checked") {
-  const auto file = tfc_test::scenario("ch3_heading_smc_bl");
+  const auto file = tfc::paths::scenario("ch3_heading_smc_bl");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.variant=\"twisting\""}), tfc::ErrorCode::scenario,
                     "'twisting' is not one of: relay, boundary_layer, super_twisting");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.layer_deg=0"}), tfc::ErrorCode::scenario,
                     "controller.layer_deg");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.hysteresis_deg=0.1"}), tfc::ErrorCode::scenario,
                     "key 'controller.hysteresis_deg': unknown key");
-  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc_test::scenario("mariner_heading_lqr"), {"ship.servo_rate_limit_deg_s=0"}),
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("mariner_heading_lqr"), {"ship.servo_rate_limit_deg_s=0"}),
                     tfc::ErrorCode::scenario, "ship.servo_rate_limit_deg_s");
 }
 
 TEST_CASE("Manoeuvres side by side: the Nomoto models hold for small rudder only") {
   const auto run_manoeuvre = [](const std::string& name) {
     const auto dir = tfc_test::scratch_dir(name) / "out";
-    const auto summary = tfc::io::run_manoeuvre_scenario(tfc::io::read_scenario(tfc_test::scenario(name)), dir, false);
+    const auto summary = tfc::io::run_manoeuvre_scenario(tfc::io::read_scenario(tfc::paths::scenario(name)), dir, false);
     CHECK(std::filesystem::exists(dir / "timeseries.csv"));
     return summary["metrics"];
   };

@@ -18,7 +18,7 @@ struct Run {
   std::vector<double> column(const std::string& name) const { return result.table.column(name); }
 };
 Run run(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  Run r{tfc::io::read_scenario(tfc_test::scenario(name), overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
+  Run r{tfc::io::read_scenario(tfc::paths::scenario(name), overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
   r.experiment = std::make_unique<tfc::nxt::NxtExperiment>(r.scenario.nxt);
   r.result = tfc::sim::simulate(*r.experiment, r.scenario.simulation);
   r.metrics = tfc::io::nxt_metrics(*r.experiment, r.result, r.scenario.simulation.t_end);
@@ -235,7 +235,7 @@ TEST_CASE("ch5 runs are reproducible from the seed", "[long]") {
 }
 
 TEST_CASE("ch5 scenario errors name the file, the key and what is wrong") {
-  const auto file = tfc_test::scenario("ch5_nxt_lqr_hold");
+  const auto file = tfc::paths::scenario("ch5_nxt_lqr_hold");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"controller.K=[1, 2]"}), tfc::ErrorCode::scenario,
                     "key 'controller.K': needs [Ki, Kd, Kv]");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(file, {"follower.halt_below_cm=120"}), tfc::ErrorCode::scenario,
@@ -250,7 +250,7 @@ TEST_CASE("ch5 scenario errors name the file, the key and what is wrong") {
 }
 
 TEST_CASE("ch5 LQR gains from Q = diag(4, 100, 1000), R = 6 agree with the program's K within 0.03 %") {
-  std::ifstream in(tfc_test::scenario("ch5_nxt_lqr_hold"));
+  std::ifstream in(tfc::paths::scenario("ch5_nxt_lqr_hold"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string k_line = "\nK = [-0.8165, 5.2837, 12.3504]";  // the key, not the description
   REQUIRE(text.find(k_line) != std::string::npos);

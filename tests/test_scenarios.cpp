@@ -10,7 +10,7 @@ namespace {
 namespace fs = std::filesystem;
 
 nlohmann::json run(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  const auto scenario = tfc::io::read_scenario(tfc_test::scenario(name), overrides);
+  const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name), overrides);
   const fs::path dir = tfc_test::scratch_dir(name) / "out";
   const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
   CHECK(fs::exists(dir / "timeseries.csv"));
@@ -87,7 +87,7 @@ TEST_CASE("waypoint heading error is wrapped: no turn goes the long way round") 
   const double b = tfc::deg2rad(-170);
   const std::string wp = "[[" + std::to_string(300 * std::cos(b)) + ", " + std::to_string(300 * std::sin(b)) + "]]";
   const auto scenario = tfc::io::read_scenario(
-      tfc_test::scenario("ch3_waypoint_lqr"),
+      tfc::paths::scenario("ch3_waypoint_lqr"),
       {"route.initial_heading_deg=170", "route.waypoints_m=" + wp, "simulation.t_end_s=400"});
   tfc::HeadingAutopilot system(scenario.heading);
   const auto result = tfc::sim::simulate(system, scenario.simulation);

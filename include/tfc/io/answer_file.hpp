@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/io/output.hpp"
 
 namespace tfc::io {
 /// How far a number of a run may lie from its answer: absolute + relative |answer|.
@@ -40,15 +41,16 @@ inline Tolerance tolerance_from(const nlohmann::json& j, Tolerance base) {
 }
 
 inline Tolerance tolerance_at(const nlohmann::json& answer, const std::string& path) {
-  Tolerance t = answer.contains("tolerance") ? tolerance_from(answer["tolerance"], {}) : Tolerance{};
-  if (!answer.contains("tolerances")) return t;
+  const Tolerance base = answer.contains("tolerance") ? tolerance_from(answer["tolerance"], {}) : Tolerance{};
+  if (!answer.contains("tolerances")) return base;
+  Tolerance t = base;
   std::size_t best = 0;
   for (const auto& [prefix, value] : answer["tolerances"].items()) {
     const bool matches = path.compare(0, prefix.size(), prefix) == 0 &&
                          (path.size() == prefix.size() || path[prefix.size()] == '/');
     if (matches && prefix.size() >= best) {
       best = prefix.size();
-      t = tolerance_from(value, answer.contains("tolerance") ? tolerance_from(answer["tolerance"], {}) : Tolerance{});
+      t = tolerance_from(value, base);
     }
   }
   return t;
@@ -146,13 +148,13 @@ inline void write_answer_file(const nlohmann::json& summary, const std::filesyst
       if (old.contains(key)) kept[key] = old[key];
   }
   kept.update(answer);
-  const auto staged = file.string() + ".partial";
+  OutputSet out(file.has_parent_path() ? file.parent_path() : std::filesystem::path("."));
   {
-    std::ofstream out(staged);
-    out << kept.dump(2) << '\n';
-    if (!out) throw Error(ErrorCode::invalid_argument, "cannot write " + staged);
+    std::ofstream json(out.stage(file.filename().string()));
+    json << kept.dump(2) << '\n';
+    if (!json) throw Error(ErrorCode::invalid_argument, "cannot write " + file.string());
   }
-  std::filesystem::rename(staged, file);
+  out.commit();
 }
 
 }  // namespace tfc::io
