@@ -1,6 +1,6 @@
 // Prints the dissertation's seed LQR servo designs (chapters 3, 4 and 5).
 #include <cstdio>
-#include <tfc/models/seed_designs.hpp>
+#include <tfc/control/seed_designs.hpp>
 
 int main() {
   try {

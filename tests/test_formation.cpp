@@ -112,8 +112,20 @@ TEST_CASE("vehicle loss: the chain re-forms, holds its setpoints, no position ju
     CHECK(worst < 2.0);
     for (double event : {250.0, 350.0}) {
       CHECK(step(at(event)) < 0.3);
-      CHECK(step(at(event) + 1) < 0.3);
+      // After the re-join the links swing back to their designed orientation (30 s lag).
+      CHECK(step(at(event) + 1) < 0.5);
     }
+  }
+  // ... and by 599 s the shape is the designed one again: 135, 225, 315 degrees, each
+  // link's bearing from its parent relative to the virtual vehicle's heading.
+  const auto psi = table.column("psi_deg");
+  for (int i = 2; i <= 4; ++i) {
+    const auto k = at(599);
+    const auto column = [&](int v, const char* c) { return table.column("uv" + std::to_string(v) + c)[k]; };
+    const double bearing = tfc::rad2deg(std::atan2(column(i, "_y_m") - column(i - 1, "_y_m"), column(i, "_x_m") - column(i - 1, "_x_m")));
+    const double designed = 135 + 90 * (i - 2);
+    INFO("UV" << i << " bearing " << bearing << " psi " << psi[k]);
+    CHECK(std::abs(tfc::rad2deg(tfc::wrap_angle(tfc::deg2rad(bearing - psi[k] - designed)))) < 0.1);
   }
   const auto active = table.column("link1_active");
   CHECK(active[at(249)] == 1);
@@ -160,6 +172,9 @@ TEST_CASE("ch4 chattering-free links: boundary layer and super-twisting reach as
       CHECK(link["force_total_variation_n"].get<double>() * 10 <= relay_tv);
       CHECK(link["disturbance_error_rms_m"].get<double>() < relay_link["disturbance_error_rms_m"].get<double>());
     }
-    CHECK(std::abs(r.formation->config().controller.relay_amplitude - 10000) < 1e-9);
+    const auto& law = r.formation->link_law();
+    const double bound = law.get<tfc::BoundaryLayerSmc>() ? law.get<tfc::BoundaryLayerSmc>()->amplitude
+                                                           : law.get<tfc::SuperTwistingSmc>()->limit;
+    CHECK(bound == 10000);
   }
 }

@@ -12,7 +12,7 @@ namespace {
 class FixedRudder final : public tfc::sim::HybridSystem {
  public:
   FixedRudder(tfc::MarinerNonlinear ship, double rudder) : ship_(ship), rudder_(rudder) {}
-  std::size_t state_size() const override { return tfc::MarinerNonlinear::states; }
+  std::size_t state_size() const override { return tfc::MarinerNonlinear::states(); }
   void initial_state(double* x) override { std::fill(x, x + state_size(), 0.0); }
   void derivatives(double, const double* x, double* dx) const override { ship_.derivatives(x, rudder_, dx); }
   std::vector<std::string> output_names() const override { return {"psi", "r", "x", "y", "speed", "delta"}; }

@@ -1,6 +1,6 @@
 // Linear plant models against the dissertation's equations.
 #include <tfc/models/nomoto.hpp>
-#include <tfc/models/seed_designs.hpp>
+#include <tfc/control/seed_designs.hpp>
 #include <tfc/models/spring_mass_damper.hpp>
 
 #include "test_helpers.hpp"

@@ -256,7 +256,9 @@ TEST_CASE("ch5 LQR gains from Q = diag(4, 100, 1000), R = 6 agree with the progr
   REQUIRE(text.find(k_line) != std::string::npos);
   const auto designed = tfc_test::scratch_dir("ch5_designed") / "designed.toml";
   std::ofstream(designed) << std::string(text).replace(text.find(k_line), k_line.size(), "\nQ = [4, 100, 1000]\nR = 6");
-  const auto law = tfc::io::read_scenario(designed.string()).nxt.follower.lqr;
+  const auto follower_law = tfc::io::read_scenario(designed.string()).nxt.follower.law;
+  REQUIRE(follower_law.get<tfc::LqrServoLaw>());
+  const auto law = *follower_law.get<tfc::LqrServoLaw>();
   CHECK(law.Ki == Approx(-0.8165).epsilon(3e-4));
   CHECK(law.Kx(0) == Approx(5.2837).epsilon(3e-4));
   CHECK(law.Kx(1) == Approx(12.3504).epsilon(3e-4));

@@ -98,18 +98,19 @@ TEST_CASE("signal sources: steps, pulses, stairs and their sum") {
 TEST_CASE("blocks: PID derivative filter, anti-windup, filters, rate limiter") {
   tfc::Pid pid{2, 1, 3, 10};
   const double x[2] = {0.5, 0.25};
-  CHECK(pid.output(1.0, x) == Approx(2 * 1 + 1 * 0.5 + 3 * 10 * (1 - 0.25)));
+  const tfc::LoopSignals e1{1.0, 0.0, nullptr};
+  CHECK(pid.output(e1, x) == Approx(2 * 1 + 1 * 0.5 + 3 * 10 * (1 - 0.25)));
   double dx[2];
-  pid.derivatives(1.0, x, dx);
+  pid.derivatives(e1, x, dx);
   CHECK(dx[0] == 1.0);
   CHECK(dx[1] == Approx(10 * 0.75));
   pid.limit = 1;
-  CHECK(pid.output(1.0, x) == 1);
+  CHECK(pid.output(e1, x) == 1);
   pid.anti_windup = true;
-  pid.derivatives(1.0, x, dx);
+  pid.derivatives(e1, x, dx);
   CHECK(dx[0] == 0.0);  // saturated and the error pushes further: hold
   const double unwinding[2] = {0.5, -5};  // saturated high, error now negative: integrate
-  pid.derivatives(-1.0, unwinding, dx);
+  pid.derivatives({-1.0, 0.0, nullptr}, unwinding, dx);
   CHECK(dx[0] == -1.0);
 
   tfc::SecondOrderFilter f{300, 0.8};

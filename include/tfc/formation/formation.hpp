@@ -8,19 +8,17 @@
 ///   q(i) = q(parent) + d [cos(theta + psi), sin(theta + psi)].
 /// Links do not couple to each other, so the Jacobian is block diagonal and a banded
 /// solver keeps the cost linear in m. A vehicle can fail (its follower takes its
-/// reference; the chain re-forms with positions kept continuous) and re-join.
+/// reference; the chain re-forms with positions and forces kept continuous) and
+/// re-join, its designed orientation restored through the setpoint filter. Every link
+/// is the spring-mass-damper plant under a tfc::Law, one copy per link.
 
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "tfc/control/filters.hpp"
+#include "tfc/control/law_design.hpp"
 #include "tfc/control/limits.hpp"
-#include "tfc/control/lqr.hpp"
-#include "tfc/control/lqr_servo_law.hpp"
-#include "tfc/control/pid.hpp"
-#include "tfc/control/sliding_mode.hpp"
 #include "tfc/guidance/waypoints.hpp"
 #include "tfc/models/kinematics.hpp"
 #include "tfc/models/nomoto.hpp"
@@ -28,8 +26,6 @@
 #include "tfc/sim/hybrid_system.hpp"
 
 namespace tfc {
-
-enum class LinkController { lqr, pid, smc };
 
 struct VirtualVehicleConfig {
   NomotoSecondOrder ship = NomotoSecondOrder::mariner();
@@ -39,17 +35,12 @@ struct VirtualVehicleConfig {
   WaypointRoute route;
 };
 
-struct LinkControllerConfig {
-  LinkController type = LinkController::lqr;
-  Eigen::Vector3d lqr_q{40, 1000, 10000};  ///< over [xi, d, d']
-  double lqr_r = 5;
-  Pid pid{0.5, 0, 5, 10};
-  SlidingSurface surface{1, 1};
-  double relay_amplitude = 10000, hysteresis = 0.01;
-  SecondOrderFilter relay_filter{500, 0.8};  ///< after the relay only (section 4.3)
-  SmcVariant smc_variant = SmcVariant::relay;
-  double boundary_layer = 1;                 ///< phi on S [m]
-  double twisting_k1 = 45, twisting_k2 = 1000;  ///< [N / sqrt(m)], [N/s]
+/// The defaults of a link's laws, shared by the library and the scenario reader.
+struct LinkLawDefaults {
+  static constexpr double relay_amplitude = 10000;  ///< [N], the force bound of every SMC variant
+  /// The relay's filter after section 4.3; hysteresis and layer as SmcDefaults, in metres.
+  static SecondOrderFilter relay_filter() { return {SmcDefaults::filter_wn, SmcDefaults::filter_zeta}; }
+  static LqrServoWeights lqr() { return {Eigen::Vector3d(40, 1000, 10000), 5}; }  ///< over [xi, d, d']
 };
 
 /// A scheduled change of the chain: vehicle (2..m) fails or re-joins at time t.
@@ -63,10 +54,15 @@ struct FormationConfig {
   int vehicles = 4;
   VirtualVehicleConfig leader;
   SpringMassDamper link_dynamics{};
-  LinkControllerConfig controller;
+  LawSpec link_law = LinkLawDefaults::lqr();  ///< every link's law (an LQR servo is designed on the link)
   std::vector<double> theta;  ///< relative orientation of each link [rad], m - 1 entries
   std::shared_ptr<const sim::StepSequence> setpoints;  ///< formation distance [m], all links
   double setpoint_time_constant = 1;  ///< first-order setpoint filter [s]
+  /// After a re-join, each re-hung link's orientation returns to its designed theta as a
+  /// first-order lag [s]: a vehicle re-joining from far away swings round at d theta' (the
+  /// distance walks back at the link's own pace).
+  static constexpr double default_orientation_time_constant = 30;
+  double orientation_time_constant = default_orientation_time_constant;
   double initial_distance = 0;        ///< d(0) of every link [m]
   bool rest_at_setpoint = true;       ///< spring rest length = filtered setpoint (else 0)
   sim::SignalPtr disturbance;         ///< w(t) on every link [N]; null for none
@@ -78,7 +74,8 @@ class Formation final : public sim::HybridSystem {
   static constexpr int leader_states = 6;  ///< psi, r, x3, x, y, xi
   static constexpr int link_states = 5;    ///< d, d', filtered setpoint, two controller states
 
-  explicit Formation(FormationConfig config) : c_(std::move(config)) {
+  explicit Formation(FormationConfig config)
+      : c_(std::move(config)), leader_(leader_law(c_.leader)), link_(link_law(c_)) {
     if (c_.vehicles < 2) throw InputError(ErrorCode::invalid_argument, "formation: needs at least 2 vehicles");
     if (int(c_.theta.size()) != c_.vehicles - 1)
       throw InputError(ErrorCode::dimension_mismatch,
@@ -90,21 +87,18 @@ class Formation final : public sim::HybridSystem {
       if (e.vehicle < 2 || e.vehicle > c_.vehicles)
         throw InputError(ErrorCode::invalid_argument,
                          detail::concat("formation: event for vehicle ", e.vehicle, ", which is not a follower (2..", c_.vehicles, ")"));
-    const auto& ship = c_.leader.ship;
-    Eigen::RowVector3d C(1, 0, 0);
-    leader_ = LqrServoLaw::from(lqr_servo(ship.A(), ship.B(), C, Eigen::Matrix4d(c_.leader.q.asDiagonal()),
-                                          Eigen::Matrix<double, 1, 1>::Constant(c_.leader.r)));
-    if (c_.controller.type == LinkController::lqr) {
-      link_design_ = lqr_servo(c_.link_dynamics.A(), c_.link_dynamics.B(), Eigen::RowVector2d(1, 0),
-                               Eigen::Matrix3d(c_.controller.lqr_q.asDiagonal()),
-                               Eigen::Matrix<double, 1, 1>::Constant(c_.controller.lqr_r));
-      link_law_ = LqrServoLaw::from(link_design_);
-    }
+    if (link_.law.states() > link_states - 3)
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("formation: a link's law may have at most ", link_states - 3, " states, this one has ",
+                                      link_.law.states()));
   }
 
   int links() const { return c_.vehicles - 1; }
   const FormationConfig& config() const { return c_; }
-  const LqrServoResult<double, 2, 1, 1>& link_design() const { return link_design_; }
+  /// Every link's law as designed (before any state of a run).
+  const Law& link_law() const { return link_.law; }
+  /// The links' LQR servo design (an LQR law only).
+  const std::optional<DynamicServoDesign>& link_design() const { return link_.lqr; }
   const std::vector<double>& waypoint_times() const { return guidance_.reached_times(); }
   /// Bandwidth of the block-diagonal Jacobian (for a banded linear solver).
   static constexpr long bandwidth() { return leader_states - 1; }
@@ -118,30 +112,35 @@ class Formation final : public sim::HybridSystem {
     x[3] = route.start.x;
     x[4] = route.start.y;
     guidance_ = WaypointGuidance(route);
-    x[5] = leader_.output(0.0, x) / leader_.Ki;  // bumpless start, as the heading autopilot
-    parent_.resize(std::size_t(c_.vehicles) + 1);
-    active_.assign(std::size_t(c_.vehicles) + 1, true);
-    theta_.assign(std::size_t(c_.vehicles) + 1, 0.0);
-    frozen_.assign(std::size_t(c_.vehicles) + 1, Point{});
-    relay_.assign(std::size_t(c_.vehicles) + 1, HysteresisRelay{c_.controller.relay_amplitude, c_.controller.hysteresis, 1});
+    leader_.rebase(0.0, leader_signals(x), x + 5);  // bumpless start, as the heading autopilot
+    const auto n = std::size_t(c_.vehicles) + 1;
+    parent_.resize(n);
+    active_.assign(n, true);
+    theta_.assign(n, Rebased{});
+    frozen_.assign(n, Point{});
+    law_.assign(n, link_.law);
+    const double setpoint = c_.setpoints->value(0.0);
     for (int i = 2; i <= c_.vehicles; ++i) {
-      parent_[i] = i - 1;
-      theta_[i] = c_.theta[std::size_t(i - 2)];
+      parent_[std::size_t(i)] = i - 1;
+      theta_[std::size_t(i)] = {designed_theta(i), designed_theta(i), 0.0};
       double* l = x + link_offset(i);
       l[0] = c_.initial_distance;
       l[2] = c_.initial_distance;  // the setpoint filter starts where the link is
-      if (c_.controller.type == LinkController::lqr) l[3] = link_law_.output(0.0, l) / link_law_.Ki;
+      law_[std::size_t(i)].rebase(0.0, link_signals(l, setpoint), l + 3);
+      law_[std::size_t(i)].settle(link_signals(l, setpoint));
     }
-    for (int i = 2; i <= c_.vehicles; ++i) settle_relay(i, 0.0, x);
+    // Events at the start act before the first step (the engine schedules only t > t0).
+    for (const auto& e : c_.events)
+      if (at(e.t, 0.0)) e.rejoin ? rejoin(e.vehicle, 0.0, x, setpoint) : fail(e.vehicle, 0.0, x, setpoint);
   }
 
   void derivatives(double t, const double* x, double* dx) const override {
     // Virtual vehicle: second-order Nomoto + LQR servo on waypoint guidance.
-    const auto ref = guidance_.reference(x[3], x[4], x[0]);
-    const double delta = saturate(leader_.output(x[5], x), c_.leader.rudder_limit);
+    const auto ref = leader_signals(x);
+    const double delta = saturate(leader_.output(ref, x + 5), c_.leader.rudder_limit);
     c_.leader.ship.derivatives(x, delta, dx);
     PlanarKinematics{c_.leader.route.speed}.derivatives(x[0], dx + 3);
-    dx[5] = ref.error;
+    leader_.derivatives(ref, x + 5, dx + 5);
     const double setpoint = c_.setpoints->value(t);
     const double w = c_.disturbance ? c_.disturbance->value(t) : 0.0;
     for (int i = 2; i <= c_.vehicles; ++i) {
@@ -152,40 +151,30 @@ class Formation final : public sim::HybridSystem {
         continue;
       }
       dl[2] = (setpoint - l[2]) / c_.setpoint_time_constant;
-      const double force = link_force(l, setpoint);
-      c_.link_dynamics.derivatives(l, force, w, c_.rest_at_setpoint ? l[2] : 0.0, dl);
-      const double e = l[2] - l[0];
-      switch (c_.controller.type) {
-        case LinkController::lqr:
-          LqrServoLaw::derivatives(e, dl + 3);
-          dl[4] = 0;
-          break;
-        case LinkController::pid: c_.controller.pid.derivatives(e, l + 3, dl + 3); break;
-        case LinkController::smc:
-          if (c_.controller.smc_variant == SmcVariant::relay)
-            c_.controller.relay_filter.derivatives(relay_[std::size_t(i)].output(), l + 3, dl + 3);
-          else
-            dl[3] = dl[4] = 0;
-          if (c_.controller.smc_variant == SmcVariant::super_twisting)
-            dl[3] = super_twisting().derivative(relay_[std::size_t(i)].sign, l[3]);
-          break;
-      }
+      const auto s = link_signals(l, setpoint);
+      const Law& law = law_[std::size_t(i)];
+      c_.link_dynamics.derivatives(l, law.output(s, l + 3), w, c_.rest_at_setpoint ? l[2] : 0.0, dl);
+      dl[3] = dl[4] = 0;
+      law.derivatives(s, l + 3, dl + 3);
     }
   }
 
-  int root_count() const override { return 1 + (switching() ? links() : 0); }
+  int root_count() const override { return 1 + (link_.law.switching() ? links() : 0); }
   void roots(double t, const double* x, double* g) const override {
     g[0] = guidance_.acceptance_function(x[3], x[4]);
-    if (!switching()) return;
+    if (!link_.law.switching()) return;
+    const double setpoint = c_.setpoints->value(t);
     for (int i = 2; i <= c_.vehicles; ++i)
-      g[i - 1] = active_[std::size_t(i)] ? relay_[std::size_t(i)].switching_function(surface(i, t, x)) : 1.0;
+      g[i - 1] = active_[std::size_t(i)] ? law_[std::size_t(i)].switching_function(
+                                                 link_signals(x + link_offset(i), setpoint))
+                                           : 1.0;
   }
   int on_roots(double t, double* x, const int* crossed) override {
     if (crossed[0]) guidance_.advance(t, x[3], x[4], x[0]);
     int switches = 0;
-    if (switching())
+    if (link_.law.switching())
       for (int i = 2; i <= c_.vehicles; ++i)
-        if (crossed[i - 1]) switches += relay_[std::size_t(i)].toggle();
+        if (crossed[i - 1]) switches += law_[std::size_t(i)].on_switch();
     return switches;
   }
 
@@ -193,21 +182,24 @@ class Formation final : public sim::HybridSystem {
     double next = c_.setpoints->next_change(t);
     if (c_.disturbance) next = std::min(next, c_.disturbance->next_change(t));
     for (const auto& e : c_.events)
-      if (e.t > t + 1e-9 * std::max(1.0, t)) next = std::min(next, e.t);
+      if (e.t > t && !at(e.t, t)) next = std::min(next, e.t);
     return next;
   }
   int on_scheduled(double t, double* x) override {
+    const double setpoint = c_.setpoints->value(t);
     for (const auto& e : c_.events)
-      if (std::abs(e.t - t) <= 1e-9 * std::max(1.0, t))
-        e.rejoin ? rejoin(e.vehicle, x, c_.setpoints->value(t)) : fail(e.vehicle, x, c_.setpoints->value(t));
+      if (at(e.t, t)) e.rejoin ? rejoin(e.vehicle, t, x, setpoint) : fail(e.vehicle, t, x, setpoint);
     int switches = 0;
-    if (switching())
-      for (int i = 2; i <= c_.vehicles; ++i) switches += settle_relay(i, t, x);
+    for (int i = 2; i <= c_.vehicles; ++i)
+      if (active_[std::size_t(i)]) switches += law_[std::size_t(i)].settle(link_signals(x + link_offset(i), setpoint));
     return switches;
   }
 
-  /// Positions of every vehicle (index 1..m) from eq. 4.1.
-  std::vector<Point> positions(const double* x) const {
+  /// The orientation of vehicle i's link at t [rad], relative to the virtual vehicle's heading.
+  double theta(int vehicle, double t) const { return theta_[std::size_t(vehicle)].at(t, c_.orientation_time_constant); }
+
+  /// Positions of every vehicle (index 1..m) at time t from eq. 4.1.
+  std::vector<Point> positions(double t, const double* x) const {
     std::vector<Point> q(std::size_t(c_.vehicles) + 1);
     q[1] = {x[3], x[4]};
     for (int i = 2; i <= c_.vehicles; ++i) {
@@ -216,7 +208,7 @@ class Formation final : public sim::HybridSystem {
         continue;
       }
       const Point& p = q[std::size_t(parent_[std::size_t(i)])];
-      const double d = x[link_offset(i)], angle = theta_[std::size_t(i)] + x[0];
+      const double d = x[link_offset(i)], angle = theta(i, t) + x[0];
       q[std::size_t(i)] = {p.x + d * std::cos(angle), p.y + d * std::sin(angle)};
     }
     return q;
@@ -237,7 +229,7 @@ class Formation final : public sim::HybridSystem {
     return names;
   }
   void outputs(double t, const double* x, double* out) const override {
-    const auto q = positions(x);
+    const auto q = positions(t, x);
     for (int i = 1; i <= c_.vehicles; ++i) {
       *out++ = q[std::size_t(i)].x;
       *out++ = q[std::size_t(i)].y;
@@ -245,82 +237,71 @@ class Formation final : public sim::HybridSystem {
     *out++ = rad2deg(x[0]);
     *out++ = double(guidance_.active());
     const double w = c_.disturbance ? c_.disturbance->value(t) : 0.0;
+    const double setpoint = c_.setpoints->value(t);
     for (int i = 2; i <= c_.vehicles; ++i) {
       const double* l = x + link_offset(i);
       *out++ = l[0];
       *out++ = l[2];
-      *out++ = c_.setpoints->value(t);
+      *out++ = setpoint;
       *out++ = l[1];
-      *out++ = active_[std::size_t(i)] ? link_force(l, c_.setpoints->value(t)) : 0.0;
+      *out++ = active_[std::size_t(i)] ? link_force(i, l, setpoint) : 0.0;
       *out++ = active_[std::size_t(i)] ? w : 0.0;
       *out++ = active_[std::size_t(i)] ? 1.0 : 0.0;
     }
   }
 
  private:
-  static std::size_t link_offset(int vehicle) { return std::size_t(leader_states + link_states * (vehicle - 2)); }
-
-  /// The force on a link with states l while the formation setpoint is `setpoint`.
-  double link_force(const double* l, double setpoint) const {
-    const double e = l[2] - l[0];
-    switch (c_.controller.type) {
-      case LinkController::lqr: return link_law_.output(l[3], l);
-      case LinkController::pid: return c_.controller.pid.output(e, l + 3);
-      case LinkController::smc:
-        switch (c_.controller.smc_variant) {
-          case SmcVariant::relay: return SecondOrderFilter::output(l + 3);
-          case SmcVariant::boundary_layer:
-            return BoundaryLayer{c_.controller.relay_amplitude, c_.controller.boundary_layer}.output(
-                surface_of(l, setpoint));
-          case SmcVariant::super_twisting: return super_twisting().output(surface_of(l, setpoint), l[3]);
-        }
+  /// An angle re-based at t0 from `from`, approaching `to` with the setpoint filter.
+  struct Rebased {
+    double from = 0, to = 0, t0 = 0;
+    double at(double t, double tau) const {  // tau: the orientation time constant
+      return from == to ? to : to + wrap_angle(from - to) * std::exp(-(t - t0) / tau);
     }
-    return 0;
+  };
+  static bool at(double event, double t) { return std::abs(event - t) <= 1e-9 * std::max(1.0, std::abs(t)); }
+  static std::size_t link_offset(int vehicle) { return std::size_t(leader_states + link_states * (vehicle - 2)); }
+  double designed_theta(int vehicle) const { return c_.theta[std::size_t(vehicle - 2)]; }
+
+  static Law leader_law(const VirtualVehicleConfig& v) {
+    return LqrServoLaw::from(lqr_servo(v.ship.A(), v.ship.B(), Eigen::RowVector3d(1, 0, 0),
+                                       Eigen::Matrix4d(v.q.asDiagonal()), Eigen::Matrix<double, 1, 1>::Constant(v.r)));
   }
-  /// A relay whose switches are located: the dissertation's, or super-twisting's sign.
-  bool switching() const {
-    return c_.controller.type == LinkController::smc && c_.controller.smc_variant != SmcVariant::boundary_layer;
+  static DesignedLaw link_law(const FormationConfig& c) {
+    return design_law(c.link_law, c.link_dynamics.A(), c.link_dynamics.B(), Eigen::RowVector2d(1, 0), 0.0, "formation link");
   }
-  SuperTwisting super_twisting() const {
-    return {c_.controller.twisting_k1, c_.controller.twisting_k2, c_.controller.relay_amplitude};
+  /// The virtual vehicle's loop: the waypoint heading error on psi, its states [psi, r, x3].
+  LoopSignals leader_signals(const double* x) const {
+    const auto ref = guidance_.reference(x[3], x[4], x[0]);
+    return {ref.error, ref.rate - x[1], x};
   }
-  double surface(int i, double t, const double* x) const { return surface_of(x + link_offset(i), c_.setpoints->value(t)); }
-  /// S on the filtered setpoint: e = l2 - d, e' = l2' - d' with l2' = (setpoint - l2) / tau.
-  double surface_of(const double* l, double setpoint) const {
-    return c_.controller.surface(l[2] - l[0], (setpoint - l[2]) / c_.setpoint_time_constant - l[1]);
+  /// A link's loop on the filtered setpoint: e = l2 - d, e' = l2' - d' with
+  /// l2' = (setpoint - l2) / tau; the plant states [d, d'].
+  LoopSignals link_signals(const double* l, double setpoint) const {
+    return {l[2] - l[0], (setpoint - l[2]) / c_.setpoint_time_constant - l[1], l};
   }
-  int settle_relay(int i, double t, const double* x) {
-    if (!switching() || !active_[std::size_t(i)]) return 0;
-    auto& relay = relay_[std::size_t(i)];
-    const int next = relay.next_sign(surface(i, t, x));
-    if (next == relay.sign) return 0;
-    relay.sign = next;
-    return 1;
+  double link_force(int vehicle, const double* l, double setpoint) const {
+    return law_[std::size_t(vehicle)].output(link_signals(l, setpoint), l + 3);
   }
-  /// Re-hangs `vehicle` on `new_parent`, keeping its position: d and theta from geometry.
-  void attach(int vehicle, int new_parent, double* x, const std::vector<Point>& q, double setpoint) {
+  /// Re-hangs `vehicle` on `new_parent` at time t, keeping its position (d and theta
+  /// from the geometry) and giving its link the force `force`; with `restore`, theta
+  /// then returns to the designed one.
+  void attach(int vehicle, int new_parent, double t, double* x, const std::vector<Point>& q, double setpoint,
+              double force, bool restore) {
     const Point& p = q[std::size_t(new_parent)];
     const Point& v = q[std::size_t(vehicle)];
     double* l = x + link_offset(vehicle);
-    const double force = active_[std::size_t(vehicle)] ? link_force(l, setpoint) : 0.0;
     const double dx = v.x - p.x, dy = v.y - p.y;
     l[0] = std::hypot(dx, dy);
     l[1] = 0;
     // The setpoint filter restarts from the new distance, so the link walks to its
-    // setpoint with the filter's time constant instead of seeing a step; the
-    // controller's memory is re-based so that the force stays continuous.
+    // setpoint with the filter's time constant instead of seeing a step; the law is
+    // re-based so that the force stays continuous.
     l[2] = l[0];
-    switch (c_.controller.type) {
-      case LinkController::lqr: l[3] = -(force + link_law_.Kx(0) * l[0] + link_law_.Kx(1) * l[1]) / link_law_.Ki; break;
-      case LinkController::pid: l[4] = 0; break;  // error 0 at the restart: no derivative kick
-      case LinkController::smc:  // the filtered relay force is a state already; super-twisting re-bases w
-        if (c_.controller.smc_variant == SmcVariant::super_twisting) {
-          const double S = surface_of(l, setpoint);
-          l[3] = force - c_.controller.twisting_k1 * std::sqrt(std::abs(S)) * (S > 0 ? 1.0 : S < 0 ? -1.0 : 0.0);
-        }
-        break;
-    }
-    theta_[std::size_t(vehicle)] = std::atan2(dy, dx) - x[0];
+    Law& law = law_[std::size_t(vehicle)];
+    law.rebase(force, link_signals(l, setpoint), l + 3);
+    law.settle(link_signals(l, setpoint));
+    const double geometric = std::atan2(dy, dx) - x[0];
+    theta_[std::size_t(vehicle)] = {geometric, restore ? designed_theta(vehicle) : geometric, t};
     parent_[std::size_t(vehicle)] = new_parent;
   }
   int follower_of(int vehicle) const {
@@ -328,16 +309,16 @@ class Formation final : public sim::HybridSystem {
       if (active_[std::size_t(i)] && parent_[std::size_t(i)] == vehicle) return i;
     return 0;
   }
-  void fail(int k, double* x, double setpoint) {
+  void fail(int k, double t, double* x, double setpoint) {
     if (!active_[std::size_t(k)]) return;
-    const auto q = positions(x);
+    const auto q = positions(t, x);
     frozen_[std::size_t(k)] = q[std::size_t(k)];
     active_[std::size_t(k)] = false;
-    if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], x, q, setpoint);
+    if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), false);
   }
-  void rejoin(int k, double* x, double setpoint) {
+  void rejoin(int k, double t, double* x, double setpoint) {
     if (active_[std::size_t(k)]) return;
-    const auto q = positions(x);
+    const auto q = positions(t, x);
     int p = k - 1;
     while (p > 1 && !active_[std::size_t(p)]) --p;
     // k's old follower (now hanging on p) goes back onto k.
@@ -345,19 +326,19 @@ class Formation final : public sim::HybridSystem {
     for (int i = k + 1; i <= c_.vehicles && !f; ++i)
       if (active_[std::size_t(i)] && parent_[std::size_t(i)] == p) f = i;
     active_[std::size_t(k)] = true;
-    attach(k, p, x, q, setpoint);
-    if (f) attach(f, k, x, q, setpoint);
+    attach(k, p, t, x, q, setpoint, 0.0, true);  // a vehicle re-joins at rest, not with the force it failed with
+    if (f) attach(f, k, t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), true);
   }
 
   FormationConfig c_;
-  LqrServoLaw leader_, link_law_;
-  LqrServoResult<double, 2, 1, 1> link_design_{};
+  Law leader_;
+  DesignedLaw link_;      ///< the links' law as designed
+  std::vector<Law> law_;  ///< each link's own copy (its relay state), index 2..m
   WaypointGuidance guidance_;
   std::vector<int> parent_;
   std::vector<bool> active_;
-  std::vector<double> theta_;
+  std::vector<Rebased> theta_;
   std::vector<Point> frozen_;
-  std::vector<HysteresisRelay> relay_;
 };
 
 }  // namespace tfc

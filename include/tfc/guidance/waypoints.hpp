@@ -7,21 +7,9 @@
 #include <cmath>
 #include <vector>
 
+#include "tfc/core/angles.hpp"
+
 namespace tfc {
-
-constexpr double pi = 3.14159265358979323846;
-inline double deg2rad(double deg) { return deg * pi / 180.0; }
-inline double rad2deg(double rad) { return rad * 180.0 / pi; }
-
-/// Wraps an angle into (-pi, pi].
-inline double wrap_angle(double a) {
-  a = std::remainder(a, 2 * pi);  // [-pi, pi]
-  return a <= -pi ? a + 2 * pi : a;
-}
-
-struct Point {
-  double x = 0, y = 0;
-};
 
 /// Desired heading towards `target` from (x, y), and its rate for a vehicle moving
 /// with velocity (vx, vy): d/dt atan2(dy, dx) = (dy vx - dx vy) / (dx^2 + dy^2).

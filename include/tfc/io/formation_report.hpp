@@ -74,10 +74,10 @@ inline nlohmann::json formation_metrics(const Formation& formation, const sim::S
                      {"force_energy_n2_s", energy}});
   }
   nlohmann::json m{{"links", links}, {"disturbance_error_rms_worst_m", worst_rms},
-                   {"relay_switches", c.controller.type == LinkController::smc ? result.stats.switches : 0},
+                   {"relay_switches", result.stats.switches},  // only a relay switches
                    {"waypoints_reached", formation.waypoint_times().size()}};
-  if (c.controller.type == LinkController::lqr) {
-    const auto& K = formation.link_design().K;
+  if (formation.link_design()) {
+    const auto& K = formation.link_design()->K;
     m["link_lqr_gain"] = {K(0), K(1), K(2)};
   }
   const double seconds = t_end - result.table.at(0, 0);

@@ -25,7 +25,7 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
   for (double d : delta) max_rudder = std::max(max_rudder, std::abs(d));
   m["max_abs_rudder_deg"] = max_rudder;
   m["rudder_limit_deg"] = rad2deg(c.rudder_limit);
-  m["relay_switches"] = c.controller == HeadingController::smc ? result.stats.switches : 0;
+  m["relay_switches"] = result.stats.switches;  // only a relay switches
   // Rudder activity. A relay command changes only by its located switches (2 U each),
   // which samples would miss; a continuous command's variation is taken from the samples.
   const auto sampled_variation = [](const std::vector<double>& y) {
@@ -33,7 +33,7 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
     for (std::size_t i = 1; i < y.size(); ++i) tv += std::abs(y[i] - y[i - 1]);
     return tv;
   };
-  const double command_tv = c.controller == HeadingController::smc && c.smc_variant == SmcVariant::relay
+  const double command_tv = system.law().get<RelaySmc>()
                                 ? 2 * rad2deg(c.rudder_limit) * double(result.stats.switches)
                                 : sampled_variation(delta);
   m["rudder_command_total_variation_deg"] = command_tv;

@@ -87,47 +87,57 @@ inline void read_manoeuvre(TableReader& root, Scenario& s) {
   t.finish();
 }
 
-inline void read_pid(TableReader& t, Pid& pid) {
-  pid.P = t.number("P", std::nullopt);
-  pid.I = t.number("I", 0.0);
-  pid.D = t.number("D", 0.0);
-  pid.N = t.number("N", 100.0, 1e-9, 1e9);
+inline Pid read_pid(TableReader& t) {
+  Pid pid(t.number("P", std::nullopt), t.number("I", 0.0), t.number("D", 0.0), t.number("N", 100.0, 1e-9, 1e9));
   pid.anti_windup = t.boolean("anti_windup", false);
+  return pid;
 }
 
-inline SmcVariant read_smc_variant(TableReader& t) {
+/// Q (and R) of an LQR servo with `states` diagonal weights over [xi; plant states].
+inline LqrServoWeights read_lqr(TableReader& t, std::size_t states, const char* over) {
+  const auto q = t.numbers("Q", std::nullopt, 0.0);
+  if (q.size() != states) t.fail("Q", nullptr, detail::concat("needs ", states, " diagonal weights over ", over));
+  LqrServoWeights w;
+  w.q = Eigen::Map<const Eigen::VectorXd>(q.data(), Eigen::Index(q.size()));
+  w.r = t.number("R", std::nullopt, 1e-300);
+  w.anti_windup = t.boolean("anti_windup", false);
+  return w;
+}
+
+/// A relay's hysteresis: a located relay needs a band (h = 0 would switch endlessly).
+inline double read_hysteresis(TableReader& t, const std::string& key, double fallback, double scale) {
+  const double h = t.number(key, fallback, 0.0, 1e6);
+  if (!(h > 0)) t.fail(key, nullptr, "must be > 0: a relay without hysteresis switches endlessly at one instant (Zeno)");
+  return h * scale;
+}
+
+/// The sliding-mode laws; `scale` converts the file's S units (degrees for a ship),
+/// `amplitude` is the output bound (the actuator's, set again by the host).
+inline LawSpec read_smc(TableReader& t, double scale, const std::string& unit, double amplitude, bool filtered) {
+  const SlidingSurface surface{t.number("lambda", std::nullopt, 0.0, 1e9), t.number("beta", std::nullopt, 1e-12, 1e9)};
   const auto variant = t.string("variant", "relay", {"relay", "boundary_layer", "super_twisting"});
-  return variant == "relay" ? SmcVariant::relay : variant == "boundary_layer" ? SmcVariant::boundary_layer
-                                                                                 : SmcVariant::super_twisting;
+  if (variant == "boundary_layer")
+    return BoundaryLayerSmc(surface, amplitude, scale * t.number("layer" + unit, SmcDefaults::boundary_layer, 1e-9, 1e6));
+  const double h = read_hysteresis(t, "hysteresis" + unit, SmcDefaults::hysteresis, scale);
+  if (variant == "super_twisting") {
+    const double k1 = t.number("k1", std::nullopt, 0.0, 1e9), k2 = t.number("k2", std::nullopt, 0.0, 1e9);
+    return SuperTwistingSmc(surface, k1, k2, amplitude, h);
+  }
+  std::optional<SecondOrderFilter> filter;
+  if (filtered)
+    filter = SecondOrderFilter{t.number("filter_wn_rad_s", SmcDefaults::filter_wn, 1e-6, 1e6),
+                               t.number("filter_zeta", SmcDefaults::filter_zeta, 1e-3, 10)};
+  return RelaySmc(surface, amplitude, h, filter);
 }
 
 inline void read_controller(TableReader t, HeadingAutopilotConfig& c) {
   const auto type = t.string("type", std::nullopt, {"smc", "pid", "lqr"});
-  if (type == "smc") {
-    c.controller = HeadingController::smc;
-    c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);
-    c.surface.beta = t.number("beta", std::nullopt, 1e-12, 1e9);
-    c.smc_variant = read_smc_variant(t);
-    if (c.smc_variant == SmcVariant::boundary_layer)
-      c.boundary_layer = deg2rad(t.number("layer_deg", 1.0, 1e-9, 1e6));
-    else
-      c.hysteresis = deg2rad(t.number("hysteresis_deg", 0.1, 0.0, 1e3));
-    if (c.smc_variant == SmcVariant::super_twisting) {
-      c.twisting_k1 = t.number("k1", std::nullopt, 0.0, 1e6);
-      c.twisting_k2 = t.number("k2", std::nullopt, 0.0, 1e6);
-    }
-  } else if (type == "pid") {
-    c.controller = HeadingController::pid;
-    read_pid(t, c.pid);
-  } else {
-    c.controller = HeadingController::lqr;
-    const auto q = t.numbers("Q", std::nullopt, 0.0);
-    c.lqr_q = Eigen::Map<const Eigen::VectorXd>(q.data(), Eigen::Index(q.size()));
-    c.lqr_r = t.number("R", std::nullopt, 1e-300);
-    const int need = c.model == ShipModel::nomoto_second_order ? 4 : 3;  // the Mariner's design model is first order
-    if (int(q.size()) != need)
-      t.fail("Q", nullptr, detail::concat("needs ", need, " diagonal weights over [xi; plant states], got ", q.size()));
-  }
+  if (type == "smc")
+    c.law = read_smc(t, deg2rad(1), "_deg", c.rudder_limit, false);
+  else if (type == "pid")
+    c.law = read_pid(t);
+  else  // the Mariner's design model is first order
+    c.law = read_lqr(t, c.model == ShipModel::nomoto_second_order ? 4 : 3, "[xi; plant states]");
   t.finish();
 }
 
@@ -178,38 +188,17 @@ inline void read_virtual_vehicle(TableReader t, VirtualVehicleConfig& v) {
   t.finish();
 }
 
-inline void read_link_controller(TableReader t, LinkControllerConfig& c) {
+inline LawSpec read_link_law(TableReader t) {
   const auto type = t.string("type", std::nullopt, {"lqr", "pid", "smc"});
-  if (type == "lqr") {
-    c.type = LinkController::lqr;
-    const auto q = t.numbers("Q", std::nullopt, 0.0);
-    if (q.size() != 3) t.fail("Q", nullptr, "needs 3 diagonal weights over [xi, d, d']");
-    c.lqr_q = Eigen::Vector3d(q[0], q[1], q[2]);
-    c.lqr_r = t.number("R", std::nullopt, 1e-300);
-  } else if (type == "pid") {
-    c.type = LinkController::pid;
-    read_pid(t, c.pid);
-  } else {
-    c.type = LinkController::smc;
-    c.surface.lambda = t.number("lambda", std::nullopt, 0.0, 1e9);
-    c.surface.beta = t.number("beta", std::nullopt, 1e-12, 1e9);
-    c.relay_amplitude = t.number("relay_amplitude_n", 10000.0, 1e-9, 1e12);  // the force limit of every variant
-    c.smc_variant = read_smc_variant(t);
-    if (c.smc_variant == SmcVariant::boundary_layer) {
-      c.boundary_layer = t.number("layer", 1.0, 1e-9, 1e6);
-    } else {
-      c.hysteresis = t.number("hysteresis", 0.1, 0.0, 1e6);
-    }
-    if (c.smc_variant == SmcVariant::relay) {
-      c.relay_filter.wn = t.number("filter_wn_rad_s", 300.0, 1e-6, 1e6);
-      c.relay_filter.zeta = t.number("filter_zeta", 0.9, 1e-3, 10);
-    }
-    if (c.smc_variant == SmcVariant::super_twisting) {
-      c.twisting_k1 = t.number("k1", std::nullopt, 0.0, 1e9);
-      c.twisting_k2 = t.number("k2", std::nullopt, 0.0, 1e9);
-    }
-  }
+  LawSpec law = LinkLawDefaults::lqr();
+  if (type == "lqr")
+    law = read_lqr(t, 3, "[xi, d, d']");
+  else if (type == "pid")
+    law = read_pid(t);
+  else  // relay_amplitude_n: the force bound of every variant
+    law = read_smc(t, 1.0, "", t.number("relay_amplitude_n", LinkLawDefaults::relay_amplitude, 1e-9, 1e12), true);
   t.finish();
+  return law;
 }
 
 inline sim::SignalPtr read_disturbance(TableReader t) {
@@ -248,7 +237,7 @@ inline void read_events(TableReader& root, FormationConfig& f, const std::string
     if (!e) root.fail("events", events->get(i), "every entry must be a table");
     TableReader t(*e, file, "events[" + std::to_string(i) + "]");
     VehicleEvent ev;
-    ev.vehicle = int(t.number("vehicle", std::nullopt, 2, f.vehicles));
+    ev.vehicle = int(t.integer("vehicle", std::nullopt, 2, f.vehicles));
     ev.t = t.number("t_s", std::nullopt, 0.0);
     ev.rejoin = t.string("action", std::nullopt, {"fail", "rejoin"}) == "rejoin";
     t.finish();
@@ -260,18 +249,19 @@ inline void read_formation(TableReader& root, Scenario& s) {
   auto& f = s.formation;
   {
     TableReader t = root.table("formation");
-    f.vehicles = int(t.number("vehicles", 4.0, 2, 1e6));
+    f.vehicles = int(t.integer("vehicles", 4, 2, 1000000));
     auto theta = read_degrees(t, "theta_deg", std::vector<double>{135, 225, 315});
     if (theta.empty()) t.fail("theta_deg", nullptr, "needs at least one orientation");
     for (int j = 0; j < f.vehicles - 1; ++j) f.theta.push_back(theta[std::size_t(j) % theta.size()]);
     f.initial_distance = t.number("initial_distance_m", 0.0, 0.0);
     f.setpoint_time_constant = t.number("setpoint_time_constant_s", 1.0, 1e-6, 1e6);
+    f.orientation_time_constant = t.number("orientation_time_constant_s", FormationConfig::default_orientation_time_constant, 1e-6, 1e6);
     f.rest_at_setpoint = t.string("rest_length", "setpoint", {"setpoint", "zero"}) == "setpoint";
     f.link_dynamics = {t.number("mass", 1.0, 1e-9), t.number("spring", 1.0, 0.0), t.number("damper", 1.0, 0.0)};
     t.finish();
   }
   read_virtual_vehicle(root.table("virtual_vehicle"), f.leader);
-  read_link_controller(root.table("controller"), f.controller);
+  f.link_law = read_link_law(root.table("controller"));
   {
     TableReader t = root.table("setpoints");
     f.setpoints = read_schedule(t, "times_s", "distance_m", 0.0, 1e6);
@@ -293,29 +283,30 @@ inline void read_drive(TableReader& t, DifferentialDrive& d) {
 inline void read_nxt_controller(TableReader t, nxt::FollowerProgramConfig& f) {
   const auto type = t.string("type", std::nullopt, {"lqr", "pid"});
   if (type == "lqr") {
-    f.law = nxt::LinkLaw::lqr;
     if (t.has("Q") && t.has("K")) t.fail("K", t.raw("K"), "give either K or Q and R, not both");
     if (t.has("Q")) {  // design it, or take the program's gains as the dissertation gives them
       const auto q = t.numbers("Q", std::nullopt, 0.0);
       if (q.size() != 3) t.fail("Q", nullptr, "needs 3 diagonal weights over [xi, d, d']");
-      f.lqr = LqrServoLaw::from(lqr_servo(f.smd.A(), f.smd.B(), Eigen::RowVector2d(1, 0),
+      f.law = LqrServoLaw::from(lqr_servo(f.smd.A(), f.smd.B(), Eigen::RowVector2d(1, 0),
                                           Eigen::Matrix3d(Eigen::Vector3d(q[0], q[1], q[2]).asDiagonal()),
                                           Eigen::Matrix<double, 1, 1>::Constant(t.number("R", std::nullopt, 1e-300))));
     } else {
       const auto k = t.numbers("K", std::vector<double>{-0.8165, 5.2837, 12.3504});
       if (k.size() != 3 || k[0] == 0) t.fail("K", nullptr, "needs [Ki, Kd, Kv] over [xi, d, d'] with Ki != 0");
-      f.lqr = {k[0], (Eigen::RowVectorXd(2) << k[1], k[2]).finished()};
+      LqrServoLaw lqr;
+      lqr.Ki = k[0];
+      lqr.Kx = (Eigen::RowVectorXd(2) << k[1], k[2]).finished();
+      f.law = lqr;
     }
   } else {
-    f.law = nxt::LinkLaw::pid;
-    read_pid(t, f.pid);
+    f.law = read_pid(t);
   }
   t.finish();
 }
 
 inline void read_nxt(TableReader& root, Scenario& s) {
   auto& c = s.nxt;
-  c.seed = std::uint64_t(root.number("seed", 1.0, 0.0, 9.007199254740992e15));
+  c.seed = std::uint64_t(root.integer("seed", 1, 0, std::int64_t(9007199254740992)));
   {
     TableReader t = root.table("protocol");
     c.initial_distance = t.number("initial_distance_m", 0.5, 0.0, 2.5);
@@ -344,8 +335,8 @@ inline void read_nxt(TableReader& root, Scenario& s) {
     f.speed_gain = t.number("speed_gain_pct_per_m_s", -100 / c.follower_drive.top_speed(), -1e6, 1e6);
     f.rate_limit = t.number("rate_limit_pct_per_s", 100.0, 1e-6, 1e6);
     f.power_limit = t.number("power_limit_pct", 60.0, 1e-3, 100.0);
-    f.stop_beyond_cm = int(t.number("stop_beyond_cm", 100.0, 0.0, 255.0));
-    f.halt_below_cm = int(t.number("halt_below_cm", 20.0, 0.0, 255.0));
+    f.stop_beyond_cm = int(t.integer("stop_beyond_cm", 100, 0, 255));
+    f.halt_below_cm = int(t.integer("halt_below_cm", 20, 0, 255));
     if (!(f.halt_below_cm < f.stop_beyond_cm)) t.fail("halt_below_cm", nullptr, "must be below stop_beyond_cm");
     f.steering_gain = t.number("steering_gain_pct_per_rad", 40.0, -1e4, 1e4);
     f.setpoint_time_constant = t.number("setpoint_time_constant_s", 0.0, 0.0, 1e3);

@@ -4,6 +4,8 @@
 /// default; an unknown key, a wrong type, a value out of range or a missing required
 /// key throws ScenarioError naming the file, the dotted key and the line.
 
+#include <cstdint>
+#include <cmath>
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -44,6 +46,20 @@ class TableReader {
     if (!v || !(node->is_floating_point() || node->is_integer())) fail(key, node, "expected a number, got " + type_name(*node));
     check_range(key, node, *v, min, max);
     return *v;
+  }
+
+  /// A whole number (2 and 2.0 pass, 2.5 is refused rather than truncated).
+  std::int64_t integer(const std::string& key, std::optional<std::int64_t> fallback,
+                       std::int64_t min = std::numeric_limits<std::int64_t>::min(),
+                       std::int64_t max = std::numeric_limits<std::int64_t>::max()) {
+    const toml::node* node = take(key);
+    if (!node) return require(key, fallback, "a whole number");
+    const auto v = node->value<double>();
+    if (!v || !(node->is_floating_point() || node->is_integer())) fail(key, node, "expected a whole number, got " + type_name(*node));
+    if (!(std::floor(*v) == *v) || std::abs(*v) > 9.007199254740992e15)
+      fail(key, node, detail::concat("expected a whole number, got ", *v));
+    check_range(key, node, *v, double(min), double(max));
+    return node->is_integer() ? *node->value<std::int64_t>() : std::int64_t(*v);
   }
 
   bool boolean(const std::string& key, std::optional<bool> fallback) {

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "tfc/guidance/waypoints.hpp"
+#include "tfc/core/angles.hpp"
 
 namespace tfc {
 

@@ -15,7 +15,7 @@
 #include <array>
 #include <cmath>
 
-#include "tfc/guidance/waypoints.hpp"
+#include "tfc/core/angles.hpp"
 #include "tfc/models/nomoto.hpp"
 
 namespace tfc {
@@ -43,7 +43,7 @@ struct MarinerNonlinear {
   double rudder_limit = deg2rad(40);     ///< [rad]
   double rudder_rate_limit = deg2rad(5); ///< [rad/s]
 
-  static constexpr int states = 7;
+  static constexpr int states() { return 7; }
   enum : int { psi, r, u, v, delta, x, y };
 
   /// (u', v', r') accelerations in m/s^2 and rad/s^2 for perturbations u, v, yaw rate
@@ -76,6 +76,8 @@ struct MarinerNonlinear {
     return std::clamp((target - rudder) / rudder_time_constant, -rudder_rate_limit, rudder_rate_limit);
   }
 
+  static double output(const double* s) { return s[psi]; }     ///< (tfc/core/plant.hpp)
+  static double output_rate(const double* s) { return s[r]; }
   /// x = [psi, r, u, v, delta, x, y]; rudder command in the Nomoto sign.
   void derivatives(const double* s, double rudder_command, double* ds) const {
     const auto a = accelerations(s[u], s[v], s[r], s[delta]);

@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// Nomoto ship-steering models (dissertation section 3.1, SPEC section 1). Rudder
-/// delta and heading psi in radians, yaw rate r in rad/s.
+/// delta and heading psi in radians, yaw rate r in rad/s. Plants of the concept in
+/// tfc/core/plant.hpp (input delta, output psi).
 
 #include <Eigen/Core>
 
@@ -15,7 +16,7 @@ struct NomotoFirstOrder {
   /// Mariner class vessel: K = 0.185 1/s, T = 118 + 7.8 - 18.5 s.
   static NomotoFirstOrder mariner() { return {0.185, 118.0 + 7.8 - 18.5}; }
 
-  static constexpr int states = 2;
+  static constexpr int states() { return 2; }
   Eigen::Matrix2d A() const { return (Eigen::Matrix2d() << 0, 1, 0, -1 / T).finished(); }
   Eigen::Vector2d B() const { return {0, K / T}; }
 
@@ -25,6 +26,8 @@ struct NomotoFirstOrder {
     dx[1] = (K * delta - x[1]) / T;
   }
   static double yaw_rate(const double* x) { return x[1]; }
+  static double output(const double* x) { return x[0]; }       ///< psi (tfc/core/plant.hpp)
+  static double output_rate(const double* x) { return x[1]; }  ///< r
   /// d(yaw rate)/dt, for a derivative-free sliding surface.
   double yaw_acceleration(const double* x, double delta) const { return (K * delta - x[1]) / T; }
 };
@@ -36,7 +39,7 @@ struct NomotoSecondOrder {
 
   static NomotoSecondOrder mariner() { return {}; }
 
-  static constexpr int states = 3;
+  static constexpr int states() { return 3; }
   double a1() const { return (T1 + T2) / (T1 * T2); }
   double a2() const { return 1 / (T1 * T2); }
   double b1() const { return K / (T1 * T2); }
@@ -53,6 +56,8 @@ struct NomotoSecondOrder {
     dx[2] = -a2() * x[1] - a1() * x[2] + (b1() - a1() * b0()) * delta;
   }
   static double yaw_rate(const double* x) { return x[1]; }
+  static double output(const double* x) { return x[0]; }       ///< psi (tfc/core/plant.hpp)
+  static double output_rate(const double* x) { return x[1]; }  ///< r
   double yaw_acceleration(const double* x, double delta) const { return x[2] + b0() * delta; }
 };
 

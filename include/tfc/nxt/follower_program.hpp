@@ -15,25 +15,29 @@
 
 #include <cmath>
 
+#include "tfc/control/law.hpp"
 #include "tfc/control/limits.hpp"
-#include "tfc/control/lqr_servo_law.hpp"
-#include "tfc/control/pid.hpp"
 #include "tfc/core/error.hpp"
-#include "tfc/guidance/waypoints.hpp"
+#include "tfc/core/angles.hpp"
 #include "tfc/models/spring_mass_damper.hpp"
 
 namespace tfc::nxt {
 
-enum class LinkLaw { lqr, pid };
 /// running: formation loop active; holding: beyond range, wheels stop, head tracks;
 /// halted: collision threat, all motors stop.
 enum class FollowerMode { running = 0, holding = 1, halted = 2 };
 
 struct FollowerProgramConfig {
+  static LqrServoLaw default_lqr() {
+    LqrServoLaw lqr;
+    lqr.Ki = -0.8165;
+    lqr.Kx = (Eigen::RowVectorXd(2) << 5.2837, 12.3504).finished();
+    return lqr;
+  }
   double period = 0.005;  ///< [s]
-  LinkLaw law = LinkLaw::lqr;
-  LqrServoLaw lqr{-0.8165, (Eigen::RowVectorXd(2) << 5.2837, 12.3504).finished()};  ///< over [xi; d, d']
-  Pid pid{2, 2.2, 0.5, 100};
+  /// The link's law, sampled every period: by default the dissertation's LQR servo gains over
+  /// [xi; d, d'] (a PID in the dissertation's other experiment: Pid{2, 2.2, 0.5, 100}).
+  Law law = default_lqr();
   SpringMassDamper smd{};
   bool rest_at_setpoint = true;        ///< spring rest length = reference (else 0)
   double setpoint_time_constant = 0;   ///< first-order filter on the received setpoint [s]; 0 = none
@@ -63,8 +67,11 @@ class FollowerProgram {
  public:
   explicit FollowerProgram(FollowerProgramConfig config = {}) : c_(std::move(config)) {
     if (!(c_.period > 0)) throw InputError(ErrorCode::invalid_argument, "follower program: period must be > 0");
-    if (c_.law == LinkLaw::lqr && (c_.lqr.Kx.size() != 2 || c_.lqr.Ki == 0))
+    if (const auto* lqr = c_.law.get<LqrServoLaw>(); lqr && (lqr->Kx.size() != 2 || lqr->Ki == 0))
       throw InputError(ErrorCode::invalid_argument, "follower program: the LQR gain needs K = [Ki, Kd, Kv] with Ki != 0");
+    if (c_.law.states() > law_capacity)
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("follower program: the link's law may have at most ", law_capacity, " states"));
     if (!(c_.halt_below_cm < c_.stop_beyond_cm))
       throw InputError(ErrorCode::invalid_argument, "follower program: halt distance must be below the stop distance");
     limiter_ = {c_.rate_limit, c_.rate_limit, 0};
@@ -98,10 +105,10 @@ class FollowerProgram {
       return out;
     }
     if (mode_ == FollowerMode::running) {
-      const double d = in.distance_cm / 100.0, e = reference_ - d;
-      smd_[0] = d;  // the link's elongation is the measured distance
-      out.force = c_.law == LinkLaw::lqr ? c_.lqr.output(xi_, smd_) : c_.pid.sample(e, pid_, dt);
-      if (c_.law == LinkLaw::lqr) xi_ += dt * e;
+      smd_[0] = in.distance_cm / 100.0;  // the link's elongation is the measured distance
+      const auto s = signals();
+      out.force = c_.law.output(s, law_);
+      c_.law.sample(s, law_, dt);
       double dsmd[2];
       c_.smd.derivatives(smd_, out.force, 0.0, c_.rest_at_setpoint ? reference_ : 0.0, dsmd);
       smd_[1] += dt * dsmd[1];
@@ -112,7 +119,9 @@ class FollowerProgram {
       limiter_.output = 0;
     }
     out.speed = limiter_.output;
-    out.head = saturate(c_.head_pid.sample(in.light_left - in.light_right, head_pid_, dt), c_.head_power_limit);
+    const LoopSignals light{in.light_left - in.light_right, 0.0, nullptr};
+    out.head = saturate(c_.head_pid.output(light, head_pid_), c_.head_power_limit);
+    c_.head_pid.sample(light, head_pid_, dt);
     const double steer = c_.steering_gain * in.head_angle;
     out.left = saturate(out.speed - steer, c_.power_limit);
     out.right = saturate(out.speed + steer, c_.power_limit);
@@ -127,21 +136,22 @@ class FollowerProgram {
   /// Starts the formation loop at distance d with zero force and the SMD at rest, so
   /// that neither the program's start nor a return into range kicks the follower.
   void engage(double d) {
-    const double e = reference_ - d;
     smd_[0] = d;
     smd_[1] = 0;
-    xi_ = -(c_.lqr.Kx(0) * d) / c_.lqr.Ki;
-    pid_[1] = e;  // no derivative kick
-    pid_[0] = c_.pid.I != 0 ? -c_.pid.P * e / c_.pid.I : 0.0;
+    c_.law.rebase(0.0, signals(), law_);
+    c_.law.settle(signals());
   }
+  /// The link's loop: e = reference - d on the SMD states [d, d'].
+  LoopSignals signals() const { return {reference_ - smd_[0], -smd_[1], smd_}; }
 
   FollowerProgramConfig c_;
   RateLimiter limiter_;
   bool started_ = false;
   FollowerMode mode_ = FollowerMode::running;  ///< engage() ran in start()
-  double reference_ = 0, xi_ = 0;
+  static constexpr int law_capacity = 2;
+  double reference_ = 0;
   double smd_[2] = {0, 0};  ///< SMD [elongation, speed]
-  double pid_[2] = {0, 0}, head_pid_[2] = {0, 0};
+  double law_[law_capacity] = {0, 0}, head_pid_[2] = {0, 0};
 };
 
 }  // namespace tfc::nxt

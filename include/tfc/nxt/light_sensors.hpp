@@ -11,7 +11,7 @@
 #include <cmath>
 #include <utility>
 
-#include "tfc/guidance/waypoints.hpp"
+#include "tfc/core/angles.hpp"
 
 namespace tfc::nxt {
 

@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "tfc/guidance/waypoints.hpp"
+#include "tfc/core/angles.hpp"
 #include "tfc/sim/random.hpp"
 
 namespace tfc::nxt {

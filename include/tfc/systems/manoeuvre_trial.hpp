@@ -42,7 +42,7 @@ class ManoeuvreTrial final : public sim::HybridSystem {
   static constexpr int rudder_index(int ship) { return offset(ship) + (ship == 0 ? 2 : ship == 1 ? 3 : MarinerNonlinear::delta); }
   static constexpr int x_index(int ship) { return offset(ship) + (ship == 0 ? 3 : ship == 1 ? 4 : MarinerNonlinear::x); }
 
-  std::size_t state_size() const override { return 11 + MarinerNonlinear::states; }
+  std::size_t state_size() const override { return 11 + MarinerNonlinear::states(); }
   void initial_state(double* x) override {
     std::fill(x, x + state_size(), 0.0);
     sign_.fill(1);

@@ -1,0 +1,49 @@
+#pragma once
+/// \file
+/// The control-law concept every law of tfc models, so that a host (a feedback loop,
+/// the heading autopilot, a formation link, the NXT follower) drives any law through
+/// one interface and has no switch of its own over the laws (docs/models.md).
+///
+/// A law L provides, with s the loop's signals and x its own continuous states:
+///   int    states() const;                          number of continuous states
+///   double output(const LoopSignals& s, const double* x) const;
+///   void   derivatives(const LoopSignals& s, const double* x, double* dx) const;
+///   void   sample(const LoopSignals& s, double* x, double dt) const;   sampled-data use
+///   void   rebase(double u, const LoopSignals& s, double* x) const;
+///            states for which output(s, x) == u, where the law can: a bumpless start,
+///            a step of the reference, a vehicle lost or re-joining;
+///   void   set_limit(double limit);                 the actuator bound +-limit (> 0)
+/// and its events (ContinuousLaw gives the defaults of a law without any):
+///   bool   switching() const;                       has a relay whose switches are located
+///   double switching_function(const LoopSignals& s) const;   zero at the next switch
+///   int    on_switch();                             at a located root; returns the switches
+///   int    settle(const LoopSignals& s);            after a jump: the relay state s asks for
+
+namespace tfc {
+
+/// What a law sees of its loop at one instant.
+struct LoopSignals {
+  double error = 0;               ///< e = r - y
+  double error_rate = 0;          ///< e' = r' - y'
+  const double* plant = nullptr;  ///< the plant's states, for state-feedback laws
+};
+
+/// The event part of the concept for a law without discrete states.
+struct ContinuousLaw {
+  bool switching() const { return false; }
+  double switching_function(const LoopSignals&) const { return 1; }
+  int on_switch() { return 0; }
+  int settle(const LoopSignals&) { return 0; }
+};
+
+namespace detail {
+/// Forward Euler on a law's own derivative: the default sampled-data update.
+template <typename Law>
+void euler_sample(const Law& law, const LoopSignals& s, double* x, double dt) {
+  double dx[8];
+  law.derivatives(s, x, dx);
+  for (int i = 0; i < law.states(); ++i) x[i] += dt * dx[i];
+}
+}  // namespace detail
+
+}  // namespace tfc
