@@ -9,12 +9,14 @@ endif()
 
 option(TFC_BUILD_TESTS "Build the tests" ${TFC_MAIN_PROJECT})
 option(TFC_BUILD_APPS "Build the programs in apps/" ${TFC_MAIN_PROJECT})
+option(TFC_BUILD_EXAMPLES "Build the programs in examples/" ${TFC_MAIN_PROJECT})
 option(TFC_BUILD_BENCHMARKS "Build the benchmarks (ctest label 'benchmark')" ${TFC_MAIN_PROJECT})
 option(TFC_INSTALL "Generate the install target" ${TFC_MAIN_PROJECT})
 option(TFC_WERROR "Treat compiler warnings as errors" OFF)
 set(TFC_SANITIZE "" CACHE STRING "Sanitizers for tests and apps, e.g. 'address,undefined'")
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# Release by default for tfc's own build; a parent project keeps its own choice.
+if(TFC_MAIN_PROJECT AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -29,14 +31,19 @@ if(TFC_CCACHE AND TFC_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${TFC_CCACHE_PROGRAM})
 endif()
 
-# The header-only core: Eigen for the linear algebra, CVODE for the engine.
+# The header-only core (core, linalg, control, models, guidance): Eigen alone.
 add_library(tfc INTERFACE)
 add_library(tfc::tfc ALIAS tfc)
 target_compile_features(tfc INTERFACE cxx_std_17)
 target_include_directories(tfc INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(tfc INTERFACE Eigen3::Eigen ${TFC_CVODE_TARGET})
+target_link_libraries(tfc INTERFACE Eigen3::Eigen)
+# The simulation engine and the systems on it (sim, systems, formation, nxt): adds CVODE.
+add_library(tfc_sim INTERFACE)
+add_library(tfc::sim ALIAS tfc_sim)
+set_target_properties(tfc_sim PROPERTIES EXPORT_NAME sim)
+target_link_libraries(tfc_sim INTERFACE tfc ${TFC_CVODE_TARGET})
 
 # Warnings and sanitizers for the project's own programs (never on the INTERFACE target).
 add_library(tfc_build_flags INTERFACE)
@@ -50,7 +57,7 @@ if(TFC_SANITIZE)
   target_link_options(tfc_build_flags INTERFACE -fsanitize=${TFC_SANITIZE})
 endif()
 
-if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS)
+if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPLES)
   include(cmake/tfcIo.cmake)
   # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
   # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
@@ -70,6 +77,9 @@ endif()
 if(TFC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TFC_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 if(TFC_BUILD_BENCHMARKS)
   enable_testing()

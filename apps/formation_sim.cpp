@@ -13,7 +13,8 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"tfc formation simulator: runs a scenario and writes CSV, JSON and plots"};
-  std::string scenario_file, out_dir, answer_file, write_answer, scenario_dir = tfc::paths::scenario_dir;
+  std::string scenario_file, out_dir, answer_file, write_answer,
+      scenario_dir = tfc::io::default_scenario_dir(tfc::paths::scenario_dir).string();
   bool plot = false, list = false;
   std::vector<std::string> overrides;
   app.add_option("--scenario", scenario_file, "scenario file (TOML)");
@@ -63,6 +64,9 @@ int main(int argc, char** argv) {
       }
       std::cout << scenario.name << ": agrees with " << answer_file << "\n";
     }
+  } catch (const tfc::InputError& e) {  // raised while the system is built from the scenario
+    std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
+    return 2;
   } catch (const tfc::SolverError& e) {
     std::cerr << "formation_sim: simulation failed: " << e.what() << "\n";
     return 3;

@@ -1,7 +1,10 @@
 include(CMakePackageConfigHelpers)
 set(TFC_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/tfc)  # architecture-independent: header-only
-install(TARGETS tfc EXPORT tfcTargets)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS tfc tfc_sim EXPORT tfcTargets)
+# tfc/io is the programs' layer (tfc_io, not exported): not installed.
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN io EXCLUDE)
+# The shipped scenarios, where the installed formation_sim looks for them.
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tfc/scenarios FILES_MATCHING PATTERN "*.toml")
 install(EXPORT tfcTargets NAMESPACE tfc:: DESTINATION ${TFC_CMAKE_DIR})
 configure_package_config_file(cmake/tfcConfig.cmake.in
   ${PROJECT_BINARY_DIR}/tfcConfig.cmake INSTALL_DESTINATION ${TFC_CMAKE_DIR})

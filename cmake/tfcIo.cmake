@@ -9,5 +9,5 @@ find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
 add_library(tfc_io INTERFACE)
 add_library(tfc::io ALIAS tfc_io)
 target_include_directories(tfc_io SYSTEM INTERFACE ${GNUPLOT_IOSTREAM_INCLUDE_DIR})
-target_link_libraries(tfc_io INTERFACE tfc::tfc tomlplusplus::tomlplusplus CLI11::CLI11
+target_link_libraries(tfc_io INTERFACE tfc::sim tomlplusplus::tomlplusplus CLI11::CLI11
   nlohmann_json::nlohmann_json Boost::iostreams Boost::system Boost::filesystem)

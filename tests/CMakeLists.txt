@@ -27,10 +27,10 @@ function(tfc_add_test name)
   catch_discover_tests(${name} ${spec} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests)
 endfunction()
 
-# Core: Riccati solver, state space, LQR, models.
-tfc_add_test(test_core test_care.cpp test_state_space.cpp test_lqr.cpp test_models.cpp)
+# Core: Riccati solver, state space, LQR, control laws, models; Eigen alone (tfc::tfc).
+tfc_add_test(test_core test_care.cpp test_state_space.cpp test_lqr.cpp test_laws.cpp test_models.cpp)
 # Engine: CVODE wrapper, events, signals, blocks, metrics.
-tfc_add_test(test_sim test_sim.cpp)
+tfc_add_test(test_sim test_sim.cpp LIBS tfc::sim)
 # Systems through their scenarios: chapters 3-5, the Mariner, the scenario files.
 tfc_add_test(test_systems test_scenarios.cpp test_formation.cpp test_nxt.cpp test_mariner.cpp
   LIBS tfc::io)

@@ -4,6 +4,7 @@
 #include <tfc/control/pid.hpp>
 #include <tfc/control/sliding_mode.hpp>
 #include <tfc/sim.hpp>
+#include <tfc/tfc.hpp>
 
 #include "test_helpers.hpp"
 
@@ -135,4 +136,53 @@ TEST_CASE("step metrics: 2 % settling and overshoot of a sampled response") {
   CHECK(*m.settling_time == Approx(10 * std::log(50.0)).margin(0.1));  // 39.1 s
   CHECK(m.overshoot_pct == 0);
   CHECK_FALSE(tfc::sim::step_metrics(t, y, 0, 20, 10, 40).settling_time);
+}
+
+// The user's view: a plant of their own, a law, a reference, composed and simulated.
+TEST_CASE("feedback: a 2-state plant under an LQR servo tracks a step with zero steady-state error") {
+  Eigen::Matrix2d A;
+  A << 0, 1, -2, -0.5;
+  const Eigen::Vector2d B(0, 1);
+  const Eigen::RowVector2d C(1, 0);
+  const auto design = tfc::lqr_servo(A, B, C, Eigen::Matrix3d(Eigen::Vector3d(10, 1, 1).asDiagonal()),
+                                     Eigen::Matrix<double, 1, 1>::Constant(0.1));
+  auto loop = tfc::sim::feedback(tfc::linear_plant(A, B, C), tfc::LqrServoLaw::from(design),
+                                 std::make_shared<tfc::sim::StepSequence>(std::vector<double>{0, 10},
+                                                                          std::vector<double>{1, -1}));
+  const auto result = tfc::sim::simulate(loop, {0, 20, 0.01});
+  const auto t = result.table.column("t"), y = result.table.column("y"), u = result.table.column("u");
+  const auto first = tfc::sim::step_metrics(t, y, 0, 10, 0, 1);
+  const auto second = tfc::sim::step_metrics(t, y, 10, 20, 1, -1);
+  REQUIRE(first.settling_time);
+  REQUIRE(second.settling_time);
+  // The closed loop's slowest pole sets the settling time: 4 / |Re p| within the band.
+  double slowest = 1e9;
+  for (int i = 0; i < 3; ++i) slowest = std::min(slowest, -design.poles(i).real());
+  INFO("slowest pole " << slowest << ", settling " << *first.settling_time << " s");
+  CHECK(*first.settling_time < 5.0 / slowest);
+  CHECK(*first.settling_time > 0.5 / slowest);
+  CHECK(*second.settling_time == Approx(*first.settling_time).margin(0.02));  // linear: same shape
+  CHECK(y.back() == Approx(-1).margin(1e-4));
+  CHECK(u.front() == Approx(0).margin(1e-12));  // bumpless start
+  CHECK(result.stats.scheduled_events == 1);
+}
+
+TEST_CASE("feedback: a relay SMC on a double integrator switches at located events and reaches the surface") {
+  Eigen::Matrix2d A;
+  A << 0, 1, 0, 0;
+  tfc::sim::FeedbackOptions options;
+  options.limit = 2;
+  auto loop = tfc::sim::feedback(tfc::linear_plant(A, Eigen::Vector2d(0, 1), Eigen::RowVector2d(1, 0)),
+                                 tfc::RelaySmc({1, 1}, 1, 0.01), 1.0, options);
+  const auto result = tfc::sim::simulate(loop, {0, 15, 0.01});
+  const auto y = result.table.column("y"), u = result.table.column("u");
+  CHECK(result.stats.switches > 10);  // sliding: the relay chatters along S = 0
+  CHECK(result.stats.switches == result.stats.root_events);
+  CHECK(std::abs(y.back() - 1) < 0.02);  // on S = e + e' = 0 the error decays as e^-t
+  for (double v : u) CHECK(std::abs(v) == Approx(2));  // the loop's limit is the relay's amplitude
+  tfc::sim::FeedbackOptions wrong;
+  wrong.initial_state = {1, 2, 3};
+  REQUIRE_TFC_ERROR(tfc::sim::feedback(tfc::linear_plant(A, Eigen::Vector2d(0, 1), Eigen::RowVector2d(1, 0)),
+                                       tfc::Pid{}, 1.0, wrong),
+                    tfc::ErrorCode::dimension_mismatch, "initial state has 3 entries, the plant 2 states");
 }

@@ -1,11 +1,13 @@
 #pragma once
 /// \file
 /// Umbrella header of the simulation engine (needs SUNDIALS CVODE): the CVODE
-/// wrapper, hybrid systems, signal sources, random stream, recorder and metrics. The
+/// wrapper, hybrid systems, feedback loops from parts (plant, law, reference), signal
+/// sources, random stream, recorder and metrics. The
 /// systems built on it have headers of their own: tfc/systems/heading_autopilot.hpp,
 /// tfc/formation/formation.hpp, tfc/nxt/experiment.hpp.
 
 #include "tfc/sim/cvode.hpp"
+#include "tfc/sim/feedback.hpp"
 #include "tfc/sim/hybrid_system.hpp"
 #include "tfc/sim/metrics.hpp"
 #include "tfc/sim/random.hpp"

@@ -169,6 +169,11 @@ class Formation final : public sim::HybridSystem {
                                                  link_signals(x + link_offset(i), setpoint))
                                            : 1.0;
   }
+  std::vector<int> root_directions() const override {
+    std::vector<int> directions(std::size_t(root_count()), 0);  // a relay's function changes with its state
+    directions[0] = WaypointGuidance::acceptance_direction;
+    return directions;
+  }
   int on_roots(double t, double* x, const int* crossed) override {
     if (crossed[0]) guidance_.advance(t, x[3], x[4], x[0]);
     int switches = 0;

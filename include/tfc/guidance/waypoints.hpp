@@ -66,13 +66,19 @@ class WaypointGuidance {
     if (finished()) return 1.0;
     return bearing_to(route_.waypoints[active_], x, y, 0, 0).distance - route_.acceptance_radius;
   }
-  /// The acceptance root was located at time t.
+  /// The acceptance root was located at time t (entering the circle: the root's
+  /// direction is falling). A next waypoint whose circle overlaps, so that the vehicle
+  /// is inside it already, is reached at the same time.
   void advance(double t, double x, double y, double psi) {
-    if (finished()) return;
-    reached_.push_back(t);
-    if (active_ + 1 == route_.waypoints.size()) final_heading_ = reference(x, y, psi).heading;
-    ++active_;
+    do {
+      if (finished()) return;
+      reached_.push_back(t);
+      if (active_ + 1 == route_.waypoints.size()) final_heading_ = reference(x, y, psi).heading;
+      ++active_;
+    } while (!finished() && acceptance_function(x, y) <= 0);
   }
+  /// The direction of the acceptance root: falling, on entry only.
+  static constexpr int acceptance_direction = -1;
 
  private:
   WaypointRoute route_;

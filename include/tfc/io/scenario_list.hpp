@@ -15,6 +15,19 @@ struct ScenarioEntry {
   std::string file, description;
 };
 
+/// Where a program finds the shipped scenarios: share/tfc/scenarios beside the
+/// installed program (<prefix>/bin/../share/tfc/scenarios), else `fallback` (the
+/// checkout, for a program run from its build folder).
+inline std::filesystem::path default_scenario_dir(const std::filesystem::path& fallback) {
+  std::error_code ec;
+  const auto program = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = program.parent_path().parent_path() / "share" / "tfc" / "scenarios";
+    if (std::filesystem::is_directory(installed, ec)) return installed;
+  }
+  return fallback;
+}
+
 inline std::vector<ScenarioEntry> list_scenarios(const std::filesystem::path& dir) {
   std::vector<ScenarioEntry> out;
   std::error_code ec;

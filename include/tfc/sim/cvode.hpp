@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// RAII wrapper over SUNDIALS 6 CVODE: owns the SUNContext, the N_Vector over
+/// RAII wrapper over SUNDIALS 6 or 7 CVODE: owns the SUNContext, the N_Vector over
 /// storage it owns, the solver memory, and the matrix and linear solver. Supports
 /// BDF or Adams, dense or banded Jacobians, root functions, stop times and cheap
 /// restarts (CVodeReInit keeps every allocation) after discontinuities.
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/sim/sundials_compat.hpp"
 
 namespace tfc::sim {
 
@@ -36,6 +37,9 @@ struct CvodeOptions {
   double absolute_tolerance = 1e-10;
   double max_step = 0;  ///< 0: unlimited
   long max_steps = 50000;  ///< between two outputs
+  /// Per root function: +1 only rising crossings count, -1 only falling, 0 both
+  /// (CVodeSetRootDirection). Empty: both, for all.
+  std::vector<int> root_directions;
 };
 
 struct SolverStats {
@@ -53,15 +57,15 @@ class Cvode {
 
   Cvode(std::size_t size, Rhs rhs, int root_count, Roots roots, const CvodeOptions& options = {})
       : rhs_(std::move(rhs)), roots_(std::move(roots)), state_(size, 0.0), root_count_(root_count) {
-    if (size == 0) throw SolverError(ErrorCode::invalid_argument, "CVODE: the system has no states");
+    if (size == 0) throw InputError(ErrorCode::invalid_argument, "CVODE: the system has no states");
     SUNContext ctx = nullptr;
-    if (SUNContext_Create(nullptr, &ctx) != 0) throw SolverError(ErrorCode::solver_failure, "SUNContext_Create failed");
+    if (sundials::create_context(&ctx) != 0) throw SolverError(ErrorCode::solver_failure, "SUNContext_Create failed");
     context_.reset(ctx);
     vector_.reset(N_VMake_Serial(static_cast<sunindextype>(size), state_.data(), ctx));
     memory_.reset(CVodeCreate(options.method == Method::bdf ? CV_BDF : CV_ADAMS, ctx));
     if (!vector_ || !memory_) throw SolverError(ErrorCode::solver_failure, "CVODE: allocation failed");
     void* mem = memory_.get();
-    CVodeSetErrHandlerFn(mem, &Cvode::error_handler, this);
+    sundials::set_error_sink(ctx, mem, &Cvode::error_handler, this, sink_);
     check(CVodeInit(mem, &Cvode::rhs_trampoline, 0.0, vector_.get()), "CVodeInit", 0.0);
     check(CVodeSetUserData(mem, this), "CVodeSetUserData", 0.0);
     check(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
@@ -72,6 +76,14 @@ class Cvode {
       check(CVodeRootInit(mem, root_count_, &Cvode::root_trampoline), "CVodeRootInit", 0.0);
       CVodeSetNoInactiveRootWarn(mem);
       root_info_.assign(static_cast<std::size_t>(root_count_), 0);
+      if (!options.root_directions.empty()) {
+        if (int(options.root_directions.size()) != root_count_)
+          throw InputError(ErrorCode::dimension_mismatch,
+                           tfc::detail::concat("CVODE: ", options.root_directions.size(), " root directions for ",
+                                               root_count_, " root functions"));
+        std::vector<int> directions = options.root_directions;
+        check(CVodeSetRootDirection(mem, directions.data()), "CVodeSetRootDirection", 0.0);
+      }
     }
     if (options.method == Method::adams) {
       nonlinear_.reset(SUNNonlinSol_FixedPoint(vector_.get(), 0, ctx));
@@ -105,6 +117,7 @@ class Cvode {
       totals_ = add(totals_, counters());  // CVodeReInit zeroes CVODE's own counters
       ++totals_.restarts;
     }
+    last_message_.clear();
     check(CVodeReInit(memory_.get(), t, vector_.get()), "CVodeReInit", t);
     time_ = t;
     started_ = true;
@@ -113,6 +126,7 @@ class Cvode {
   /// Integrates towards tout, never past tstop (a discontinuity or the end).
   /// Returns Status::root at a located root (time() is the root's time).
   Status advance(double tout, double tstop) {
+    last_message_.clear();  // a message belongs to the call that failed
     check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime", time_);
     double t = time_;
     const int flag = CVode(memory_.get(), tout, vector_.get(), &t, CV_NORMAL);
@@ -180,9 +194,14 @@ class Cvode {
       return -1;
     }
   }
-  static void error_handler(int, const char*, const char* function, char* message, void* data) {
+  /// Called inside CVODE: stores the message for check(), never throws across C.
+  static void error_handler(const char* function, const char* message, void* data) noexcept {
     auto* self = static_cast<Cvode*>(data);
-    self->last_message_ = std::string(function) + ": " + message;
+    try {
+      self->last_message_ = std::string(function ? function : "CVODE") + ": " + (message ? message : "");
+    } catch (...) {
+      self->last_message_.clear();  // out of memory: the flag alone is reported
+    }
   }
 
   void check(int flag, const char* call, double t) const {
@@ -212,6 +231,7 @@ class Cvode {
   SolverStats totals_;
   std::exception_ptr pending_;
   std::string last_message_;
+  sundials::detail::SinkData sink_{};
   // Declaration order = reverse destruction order: the context goes last.
   std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree> context_;
   std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> vector_;

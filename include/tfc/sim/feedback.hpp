@@ -37,7 +37,7 @@ class FeedbackLoop final : public HybridSystem {
     if (!reference_) throw InputError(ErrorCode::invalid_argument, "feedback: no reference signal");
     if (!o_.initial_state.empty() && int(o_.initial_state.size()) != plant_.states())
       throw InputError(ErrorCode::dimension_mismatch,
-                       detail::concat("feedback: the initial state has ", o_.initial_state.size(),
+                       tfc::detail::concat("feedback: the initial state has ", o_.initial_state.size(),
                                       " entries, the plant ", plant_.states(), " states"));
     if (o_.limit > 0) law_.set_limit(o_.limit);
     filtered_ = o_.reference_time_constant > 0 ? 1 : 0;

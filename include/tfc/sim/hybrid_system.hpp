@@ -28,6 +28,9 @@ class HybridSystem {
   /// Update the discrete state (and x, if it jumps). Returns the number of discrete
   /// switches it made, counted in the statistics.
   virtual int on_roots(double /*t*/, double* /*x*/, const int* /*crossed*/) { return 0; }
+  /// Per root function: +1 if only rising crossings are events, -1 only falling, 0 both.
+  /// Empty (the default): both directions for every function.
+  virtual std::vector<int> root_directions() const { return {}; }
 
   /// The first scheduled event time > t (never if none).
   virtual double next_scheduled(double /*t*/) const { return never; }

@@ -4,8 +4,11 @@
 /// scheduled events, locates roots, applies the discrete updates, restarts the
 /// integrator after each discontinuity and samples the outputs at a fixed interval.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "tfc/sim/cvode.hpp"
 #include "tfc/sim/hybrid_system.hpp"
@@ -18,6 +21,15 @@ struct SimulationOptions {
   double t_end = 100;
   double output_interval = 0.1;
   CvodeOptions solver;
+  /// Zeno guard: a run whose events come faster than this many per simulated second
+  /// (over any `event_window` consecutive events) is stopped with a SolverError.
+  double max_event_rate = 1e6;
+  long event_window = 1000;
+
+  SimulationOptions() = default;
+  /// simulate(system, {0, 20, 0.01}): from t_start to t_end, sampled every output_interval.
+  SimulationOptions(double start, double end, double interval, CvodeOptions s = {})
+      : t_start(start), t_end(end), output_interval(interval), solver(s) {}
 };
 
 struct SimulationStats {
@@ -33,15 +45,45 @@ struct SimulationResult {
   SimulationStats stats;
 };
 
+namespace detail {
+/// Refuses a cascade of events (Zeno behaviour): `window` events in less than
+/// window / rate of simulated time.
+class EventGuard {
+ public:
+  EventGuard(double rate, long window) : rate_(rate), times_(std::size_t(std::max(1L, window))) {}
+  void check(double t, const char* event) {
+    const double oldest = times_[next_];
+    times_[next_] = t;
+    next_ = (next_ + 1) % times_.size();
+    if (++count_ < long(times_.size())) return;
+    if (t - oldest < double(times_.size()) / rate_)
+      throw SolverError(ErrorCode::solver_failure,
+                        tfc::detail::concat("simulate: ", times_.size(), " events in ", t - oldest, " s up to t = ", t,
+                                            " s (the last: ", event, "), faster than ", rate_,
+                                            " per second: a cascade of events (Zeno), e.g. a relay without hysteresis"));
+  }
+
+ private:
+  double rate_;
+  std::vector<double> times_;
+  std::size_t next_ = 0;
+  long count_ = 0;
+};
+}  // namespace detail
+
 inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& options) {
   if (!(options.t_end > options.t_start) || !(options.output_interval > 0))
-    throw Error(ErrorCode::invalid_argument, "simulate: need t_end > t_start and output_interval > 0");
+    throw InputError(ErrorCode::invalid_argument, "simulate: need t_end > t_start and output_interval > 0");
   const auto wall_start = std::chrono::steady_clock::now();
   const int nroots = system.root_count();
+  CvodeOptions solver_options = options.solver;
+  if (solver_options.root_directions.empty()) solver_options.root_directions = system.root_directions();
   Cvode solver(
       system.state_size(),
       [&system](double t, const double* x, double* dx) { system.derivatives(t, x, dx); }, nroots,
-      [&system](double t, const double* x, double* g) { system.roots(t, x, g); }, options.solver);
+      [&system](double t, const double* x, double* g) { system.roots(t, x, g); }, solver_options);
+  detail::EventGuard guard(options.max_event_rate, options.event_window);
+  std::string event_name;
 
   std::vector<std::string> names{"t"};
   for (auto& n : system.output_names()) names.push_back(std::move(n));
@@ -76,7 +118,16 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
     t = solver.time();
     if (status == Cvode::Status::root) {
       ++result.stats.root_events;
-      result.stats.switches += system.on_roots(t, solver.state(), solver.root_info().data());
+      const auto& crossed = solver.root_info();
+      event_name = "root function " + std::to_string(std::find_if(crossed.begin(), crossed.end(), [](int c) { return c != 0; }) - crossed.begin());
+      guard.check(t, event_name.c_str());
+      result.stats.switches += system.on_roots(t, solver.state(), crossed.data());
+      // A root on a scheduled time: the scheduled event happens there too (next_scheduled
+      // would look past it from here on).
+      if (scheduled <= options.t_end && close(t, scheduled)) {
+        result.stats.switches += system.on_scheduled(t, solver.state());
+        ++result.stats.scheduled_events;
+      }
       solver.reset(t);
       continue;
     }
@@ -89,6 +140,7 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
         record(t);
         ++output_index;
       }
+      guard.check(t, "a scheduled event");
       result.stats.switches += system.on_scheduled(t, solver.state());
       ++result.stats.scheduled_events;
       solver.reset(t);

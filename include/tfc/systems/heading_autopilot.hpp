@@ -95,6 +95,7 @@ class HeadingAutopilot final : public sim::HybridSystem {
     g[0] = law_.law.switching() ? law_.law.switching_function(signals(t, x)) : 1.0;
     g[1] = c_.route ? guidance_.acceptance_function(x[position_], x[position_ + 1]) : 1.0;
   }
+  std::vector<int> root_directions() const override { return {0, WaypointGuidance::acceptance_direction}; }
   int on_roots(double t, double* x, const int* crossed) override {
     if (crossed[1] && c_.route) guidance_.advance(t, x[position_], x[position_ + 1], x[0]);
     const int switches = crossed[0] ? law_.law.on_switch() : 0;
