@@ -1,6 +1,7 @@
 // formation_sim: runs a scenario file and writes timeseries.csv, summary.json and,
 // with --plot, PNG figures. All logic lives in the library (tfc/io).
-// Exit status: 0 success, 1 usage, 2 invalid scenario, 3 simulation failed, 4 output failed,
+// Exit status: 0 success, 1 usage, 2 invalid scenario (also found while the system is built:
+// a law without hysteresis, an impossible LQR design), 3 simulation failed, 4 output failed,
 // 5 the run differs from its answer file (--answer).
 #include <CLI/CLI.hpp>
 
@@ -65,6 +66,9 @@ int main(int argc, char** argv) {
       std::cout << scenario.name << ": agrees with " << answer_file << "\n";
     }
   } catch (const tfc::InputError& e) {  // raised while the system is built from the scenario
+    std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
+    return 2;
+  } catch (const tfc::RiccatiError& e) {  // a design the scenario's weights make impossible
     std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
     return 2;
   } catch (const tfc::SolverError& e) {

@@ -77,6 +77,13 @@ tfc_add_refusal(formation_sim_refuses_unknown_key 2 "invalid scenario: .*ch4_for
 tfc_add_refusal(formation_sim_refuses_other_answer 5 "/scenario: \"ch3_heading_pd\" where the answer has \"ch3_heading_lqr\".*differs from its answer file"
   --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_pd.toml --answer ${CMAKE_CURRENT_SOURCE_DIR}/answers/ch3_heading_lqr.json
   --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_other_answer_run)
+# Input errors found while the system is built are input errors too (2), not output failures.
+tfc_add_refusal(formation_sim_refuses_impossible_design 2 "invalid scenario: the CARE has no stabilising solution"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_lqr.toml --set "controller.Q=[0, 0, 0]" --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_impossible_design_run)
+tfc_add_refusal(formation_sim_refuses_zero_hysteresis 2 "invalid scenario: .*'controller.hysteresis_deg': must be > 0"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_smc.toml --set controller.hysteresis_deg=0 --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_zero_hysteresis_run)
+tfc_add_refusal(formation_sim_refuses_fractional_count 2 "invalid scenario: .*'formation.vehicles': expected a whole number, got 2.5"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch4_formation_lqr.toml --set formation.vehicles=2.5 --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_fractional_count_run)
 tfc_add_refusal(formation_sim_requires_scenario 1 "--scenario FILE is required")
 tfc_add_refusal(formation_sim_refuses_unknown_option 1 "The following argument was not expected: --bogus|--bogus"
   --bogus)

@@ -178,3 +178,28 @@ TEST_CASE("ch4 chattering-free links: boundary layer and super-twisting reach as
     CHECK(bound == 10000);
   }
 }
+
+TEST_CASE("vehicle loss and re-join: forces stay continuous for every law, a re-joining vehicle starts at rest") {
+  const auto at = [](double time) { return std::size_t(std::lround(time / 0.1)); };
+  // The dissertation's PID link (I = 0) re-bases through its derivative filter.
+  const std::vector<std::string> pid = {"controller={type = \"pid\", P = 0.5, D = 5, N = 10}"};
+  for (const auto& o : {std::vector<std::string>{}, pid}) {
+    const auto r = run("ch4_dropout", o);
+    const auto& table = r.result.table;
+    INFO((o.empty() ? "lqr" : "pid"));
+    // At the loss (250 s) UV3's link is re-hung on UV1: its force does not jump.
+    const auto f2 = table.column("link2_force_n");
+    CHECK(std::abs(f2[at(250)] - f2[at(250) - 1]) < 0.05 * std::max(1.0, std::abs(f2[at(250) - 1])) + 0.05);
+    // At the re-join (350 s) UV2's link starts from zero force, not the force it failed with.
+    const auto f1 = table.column("link1_force_n");
+    CHECK(std::abs(f1[at(350)]) < 1e-9);
+  }
+}
+
+TEST_CASE("vehicle events at t = 0 act before the first step") {
+  const auto r = run("ch4_dropout", {"events=[{vehicle = 2, t_s = 0, action = \"fail\"}]"});
+  const auto active = r.result.table.column("link1_active");
+  CHECK(active.front() == 0);
+  CHECK(active.back() == 0);
+  CHECK(r.formation->parent(3) == 1);
+}

@@ -101,6 +101,23 @@ TEST_CASE("waypoint heading error is wrapped: no turn goes the long way round") 
   CHECK(system.waypoint_times().size() == 1);
 }
 
+TEST_CASE("waypoints: a waypoint whose circle the ship is inside already is reached on entry, not on exit") {
+  // Entering the first circle (x = 90) puts the ship inside the second one (centre 92, 0):
+  // counted on exit, the second would never be reached, since the ship steers to its centre.
+  tfc::HeadingAutopilotConfig c;
+  c.route = tfc::WaypointRoute{};
+  c.route->waypoints = {{100, 0}, {92, 0}, {92, 200}};
+  c.route->acceptance_radius = 10;
+  c.route->speed = 1;
+  tfc::HeadingAutopilot ship(c);
+  tfc::sim::simulate(ship, {0, 400, 0.5});
+  const auto& times = ship.waypoint_times();
+  REQUIRE(times.size() == 3);
+  CHECK(times[0] == Approx(90).margin(0.5));
+  CHECK(times[1] == times[0]);
+  CHECK(times[2] > times[1] + 150);
+}
+
 TEST_CASE("bad scenario files are refused with file, key and line") {
   const auto base = std::string("name = \"bad\"\nkind = \"heading\"\n[simulation]\nt_end_s = 10\n") +
                     "[controller]\ntype = \"smc\"\nlambda = 7\nbeta = 100\n" +
@@ -126,21 +143,35 @@ TEST_CASE("bad scenario files are refused with file, key and line") {
                     tfc::ErrorCode::scenario, "expected key=value");
 }
 
-TEST_CASE("outputs appear only when complete") {
+TEST_CASE("outputs are all or nothing: a failed run leaves no output that looks finished") {
   const fs::path dir = tfc_test::scratch_dir("partial") / "out";
   {
     tfc::io::OutputSet out(dir);
     std::ofstream(out.stage("timeseries.csv")) << "t\n0\n";
     // destroyed without commit(): a failed run
   }
-  CHECK_FALSE(fs::exists(dir / "timeseries.csv"));
-  CHECK(fs::is_empty(dir));
+  CHECK_FALSE(fs::exists(dir));
   {
     tfc::io::OutputSet out(dir);
     std::ofstream(out.stage("timeseries.csv")) << "t\n0\n";
+    std::ofstream(out.stage("summary.json")) << "{}\n";
     out.commit();
   }
   CHECK(fs::exists(dir / "timeseries.csv"));
+  {  // a second run replaces the folder as a whole: no file of the first survives
+    tfc::io::OutputSet out(dir);
+    std::ofstream(out.stage("summary.json")) << "{}\n";
+    CHECK(fs::exists(dir / "timeseries.csv"));  // the earlier output stays until the commit
+    out.commit();
+  }
+  CHECK(fs::exists(dir / "summary.json"));
+  CHECK_FALSE(fs::exists(dir / "timeseries.csv"));
+  {  // a failed run removes the earlier run's output
+    tfc::io::OutputSet out(dir);
+    std::ofstream(out.stage("summary.json")) << "{}\n";
+  }
+  CHECK_FALSE(fs::exists(dir));
+  CHECK(fs::is_empty(dir.parent_path()));  // no staging folder left behind
 }
 
 TEST_CASE("answer files: numbers within tolerance agree, every other difference is named by its pointer") {

@@ -186,3 +186,65 @@ TEST_CASE("feedback: a relay SMC on a double integrator switches at located even
                                        tfc::Pid{}, 1.0, wrong),
                     tfc::ErrorCode::dimension_mismatch, "initial state has 3 entries, the plant 2 states");
 }
+
+namespace {
+// x' = -sign(x) through a relay without hysteresis (what the laws now refuse): at x = 0
+// each switch puts x back across zero at once, a cascade of events at one instant.
+class ZenoRelay final : public tfc::sim::HybridSystem {
+ public:
+  std::size_t state_size() const override { return 1; }
+  void initial_state(double* x) override { x[0] = 1, sign_ = 1; }
+  void derivatives(double, const double*, double* dx) const override { dx[0] = -sign_; }
+  int root_count() const override { return 1; }
+  void roots(double, const double* x, double* g) const override { g[0] = x[0]; }
+  int on_roots(double, double*, const int*) override { return sign_ = -sign_, 1; }
+  std::vector<std::string> output_names() const override { return {"x"}; }
+  void outputs(double, const double* x, double* out) const override { out[0] = x[0]; }
+
+ private:
+  int sign_ = 1;
+};
+
+// x' = 1 from 0 with a root at x = 1 - 1e-10 and a scheduled event at t = 1, which the
+// system, as the signals do, takes as passed within 1e-9: both happen.
+class RootOnSchedule final : public tfc::sim::HybridSystem {
+ public:
+  int scheduled = 0, rooted = 0;
+  std::size_t state_size() const override { return 1; }
+  void initial_state(double* x) override { x[0] = 0; }
+  void derivatives(double, const double*, double* dx) const override { dx[0] = 1; }
+  int root_count() const override { return 1; }
+  void roots(double, const double* x, double* g) const override { g[0] = x[0] - (1 - 1e-10); }
+  int on_roots(double, double*, const int*) override { return ++rooted, 0; }
+  double next_scheduled(double t) const override { return t + 1e-9 < 1 ? 1.0 : tfc::sim::never; }
+  int on_scheduled(double, double*) override { return ++scheduled, 0; }
+  std::vector<std::string> output_names() const override { return {"x"}; }
+  void outputs(double, const double* x, double* out) const override { out[0] = x[0]; }
+};
+}  // namespace
+
+TEST_CASE("simulate: a cascade of events (Zeno) stops with an error naming the time and the event") {
+  ZenoRelay relay;
+  try {
+    tfc::sim::simulate(relay, {0, 5, 0.01});
+    FAIL("a Zeno run must not complete");
+  } catch (const tfc::SolverError& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(what.find("cascade of events (Zeno)") != std::string::npos);
+    CHECK(what.find("the last: root function 0") != std::string::npos);
+    CHECK(std::stod(what.substr(what.find("up to t = ") + 10)) == Approx(1).margin(1e-3));  // x reaches 0 at t = 1
+  }
+  // Before its first switch the same system runs.
+  ZenoRelay tolerated;
+  tfc::sim::SimulationOptions options(0, 0.999, 0.01);
+  CHECK(tfc::sim::simulate(tolerated, options).stats.root_events == 0);
+}
+
+TEST_CASE("simulate: a root on a scheduled time does not swallow the scheduled event") {
+  RootOnSchedule system;
+  const auto result = tfc::sim::simulate(system, {0, 2, 0.1});
+  CHECK(system.scheduled == 1);
+  CHECK(system.rooted == 1);
+  CHECK(result.stats.scheduled_events == 1);
+}

@@ -148,13 +148,7 @@ inline void write_answer_file(const nlohmann::json& summary, const std::filesyst
       if (old.contains(key)) kept[key] = old[key];
   }
   kept.update(answer);
-  OutputSet out(file.has_parent_path() ? file.parent_path() : std::filesystem::path("."));
-  {
-    std::ofstream json(out.stage(file.filename().string()));
-    json << kept.dump(2) << '\n';
-    if (!json) throw Error(ErrorCode::invalid_argument, "cannot write " + file.string());
-  }
-  out.commit();
+  write_file_atomically(file, kept.dump(2) + "\n");
 }
 
 }  // namespace tfc::io

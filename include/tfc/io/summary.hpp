@@ -59,10 +59,10 @@ inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
 template <typename ScenarioT, typename Metrics, typename Draw>
 nlohmann::json simulate_and_write(const ScenarioT& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
                                   bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
+  OutputSet out(dir);  // before the run: a failed run removes an earlier run's output
   const auto result = sim::simulate(system, scenario.simulation);
   auto summary = summary_of(scenario, metrics(result), result.stats);
   summary.update(extra);
-  OutputSet out(dir);
   write_csv(result.table, out.stage("timeseries.csv"));
   write_summary(summary, out);
   if (plot) draw(result.table, out);

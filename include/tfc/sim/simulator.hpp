@@ -122,9 +122,9 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
       event_name = "root function " + std::to_string(std::find_if(crossed.begin(), crossed.end(), [](int c) { return c != 0; }) - crossed.begin());
       guard.check(t, event_name.c_str());
       result.stats.switches += system.on_roots(t, solver.state(), crossed.data());
-      // A root on a scheduled time: the scheduled event happens there too (next_scheduled
-      // would look past it from here on).
-      if (scheduled <= options.t_end && close(t, scheduled)) {
+      // A root on a scheduled time, within the signals' tolerance (1e-9 relative): the
+      // scheduled event happens there too, as next_scheduled would look past it from here.
+      if (scheduled <= options.t_end && std::abs(t - scheduled) <= 1e-9 * std::max(1.0, std::abs(t))) {
         result.stats.switches += system.on_scheduled(t, solver.state());
         ++result.stats.scheduled_events;
       }
