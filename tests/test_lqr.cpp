@@ -65,3 +65,21 @@ TEST_CASE("lqr_servo refuses a plant that cannot track (zero at s = 0)") {
                                    Eigen::MatrixXd::Identity(2, 2), scalar(1)),
                     tfc::ErrorCode::dimension_mismatch, "Q is 2x2 but must be 3x3");
 }
+
+TEST_CASE("lqr_servo: a non-finite C is reported as C, not as an entry of the augmented A") {
+  Eigen::Matrix2d A;
+  A << 0, 1, -1, -1;
+  Eigen::RowVector2d C(1, std::nan(""));
+  REQUIRE_TFC_ERROR(tfc::lqr_servo(A, Eigen::Vector2d(0, 1), C, Eigen::Matrix3d::Identity(),
+                                   Eigen::Matrix<double, 1, 1>::Constant(1)),
+                    tfc::ErrorCode::non_finite, "non-finite entry in C(0,1)");
+}
+
+TEST_CASE("state space: the rank tolerance of a dynamic-size model comes from its actual size") {
+  // 12 states: 1000 * 12 * eps against the default of a dynamic size (Nx = -1, taken as 1).
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(12, 12);
+  const tfc::StateSpace<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> sys(
+      A, Eigen::MatrixXd::Ones(12, 1), Eigen::MatrixXd::Ones(1, 12), Eigen::MatrixXd::Zero(1, 1));
+  CHECK(sys.rank_tolerance() == Approx(tfc::default_rank_tolerance<double>(12)));
+  CHECK(sys.rank_tolerance() > 11 * tfc::default_rank_tolerance<double>(1));
+}

@@ -70,6 +70,8 @@ auto lqr_servo(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
   detail::require_shape("B", B, n, m, "B needs one row per state of A");
   detail::require_shape("C", C, p, n, "C needs one column per state of A");
   detail::require_shape("Q", Q, p + n, p + n, "Q weights the augmented states [xi; x]");
+  // Before augmenting: a NaN in C is C's, not an entry of the augmented A.
+  detail::require_finite("A", A, "B", B, "C", C, "Q", Q, "R", R);
 
   Result result;
   result.A_aug.setZero(p + n, p + n);

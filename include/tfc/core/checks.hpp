@@ -17,6 +17,13 @@ inline std::string shape(Eigen::Index rows, Eigen::Index cols) {
   return concat(rows, "x", cols);
 }
 
+/// Eigen's Schur and eigenvalue iterations can fail to converge (NaN-free input that
+/// needs more sweeps than allowed): never use their output unchecked.
+inline void require_converged(Eigen::ComputationInfo info, const char* what) {
+  if (info != Eigen::Success)
+    throw RiccatiError(ErrorCode::solver_failure, concat(what, ": the Schur iteration did not converge"));
+}
+
 template <typename Derived>
 void require_shape(const char* name, const Eigen::MatrixBase<Derived>& m, Eigen::Index rows,
                    Eigen::Index cols, const char* why) {

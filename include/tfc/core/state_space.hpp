@@ -46,7 +46,9 @@ std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const DynamicMatrix
   // Frobenius norm as the scale: within sqrt(n) of the 2-norm, and one SVD fewer.
   const Scalar scale = std::sqrt(A.squaredNorm() + B.squaredNorm());
   if (!(scale > 0)) return modes;
-  const ComplexMatrix triangular = Eigen::ComplexSchur<DynamicMatrix<Scalar>>(A, false).matrixT();
+  const Eigen::ComplexSchur<DynamicMatrix<Scalar>> schur(A, false);
+  require_converged(schur.info(), "PBH test: complex Schur form of A");
+  const ComplexMatrix triangular = schur.matrixT();
   const Eigen::Matrix<Complex, Eigen::Dynamic, 1> eigenvalues = triangular.diagonal();
   ComplexMatrix pencil(n, n + m);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -103,29 +105,31 @@ struct StateSpace {
     return W;
   }
 
-  /// Numerical rank of the controllability matrix (SVD, relative tolerance).
-  Eigen::Index controllability_rank(Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
-    return detail::numerical_rank<Scalar>(controllability_matrix(), tol);
+  /// The rank decisions' default tolerance, from the actual number of states (a dynamic
+  /// size's compile-time value says nothing).
+  Scalar rank_tolerance() const { return default_rank_tolerance<Scalar>(states()); }
+
+  /// Numerical rank of the controllability matrix (SVD, relative tolerance; <= 0: the default).
+  Eigen::Index controllability_rank(Scalar tol = 0) const {
+    return detail::numerical_rank<Scalar>(controllability_matrix(), tol > 0 ? tol : rank_tolerance());
   }
 
   bool is_controllable() const { return controllability_rank() == states(); }
 
   /// Every eigenvalue lambda of A with rank [A - lambda I, B] < n (PBH test).
-  std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(
-      Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
-    return detail::uncontrollable_modes<Scalar>(A, B, false, tol);
+  std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(Scalar tol = 0) const {
+    return detail::uncontrollable_modes<Scalar>(A, B, false, tol > 0 ? tol : rank_tolerance());
   }
 
   /// The first uncontrollable mode with Re(lambda) >= 0, if any: the reason
   /// no feedback can stabilise the system.
-  std::optional<UncontrollableMode<Scalar>> unstabilisable_mode(
-      Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
-    auto modes = detail::uncontrollable_modes<Scalar>(A, B, true, tol);
+  std::optional<UncontrollableMode<Scalar>> unstabilisable_mode(Scalar tol = 0) const {
+    auto modes = detail::uncontrollable_modes<Scalar>(A, B, true, tol > 0 ? tol : rank_tolerance());
     if (modes.empty()) return std::nullopt;
     return modes.front();
   }
 
-  bool is_stabilisable(Scalar tol = default_rank_tolerance<Scalar>(Nx)) const {
+  bool is_stabilisable(Scalar tol = 0) const {
     return !unstabilisable_mode(tol).has_value();
   }
 };

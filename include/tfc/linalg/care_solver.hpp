@@ -168,9 +168,15 @@ CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
     const MatN P1 = linalg::lyapunov(Acl, MatN(Q + result.P * G * result.P));
     const Scalar residual1 = detail::care_relative_residual(A, G, Q, P1);
     if (residual1 < result.relative_residual) {
-      result.P = P1;
-      result.relative_residual = residual1;
-      result.refined = true;
+      // Kept only if it is still the stabilising solution: A - G P1 Hurwitz. The poles
+      // reported are then those of the refined P.
+      Eigen::ComplexEigenSolver<MatN> poles(MatN(A - G * P1), false);
+      if (poles.info() == Eigen::Success && (poles.eigenvalues().real().array() < Scalar(0)).all()) {
+        result.P = P1;
+        result.relative_residual = residual1;
+        result.closed_loop_poles = poles.eigenvalues();
+        result.refined = true;
+      }
     }
   }
   if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))

@@ -19,6 +19,7 @@ auto lyapunov(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C) {
   using Complex = std::complex<Scalar>;
   using ComplexMatrix = Eigen::Matrix<Complex, N, N>;
   Eigen::ComplexSchur<Plain> schur(Plain(A), true);
+  tfc::detail::require_converged(schur.info(), "lyapunov: complex Schur form of A");
   const ComplexMatrix& S = schur.matrixT();
   const ComplexMatrix& V = schur.matrixU();
   // With A = V S V^*: S^* Y + Y S = -V^* C V, X = V Y V^*; solved column by column.

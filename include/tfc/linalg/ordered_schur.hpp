@@ -52,6 +52,7 @@ auto ordered_schur(const Eigen::MatrixBase<Derived>& M, Predicate select) {
   using Plain = Eigen::Matrix<Scalar, N, N>;
   OrderedSchur<Scalar, N> out;
   Eigen::ComplexSchur<Plain> schur(Plain(M), true);
+  tfc::detail::require_converged(schur.info(), "ordered_schur: complex Schur form");
   out.T = schur.matrixT();
   out.U = schur.matrixU();
   const Eigen::Index n = M.rows();
