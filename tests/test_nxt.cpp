@@ -265,3 +265,27 @@ TEST_CASE("ch5 LQR gains from Q = diag(4, 100, 1000), R = 6 agree with the progr
   std::ofstream(designed) << std::string(text).replace(text.find(k_line), k_line.size(), k_line + "\nQ = [4, 100, 1000]\nR = 6");
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(designed.string()), tfc::ErrorCode::scenario, "give either K or Q and R");
 }
+
+TEST_CASE("NXT: a leader without a power schedule stays at rest, and the report says so") {
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch5_nxt_pid_hold"), {"simulation.t_end_s=15"});
+  scenario.nxt.leader.power = nullptr;
+  tfc::nxt::NxtExperiment experiment(scenario.nxt);
+  const auto result = tfc::sim::simulate(experiment, scenario.simulation);
+  const auto metrics = tfc::io::nxt_metrics(experiment, result, scenario.simulation.t_end);
+  for (double moving : result.table.column("leader_moving")) CHECK(moving == 0);
+  CHECK(metrics.is_object());
+}
+
+TEST_CASE("NXT follower: the law is the one configured; a PID starts bumpless without reading LQR gains") {
+  tfc::nxt::FollowerProgramConfig c;
+  c.law = tfc::Pid{2, 2.2, 0.5, 100};
+  tfc::nxt::FollowerProgram program(c);
+  tfc::nxt::FollowerInputs in;
+  in.distance_cm = 50;
+  in.setpoint = 0.4;
+  const auto first = program.step(in);
+  CHECK(first.force == Approx(0).margin(1e-12));  // engaged at zero force, e = -0.1 m
+  in.distance_cm = 50;
+  const auto second = program.step(in);
+  CHECK(second.force < 0);  // the integral pulls towards the setpoint: e < 0
+}

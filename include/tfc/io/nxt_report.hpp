@@ -46,7 +46,8 @@ inline nlohmann::json nxt_metrics(const nxt::NxtExperiment& experiment, const si
   std::vector<double> edges{c.follower_start};
   for (double ts : c.setpoints->times())
     if (ts > c.follower_start) edges.push_back(ts);
-  for (double tp : c.leader.power->times()) edges.push_back(tp);
+  if (c.leader.power)  // a leader without a power schedule stays at rest
+    for (double tp : c.leader.power->times()) edges.push_back(tp);
   edges.push_back(t_end);
   const auto window_end = [&](double t0) {
     double end = t_end;
