@@ -12,3 +12,9 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${CMAKE_G
     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
+run(${WORK_DIR}/build/consumer_loop)
+# The installed program finds the installed scenarios beside it.
+execute_process(COMMAND ${WORK_DIR}/prefix/bin/formation_sim --list OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 OR NOT listing MATCHES "share/tfc/scenarios/ch3_heading_smc.toml")
+  message(FATAL_ERROR "the installed formation_sim does not list the installed scenarios (${rc}):\n${listing}")
+endif()
