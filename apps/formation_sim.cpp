@@ -7,6 +7,7 @@
 
 #include <iostream>
 #include <tfc/io/answer_file.hpp>
+#include <tfc/io/progress.hpp>
 #include <tfc/io/run.hpp>
 #include <tfc/io/scenario_list.hpp>
 
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
   }
   if (out_dir.empty()) out_dir = "out/" + scenario.name;
   try {
+    tfc::io::TerminalProgress progress(scenario.name);
+    scenario.simulation.progress = progress.callback();
     const auto summary = tfc::io::run_scenario(scenario, out_dir, plot);
     std::cout << scenario.name << ": wrote " << out_dir << " (" << summary["solver"]["steps"] << " steps, "
               << summary["solver"]["switches"] << " switches, " << summary["solver"]["wall_time_s"] << " s)\n";

@@ -84,6 +84,9 @@ tfc_add_refusal(formation_sim_refuses_zero_hysteresis 2 "invalid scenario: .*'co
   --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_smc.toml --set controller.hysteresis_deg=0 --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_zero_hysteresis_run)
 tfc_add_refusal(formation_sim_refuses_fractional_count 2 "invalid scenario: .*'formation.vehicles': expected a whole number, got 2.5"
   --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch4_formation_lqr.toml --set formation.vehicles=2.5 --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_fractional_count_run)
+tfc_add_refusal(formation_sim_refuses_huge_output 2 "invalid scenario: simulate: the output would hold 7000002 samples x [0-9]+ columns = .*sample less often"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch4_scaling.toml --set formation.vehicles=10000 --set simulation.output_interval_s=0.0001
+  --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_huge_output_run)
 tfc_add_refusal(formation_sim_requires_scenario 1 "--scenario FILE is required")
 tfc_add_refusal(formation_sim_refuses_unknown_option 1 "The following argument was not expected: --bogus|--bogus"
   --bogus)

@@ -276,7 +276,7 @@ TEST_CASE("NXT: a leader without a power schedule stays at rest, and the report 
   CHECK(metrics.is_object());
 }
 
-TEST_CASE("NXT follower: the law is the one configured; a PID starts bumpless without reading LQR gains") {
+TEST_CASE("NXT follower: the law is the one configured, a PID starts bumpless without reading LQR gains") {
   tfc::nxt::FollowerProgramConfig c;
   c.law = tfc::Pid{2, 2.2, 0.5, 100};
   tfc::nxt::FollowerProgram program(c);

@@ -248,3 +248,19 @@ TEST_CASE("simulate: a root on a scheduled time does not swallow the scheduled e
   CHECK(system.rooted == 1);
   CHECK(result.stats.scheduled_events == 1);
 }
+
+TEST_CASE("simulate: a run whose output would exceed the limit is refused before it starts, with its size") {
+  ZenoRelay system;
+  tfc::sim::SimulationOptions options(0, 1e7, 1e-3);  // 1e10 samples x 2 columns
+  REQUIRE_TFC_ERROR(tfc::sim::simulate(system, options), tfc::ErrorCode::invalid_argument,
+                    "the output would hold 1e+10 samples x 2 columns = 2e+10 values, past the limit of 100000000");
+  // progress is reported at every sample, up to t_end
+  options = tfc::sim::SimulationOptions(0, 0.5, 0.1);
+  double last = -1, end = 0;
+  int calls = 0;
+  options.progress = [&](double t, double t_end) { last = t, end = t_end, ++calls; };
+  tfc::sim::simulate(system, options);
+  CHECK(calls == 6);
+  CHECK(end == 0.5);
+  CHECK(last == Approx(0.5));
+}

@@ -33,6 +33,7 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   o.solver.relative_tolerance = t.number("rtol", 1e-6, 1e-14, 1e-1);
   o.solver.absolute_tolerance = t.number("atol", 1e-8, 1e-16, 1.0);
   o.solver.max_step = t.number("max_step_s", 0.0, 0.0, 1e7);
+  o.max_output_values = t.number("max_output_values", o.max_output_values, 1.0, 1e12);
   // Banded Jacobians where the system offers a bandwidth (the formation's links).
   const bool band = t.string("jacobian", bandwidth >= 0 ? "band" : "dense", {"dense", "band"}) == "band";
   if (band && bandwidth < 0) t.fail("jacobian", nullptr, "'band' is only available for formation scenarios");

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -25,6 +26,11 @@ struct SimulationOptions {
   /// (over any `event_window` consecutive events) is stopped with a SolverError.
   double max_event_rate = 1e6;
   long event_window = 1000;
+  /// A run whose samples would exceed this many values (rows x columns) is refused
+  /// before it starts.
+  double max_output_values = 1e8;
+  /// Called at every sample with (t, t_end), e.g. to show progress (tfc/io/progress.hpp).
+  std::function<void(double, double)> progress;
 
   SimulationOptions() = default;
   /// simulate(system, {0, 20, 0.01}): from t_start to t_end, sampled every output_interval.
@@ -87,12 +93,20 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
 
   std::vector<std::string> names{"t"};
   for (auto& n : system.output_names()) names.push_back(std::move(n));
+  const double rows = std::floor((options.t_end - options.t_start) / options.output_interval) + 2;
+  if (rows * double(names.size()) > options.max_output_values)
+    throw InputError(ErrorCode::invalid_argument,
+                     tfc::detail::concat("simulate: the output would hold ", rows, " samples x ", names.size(),
+                                         " columns = ", rows * double(names.size()), " values, past the limit of ",
+                                         options.max_output_values, "; sample less often (a larger output interval), "
+                                         "simulate a shorter span or fewer vehicles, or raise the limit (max_output_values)"));
   SimulationResult result{Recorder(names), {}};
   std::vector<double> row(names.size());
   const auto record = [&](double t) {
     row[0] = t;
     system.outputs(t, solver.state(), row.data() + 1);
     result.table.append(row);
+    if (options.progress) options.progress(t, options.t_end);
   };
 
   double t = options.t_start;
