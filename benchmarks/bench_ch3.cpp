@@ -17,7 +17,7 @@ void register_all(tfc::bench::Registry& reg) {
     reg.add(name, [scenario](benchmark::State& state) {
       tfc::sim::SimulationStats stats;
       for (auto _ : state) {
-        tfc::HeadingAutopilot system(scenario.heading);
+        tfc::HeadingAutopilot system(scenario.as<tfc::io::HeadingScenario>().autopilot);
         stats = tfc::sim::simulate(system, scenario.simulation).stats;
       }
       state.counters["steps"] = double(stats.solver.steps);

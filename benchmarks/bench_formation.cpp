@@ -7,7 +7,7 @@
 
 namespace {
 tfc::sim::SimulationStats run_once(const tfc::io::Scenario& s) {
-  tfc::Formation formation(s.formation);
+  tfc::Formation formation(s.as<tfc::io::FormationScenario>().formation);
   return tfc::sim::simulate(formation, s.simulation).stats;
 }
 

@@ -10,7 +10,7 @@ void add(tfc::bench::Registry& reg, const std::string& label, const tfc::io::Sce
   reg.add(label, [s](benchmark::State& state) {
     tfc::sim::SimulationStats stats;
     for (auto _ : state) {
-      tfc::nxt::NxtExperiment experiment(s.nxt);
+      tfc::nxt::NxtExperiment experiment(s.as<tfc::io::NxtScenario>().experiment);
       stats = tfc::sim::simulate(experiment, s.simulation).stats;
     }
     state.counters["events"] = double(stats.scheduled_events);

@@ -15,7 +15,7 @@ struct Run {
 };
 Run run(const std::string& name, const std::vector<std::string>& overrides = {}) {
   Run r{tfc::io::read_scenario(tfc::paths::scenario(name), overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
-  r.formation = std::make_unique<tfc::Formation>(r.scenario.formation);
+  r.formation = std::make_unique<tfc::Formation>(r.scenario.as<tfc::io::FormationScenario>().formation);
   r.result = tfc::sim::simulate(*r.formation, r.scenario.simulation);
   r.metrics = tfc::io::formation_metrics(*r.formation, r.result, r.scenario.simulation.t_end);
   return r;

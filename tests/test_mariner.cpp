@@ -1,8 +1,7 @@
 // The nonlinear Mariner against the known behaviour of SPEC section 7, the chapter 3
 // designs on it, and the chattering-free sliding modes (boundary layer, super-twisting)
 // against the relay.
-#include <tfc/io/heading_report.hpp>
-#include <tfc/io/manoeuvre_report.hpp>
+#include <tfc/io/run.hpp>
 
 #include "test_helpers.hpp"
 
@@ -40,7 +39,7 @@ tfc::sim::Recorder turn(const tfc::MarinerNonlinear& ship, double rudder_deg, do
 nlohmann::json run(const std::string& name) {
   const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
   const auto dir = tfc_test::scratch_dir(name) / "out";
-  const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
+  const auto summary = tfc::io::run_scenario(scenario, dir, false);
   CHECK(std::filesystem::exists(dir / "timeseries.csv"));
   CHECK(std::filesystem::exists(dir / "summary.json"));
   return summary["metrics"];
@@ -141,7 +140,7 @@ TEST_CASE("SMC variant keys are checked") {
 TEST_CASE("Manoeuvres side by side: the Nomoto models hold for small rudder only") {
   const auto run_manoeuvre = [](const std::string& name) {
     const auto dir = tfc_test::scratch_dir(name) / "out";
-    const auto summary = tfc::io::run_manoeuvre_scenario(tfc::io::read_scenario(tfc::paths::scenario(name)), dir, false);
+    const auto summary = tfc::io::run_scenario(tfc::io::read_scenario(tfc::paths::scenario(name)), dir, false);
     CHECK(std::filesystem::exists(dir / "timeseries.csv"));
     return summary["metrics"];
   };

@@ -19,7 +19,7 @@ struct Run {
 };
 Run run(const std::string& name, const std::vector<std::string>& overrides = {}) {
   Run r{tfc::io::read_scenario(tfc::paths::scenario(name), overrides), nullptr, {tfc::sim::Recorder({}), {}}, {}};
-  r.experiment = std::make_unique<tfc::nxt::NxtExperiment>(r.scenario.nxt);
+  r.experiment = std::make_unique<tfc::nxt::NxtExperiment>(r.scenario.as<tfc::io::NxtScenario>().experiment);
   r.result = tfc::sim::simulate(*r.experiment, r.scenario.simulation);
   r.metrics = tfc::io::nxt_metrics(*r.experiment, r.result, r.scenario.simulation.t_end);
   return r;
@@ -256,7 +256,7 @@ TEST_CASE("ch5 LQR gains from Q = diag(4, 100, 1000), R = 6 agree with the progr
   REQUIRE(text.find(k_line) != std::string::npos);
   const auto designed = tfc_test::scratch_dir("ch5_designed") / "designed.toml";
   std::ofstream(designed) << std::string(text).replace(text.find(k_line), k_line.size(), "\nQ = [4, 100, 1000]\nR = 6");
-  const auto follower_law = tfc::io::read_scenario(designed.string()).nxt.follower.law;
+  const auto follower_law = tfc::io::read_scenario(designed.string()).as<tfc::io::NxtScenario>().experiment.follower.law;
   REQUIRE(follower_law.get<tfc::LqrServoLaw>());
   const auto law = *follower_law.get<tfc::LqrServoLaw>();
   CHECK(law.Ki == Approx(-0.8165).epsilon(3e-4));
@@ -268,8 +268,9 @@ TEST_CASE("ch5 LQR gains from Q = diag(4, 100, 1000), R = 6 agree with the progr
 
 TEST_CASE("NXT: a leader without a power schedule stays at rest, and the report says so") {
   auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch5_nxt_pid_hold"), {"simulation.t_end_s=15"});
-  scenario.nxt.leader.power = nullptr;
-  tfc::nxt::NxtExperiment experiment(scenario.nxt);
+  auto& config = scenario.as<tfc::io::NxtScenario>().experiment;
+  config.leader.power = nullptr;
+  tfc::nxt::NxtExperiment experiment(config);
   const auto result = tfc::sim::simulate(experiment, scenario.simulation);
   const auto metrics = tfc::io::nxt_metrics(experiment, result, scenario.simulation.t_end);
   for (double moving : result.table.column("leader_moving")) CHECK(moving == 0);

@@ -2,7 +2,7 @@
 #include <filesystem>
 #include <fstream>
 #include <tfc/io/answer_file.hpp>
-#include <tfc/io/heading_report.hpp>
+#include <tfc/io/run.hpp>
 
 #include "test_helpers.hpp"
 
@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 nlohmann::json run(const std::string& name, const std::vector<std::string>& overrides = {}) {
   const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name), overrides);
   const fs::path dir = tfc_test::scratch_dir(name) / "out";
-  const auto summary = tfc::io::run_heading_scenario(scenario, dir, false);
+  const auto summary = tfc::io::run_scenario(scenario, dir, false);
   CHECK(fs::exists(dir / "timeseries.csv"));
   CHECK(fs::exists(dir / "summary.json"));
   return summary;
@@ -89,7 +89,7 @@ TEST_CASE("waypoint heading error is wrapped: no turn goes the long way round") 
   const auto scenario = tfc::io::read_scenario(
       tfc::paths::scenario("ch3_waypoint_lqr"),
       {"route.initial_heading_deg=170", "route.waypoints_m=" + wp, "simulation.t_end_s=400"});
-  tfc::HeadingAutopilot system(scenario.heading);
+  tfc::HeadingAutopilot system(scenario.as<tfc::io::HeadingScenario>().autopilot);
   const auto result = tfc::sim::simulate(system, scenario.simulation);
   const auto error = result.table.column("error_deg"), r = result.table.column("r_deg_s");
   CHECK(error.front() == Approx(20).margin(1e-6));
@@ -104,11 +104,11 @@ TEST_CASE("waypoint heading error is wrapped: no turn goes the long way round") 
 TEST_CASE("waypoints: a waypoint whose circle the ship is inside already is reached on entry, not on exit") {
   // Entering the first circle (x = 90) puts the ship inside the second one (centre 92, 0):
   // counted on exit, the second would never be reached, since the ship steers to its centre.
-  tfc::HeadingAutopilotConfig c;
-  c.route = tfc::WaypointRoute{};
-  c.route->waypoints = {{100, 0}, {92, 0}, {92, 200}};
-  c.route->acceptance_radius = 10;
-  c.route->speed = 1;
+  auto c = tfc::io::read_scenario(tfc::paths::scenario("ch3_waypoint_lqr"),
+                                  {"route.waypoints_m=[[100, 0], [92, 0], [92, 200]]", "route.acceptance_radius_m=10",
+                                   "route.speed_m_s=1"})
+               .as<tfc::io::HeadingScenario>()
+               .autopilot;
   tfc::HeadingAutopilot ship(c);
   tfc::sim::simulate(ship, {0, 400, 0.5});
   const auto& times = ship.waypoint_times();

@@ -85,8 +85,9 @@ inline nlohmann::json formation_metrics(const Formation& formation, const sim::S
   return m;
 }
 
-inline nlohmann::json run_formation_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
-  Formation formation(scenario.formation);
+/// Runs a scenario of this kind into `dir` (run_scenario dispatches here).
+inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario& kind, const std::filesystem::path& dir, bool plot) {
+  Formation formation(kind.formation);
   const auto metrics = [&](const sim::SimulationResult& r) {
     return formation_metrics(formation, r, scenario.simulation.t_end);
   };
@@ -99,7 +100,7 @@ inline nlohmann::json run_formation_scenario(const Scenario& scenario, const std
       titles.push_back(i == 1 ? "UV1 (virtual)" : "UV" + std::to_string(i));
     }
     std::vector<std::pair<double, double>> marks;
-    for (const auto& p : scenario.formation.leader.route.waypoints) marks.emplace_back(p.x, p.y);
+    for (const auto& p : kind.formation.leader.route.waypoints) marks.emplace_back(p.x, p.y);
     plot_trajectories(table, xy, titles, marks, scenario.name, out.stage("trajectories.png"));
     Panel distance{"distance [m]", {}}, speed{"speed [m/s]", {}}, force{"force [N]", {}};
     for (int j = 1; j <= shown; ++j) {
@@ -113,7 +114,7 @@ inline nlohmann::json run_formation_scenario(const Scenario& scenario, const std
     plot_panels(table, {force, {"disturbance [N]", {{"link1_dist_n", "w"}}}}, scenario.name,
                 out.stage("force.png"));
   };
-  return simulate_and_write(scenario, formation, dir, plot, metrics, draw, {{"vehicles", scenario.formation.vehicles}});
+  return simulate_and_write(scenario, formation, dir, plot, metrics, draw, {{"vehicles", kind.formation.vehicles}});
 }
 
 }  // namespace tfc::io

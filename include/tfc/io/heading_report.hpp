@@ -92,8 +92,9 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
 
 /// Runs the scenario, writes DIR/timeseries.csv, DIR/summary.json and (plot) PNGs.
 /// All files appear together or not at all. Returns the summary.
-inline nlohmann::json run_heading_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
-  HeadingAutopilot system(scenario.heading);
+/// Runs a scenario of this kind into `dir` (run_scenario dispatches here).
+inline nlohmann::json run_kind(const Scenario& scenario, const HeadingScenario& heading, const std::filesystem::path& dir, bool plot) {
+  HeadingAutopilot system(heading.autopilot);
   const auto metrics = [&](const sim::SimulationResult& r) {
     return heading_metrics(system, r, scenario.simulation.t_end);
   };
@@ -102,11 +103,11 @@ inline nlohmann::json run_heading_scenario(const Scenario& scenario, const std::
     std::vector<Panel> panels{{"heading [deg]", {{"psi_deg", "psi"}, {"psi_ref_deg", "psi ref"}}},
                               {"rudder [deg]", {{"delta_deg", "delta"}}},
                               {"yaw rate [deg/s]", {{"r_deg_s", "r"}}}};
-    if (scenario.heading.model == ShipModel::mariner) panels[1].curves.push_back({"rudder_deg", "delta (servo)"});
+    if (heading.autopilot.model == ShipModel::mariner) panels[1].curves.push_back({"rudder_deg", "delta (servo)"});
     plot_panels(table, panels, title, out.stage("heading.png"));
-    if (scenario.heading.route) {
+    if (heading.autopilot.route) {
       std::vector<std::pair<double, double>> marks;
-      for (const auto& p : scenario.heading.route->waypoints) marks.emplace_back(p.x, p.y);
+      for (const auto& p : heading.autopilot.route->waypoints) marks.emplace_back(p.x, p.y);
       plot_trajectories(table, {{"x_m", "y_m"}}, {"ship"}, marks, title, out.stage("trajectory.png"));
     }
   };

@@ -64,8 +64,9 @@ inline nlohmann::json manoeuvre_metrics(const ManoeuvreTrial& trial, const sim::
   return {{"ships", ships}, {"deviation_from_mariner_pct", deviation}, {"rudder_reversals", result.stats.switches}};
 }
 
-inline nlohmann::json run_manoeuvre_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
-  ManoeuvreTrial trial(scenario.manoeuvre);
+/// Runs a scenario of this kind into `dir` (run_scenario dispatches here).
+inline nlohmann::json run_kind(const Scenario& scenario, const ManoeuvreScenario& kind, const std::filesystem::path& dir, bool plot) {
+  ManoeuvreTrial trial(kind.trial);
   const auto metrics = [&](const sim::SimulationResult& r) { return manoeuvre_metrics(trial, r); };
   const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
     Panel heading{"heading [deg]", {}}, rate{"yaw rate [deg/s]", {}}, rudder{"rudder [deg]", {}};

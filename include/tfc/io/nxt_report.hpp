@@ -100,8 +100,9 @@ inline nlohmann::json nxt_metrics(const nxt::NxtExperiment& experiment, const si
                          {"received", link.received()}}}};
 }
 
-inline nlohmann::json run_nxt_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
-  nxt::NxtExperiment experiment(scenario.nxt);
+/// Runs a scenario of this kind into `dir` (run_scenario dispatches here).
+inline nlohmann::json run_kind(const Scenario& scenario, const NxtScenario& kind, const std::filesystem::path& dir, bool plot) {
+  nxt::NxtExperiment experiment(kind.experiment);
   const auto metrics = [&](const sim::SimulationResult& r) { return nxt_metrics(experiment, r, scenario.simulation.t_end); };
   const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
     plot_panels(table,
@@ -114,7 +115,7 @@ inline nlohmann::json run_nxt_scenario(const Scenario& scenario, const std::file
     plot_trajectories(table, {{"leader_x_m", "leader_y_m"}, {"follower_x_m", "follower_y_m"}}, {"leader", "follower"}, {},
                       scenario.name, out.stage("paths.png"));
   };
-  return simulate_and_write(scenario, experiment, dir, plot, metrics, draw, {{"seed", scenario.nxt.seed}});
+  return simulate_and_write(scenario, experiment, dir, plot, metrics, draw, {{"seed", kind.experiment.seed}});
 }
 
 }  // namespace tfc::io

@@ -10,10 +10,7 @@
 namespace tfc::io {
 
 inline nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
-  if (scenario.kind == "formation") return run_formation_scenario(scenario, dir, plot);
-  if (scenario.kind == "nxt") return run_nxt_scenario(scenario, dir, plot);
-  if (scenario.kind == "manoeuvre") return run_manoeuvre_scenario(scenario, dir, plot);
-  return run_heading_scenario(scenario, dir, plot);
+  return std::visit([&](const auto& system) { return run_kind(scenario, system, dir, plot); }, scenario.system);
 }
 
 }  // namespace tfc::io

@@ -3,7 +3,6 @@
 /// Pieces of summary.json shared by every kind of run.
 
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
 
 #include <fstream>
 #include <optional>
@@ -13,12 +12,6 @@
 #include "tfc/sim/simulator.hpp"
 
 namespace tfc::io {
-
-inline nlohmann::json to_json(const toml::table& table) {
-  std::ostringstream out;
-  out << toml::json_formatter{table};
-  return nlohmann::json::parse(out.str());
-}
 
 inline nlohmann::json optional_number(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
@@ -42,7 +35,7 @@ inline nlohmann::json solver_json(const sim::SimulationStats& s) {
 template <typename ScenarioT>
 nlohmann::json summary_of(const ScenarioT& scenario, nlohmann::json metrics, const sim::SimulationStats& stats) {
   return {{"scenario", scenario.name},         {"description", scenario.description},
-          {"kind", scenario.kind},             {"parameters", to_json(scenario.source)},
+          {"kind", scenario.kind},             {"parameters", scenario.parameters},
           {"metrics", std::move(metrics)},     {"solver", solver_json(stats)}};
 }
 

@@ -4,6 +4,8 @@
 /// default; an unknown key, a wrong type, a value out of range or a missing required
 /// key throws ScenarioError naming the file, the dotted key and the line.
 
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <cstdint>
 #include <cmath>
 #include <toml++/toml.h>
@@ -206,6 +208,13 @@ inline void apply_override(toml::table& root, const std::string& assignment) {
     if (!table) throw ScenarioError("--set '" + key + "': '" + part + "' is not a table");
     start = dot + 1;
   }
+}
+
+/// The table as JSON (the parameters of summary.json).
+inline nlohmann::json to_json(const toml::table& table) {
+  std::ostringstream out;
+  out << toml::json_formatter{table};
+  return nlohmann::json::parse(out.str());
 }
 
 }  // namespace tfc::io

@@ -1,0 +1,106 @@
+#pragma once
+/// \file
+/// Scenario kind "formation" (chapter 4): the virtual vehicle, the links' law, the
+/// setpoints, the disturbance and the vehicle events.
+
+#include <string>
+
+#include "tfc/formation/formation.hpp"
+#include "tfc/io/part_readers.hpp"
+
+namespace tfc::io {
+
+struct FormationScenario {
+  FormationConfig formation;
+};
+
+inline void read_virtual_vehicle(TableReader t, VirtualVehicleConfig& v) {
+  const double K = t.number("K", 0.185, 1e-9, 1e3);
+  const double T1 = t.number("T1", 118.0, 1e-6, 1e6), T2 = t.number("T2", 7.8, 1e-6, 1e6);
+  const double T3 = t.number("T3", 18.5, 0.0, 1e6);
+  v.ship = {K, T1, T2, T3};
+  v.rudder_limit = deg2rad(t.number("rudder_limit_deg", 45.0, 1e-3, 90));
+  const auto q = t.numbers("Q", std::vector<double>{3, 1000, 1, 1}, 0.0);
+  if (q.size() != 4) t.fail("Q", nullptr, "needs 4 diagonal weights over [xi, psi, r, x3]");
+  v.q = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
+  v.r = t.number("R", 100.0, 1e-300);
+  v.route = read_route(t.table("route"));
+  t.finish();
+}
+
+inline LawSpec read_link_law(TableReader t) {
+  const auto type = t.string("type", std::nullopt, {"lqr", "pid", "smc"});
+  LawSpec law = LinkLawDefaults::lqr();
+  if (type == "lqr")
+    law = read_lqr(t, 3, "[xi, d, d']");
+  else if (type == "pid")
+    law = read_pid(t);
+  else  // relay_amplitude_n: the force bound of every variant
+    law = read_smc(t, 1.0, "", t.number("relay_amplitude_n", LinkLawDefaults::relay_amplitude, 1e-9, 1e12), true);
+  t.finish();
+  return law;
+}
+
+inline sim::SignalPtr read_disturbance(TableReader t) {
+  const bool enabled = t.boolean("enabled", true);
+  const double amplitude = t.number("pulse_amplitude_n", 2.0);
+  const double period = t.number("pulse_period_s", 100.0, 1e-6);
+  const double width = t.number("pulse_width_s", 3.0, 1e-9);
+  if (!(width < period)) t.fail("pulse_width_s", nullptr, "must be shorter than pulse_period_s");
+  const auto stair = t.numbers("stair_values_n", std::vector<double>{0, -1, -2, -3, -2, -1});
+  if (stair.empty()) t.fail("stair_values_n", nullptr, "needs at least one value");
+  const double step = t.number("stair_step_s", 50.0, 1e-6);
+  t.finish();
+  if (!enabled) return nullptr;
+  return std::make_shared<sim::SignalSum>(std::vector<sim::SignalPtr>{
+      std::make_shared<sim::PulseTrain>(amplitude, period, width), std::make_shared<sim::RepeatingStair>(stair, step)});
+}
+
+inline void read_events(TableReader& root, FormationConfig& f, const std::string& file) {
+  const toml::node* node = root.raw("events");
+  if (!node) return;
+  const toml::array* events = node->as_array();
+  if (!events) root.fail("events", node, "expected an array of tables [[events]]");
+  for (std::size_t i = 0; i < events->size(); ++i) {
+    const toml::table* e = events->get(i)->as_table();
+    if (!e) root.fail("events", events->get(i), "every entry must be a table");
+    TableReader t(*e, file, "events[" + std::to_string(i) + "]");
+    VehicleEvent ev;
+    ev.vehicle = int(t.integer("vehicle", std::nullopt, 2, f.vehicles));
+    ev.t = t.number("t_s", std::nullopt, 0.0);
+    ev.rejoin = t.string("action", std::nullopt, {"fail", "rejoin"}) == "rejoin";
+    t.finish();
+    f.events.push_back(ev);
+  }
+}
+
+/// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]].
+inline FormationScenario read_formation_scenario(TableReader& root, const std::string& file) {
+  FormationScenario s;
+  auto& f = s.formation;
+  {
+    TableReader t = root.table("formation");
+    f.vehicles = int(t.integer("vehicles", 4, 2, 1000000));
+    auto theta = read_degrees(t, "theta_deg", std::vector<double>{135, 225, 315});
+    if (theta.empty()) t.fail("theta_deg", nullptr, "needs at least one orientation");
+    for (int j = 0; j < f.vehicles - 1; ++j) f.theta.push_back(theta[std::size_t(j) % theta.size()]);
+    f.initial_distance = t.number("initial_distance_m", 0.0, 0.0);
+    f.setpoint_time_constant = t.number("setpoint_time_constant_s", 1.0, 1e-6, 1e6);
+    f.orientation_time_constant = t.number("orientation_time_constant_s", FormationConfig::default_orientation_time_constant, 1e-6, 1e6);
+    f.rest_at_setpoint = t.string("rest_length", "setpoint", {"setpoint", "zero"}) == "setpoint";
+    f.link_dynamics = {t.number("mass", 1.0, 1e-9), t.number("spring", 1.0, 0.0), t.number("damper", 1.0, 0.0)};
+    t.finish();
+  }
+  read_virtual_vehicle(root.table("virtual_vehicle"), f.leader);
+  f.link_law = read_link_law(root.table("controller"));
+  {
+    TableReader t = root.table("setpoints");
+    f.setpoints = read_schedule(t, "times_s", "distance_m", 0.0, 1e6);
+    t.finish();
+  }
+  f.disturbance = read_disturbance(root.table("disturbance"));
+  read_events(root, f, file);
+  return s;
+}
+
+}  // namespace tfc::io

@@ -1,0 +1,130 @@
+#pragma once
+/// \file
+/// Readers of the parts several scenario kinds share: the [simulation] table, step
+/// schedules, waypoint routes, angles, ship parameters and the control laws.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tfc/control/law_design.hpp"
+#include "tfc/guidance/waypoints.hpp"
+#include "tfc/io/toml_reader.hpp"
+#include "tfc/sim/signals.hpp"
+#include "tfc/sim/simulator.hpp"
+#include "tfc/systems/heading_autopilot.hpp"
+
+namespace tfc::io {
+
+inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1) {
+  sim::SimulationOptions o;
+  o.t_end = t.number("t_end_s", std::nullopt, 1e-9, 1e7);
+  o.output_interval = t.number("output_interval_s", 0.1, 1e-6, 1e6);
+  o.solver.method = t.string("method", "bdf", {"bdf", "adams"}) == "bdf" ? sim::Method::bdf : sim::Method::adams;
+  o.solver.relative_tolerance = t.number("rtol", 1e-6, 1e-14, 1e-1);
+  o.solver.absolute_tolerance = t.number("atol", 1e-8, 1e-16, 1.0);
+  o.solver.max_step = t.number("max_step_s", 0.0, 0.0, 1e7);
+  o.max_output_values = t.number("max_output_values", o.max_output_values, 1.0, 1e12);
+  // Banded Jacobians where the system offers a bandwidth (the formation's links).
+  const bool band = t.string("jacobian", bandwidth >= 0 ? "band" : "dense", {"dense", "band"}) == "band";
+  if (band && bandwidth < 0) t.fail("jacobian", nullptr, "'band' is only available for formation scenarios");
+  if (band) {
+    o.solver.jacobian = sim::Jacobian::band;
+    o.solver.upper_bandwidth = o.solver.lower_bandwidth = bandwidth;
+  }
+  t.finish();
+  return o;
+}
+
+inline std::shared_ptr<const sim::StepSequence> read_schedule(TableReader& t, const std::string& times_key,
+                                                              const std::string& values_key, double min, double max) {
+  const auto times = t.numbers(times_key, std::nullopt, 0.0);
+  const auto values = t.numbers(values_key, std::nullopt, min, max);
+  if (times.empty() || times.size() != values.size())
+    t.fail(values_key, nullptr, detail::concat("needs one value per entry of ", times_key));
+  for (std::size_t i = 1; i < times.size(); ++i)
+    if (!(times[i] > times[i - 1])) t.fail(times_key, nullptr, "times must increase");
+  return std::make_shared<sim::StepSequence>(times, values);
+}
+
+inline WaypointRoute read_route(TableReader t) {
+  WaypointRoute r;
+  for (const auto& [x, y] : t.pairs("waypoints_m")) r.waypoints.push_back({x, y});
+  if (r.waypoints.empty()) t.fail("waypoints_m", nullptr, "needs at least one waypoint");
+  r.speed = t.number("speed_m_s", 1.0, 1e-6, 1e3);
+  r.acceptance_radius = t.number("acceptance_radius_m", 5.0, 1e-6, 1e6);
+  const auto start = t.numbers("start_m", std::vector<double>{0, 0});
+  if (start.size() != 2) t.fail("start_m", nullptr, "expected [x, y]");
+  r.start = {start[0], start[1]};
+  r.initial_heading = deg2rad(t.number("initial_heading_deg", 0.0, -360, 360));
+  t.finish();
+  return r;
+}
+
+inline std::vector<double> read_degrees(TableReader& t, const std::string& key, std::optional<std::vector<double>> fallback) {
+  std::vector<double> out;
+  for (double v : t.numbers(key, std::move(fallback), -360, 360)) out.push_back(deg2rad(v));
+  return out;
+}
+
+/// K .. T3 (the Nomoto models) and, with `mariner`, the nonlinear ship's keys.
+inline void read_ship_parameters(TableReader& t, HeadingAutopilotConfig& c, bool mariner) {
+  const double K = t.number("K", 0.185, 1e-9, 1e3);
+  const double T1 = t.number("T1", 118.0, 1e-6, 1e6), T2 = t.number("T2", 7.8, 1e-6, 1e6);
+  const double T3 = t.number("T3", 18.5, 0.0, 1e6);
+  c.first_order = {K, T1 + T2 - T3};
+  c.second_order = {K, T1, T2, T3};
+  if (!(T1 + T2 - T3 > 0)) t.fail("T3", nullptr, "T1 + T2 - T3 must be positive");
+  if (mariner) {  // the nonlinear ship; K .. T3 above are its Nomoto design model
+    c.mariner.constant_terms = t.boolean("constant_terms", true);
+    c.mariner.rudder_limit = deg2rad(t.number("servo_limit_deg", 40.0, 1e-3, 90));
+    c.mariner.rudder_rate_limit = deg2rad(t.number("servo_rate_limit_deg_s", 5.0, 1e-3, 1e3));
+    c.mariner.rudder_time_constant = t.number("servo_time_constant_s", 1.0, 1e-3, 100);
+  }
+}
+
+inline Pid read_pid(TableReader& t) {
+  Pid pid(t.number("P", std::nullopt), t.number("I", 0.0), t.number("D", 0.0), t.number("N", 100.0, 1e-9, 1e9));
+  pid.anti_windup = t.boolean("anti_windup", false);
+  return pid;
+}
+
+/// Q (and R) of an LQR servo with `states` diagonal weights over [xi; plant states].
+inline LqrServoWeights read_lqr(TableReader& t, std::size_t states, const char* over) {
+  const auto q = t.numbers("Q", std::nullopt, 0.0);
+  if (q.size() != states) t.fail("Q", nullptr, detail::concat("needs ", states, " diagonal weights over ", over));
+  LqrServoWeights w;
+  w.q = Eigen::Map<const Eigen::VectorXd>(q.data(), Eigen::Index(q.size()));
+  w.r = t.number("R", std::nullopt, 1e-300);
+  w.anti_windup = t.boolean("anti_windup", false);
+  return w;
+}
+
+/// A relay's hysteresis: a located relay needs a band (h = 0 would switch endlessly).
+inline double read_hysteresis(TableReader& t, const std::string& key, double fallback, double scale) {
+  const double h = t.number(key, fallback, 0.0, 1e6);
+  if (!(h > 0)) t.fail(key, nullptr, "must be > 0: a relay without hysteresis switches endlessly at one instant (Zeno)");
+  return h * scale;
+}
+
+/// The sliding-mode laws; `scale` converts the file's S units (degrees for a ship),
+/// `amplitude` is the output bound (the actuator's, set again by the host).
+inline LawSpec read_smc(TableReader& t, double scale, const std::string& unit, double amplitude, bool filtered) {
+  const SlidingSurface surface{t.number("lambda", std::nullopt, 0.0, 1e9), t.number("beta", std::nullopt, 1e-12, 1e9)};
+  const auto variant = t.string("variant", "relay", {"relay", "boundary_layer", "super_twisting"});
+  if (variant == "boundary_layer")
+    return BoundaryLayerSmc(surface, amplitude, scale * t.number("layer" + unit, SmcDefaults::boundary_layer, 1e-9, 1e6));
+  const double h = read_hysteresis(t, "hysteresis" + unit, SmcDefaults::hysteresis, scale);
+  if (variant == "super_twisting") {
+    const double k1 = t.number("k1", std::nullopt, 0.0, 1e9), k2 = t.number("k2", std::nullopt, 0.0, 1e9);
+    return SuperTwistingSmc(surface, k1, k2, amplitude, h);
+  }
+  std::optional<SecondOrderFilter> filter;
+  if (filtered)
+    filter = SecondOrderFilter{t.number("filter_wn_rad_s", SmcDefaults::filter_wn, 1e-6, 1e6),
+                               t.number("filter_zeta", SmcDefaults::filter_zeta, 1e-3, 10)};
+  return RelaySmc(surface, amplitude, h, filter);
+}
+
+}  // namespace tfc::io
