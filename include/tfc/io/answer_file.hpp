@@ -29,10 +29,9 @@ struct Tolerance {
   double relative = 1e-6;
   double absolute = 1e-9;
 };
-}  // namespace tfc::io
 
-namespace tfc::detail {
-using io::Tolerance;
+namespace detail {
+using tfc::detail::concat;  // tfc::io::detail hides tfc::detail inside tfc::io
 
 inline Tolerance tolerance_from(const nlohmann::json& j, Tolerance base) {
   if (j.contains("relative")) base.relative = j.at("relative").get<double>();
@@ -103,9 +102,7 @@ inline void compare_json(const nlohmann::json& run, const nlohmann::json& expect
   if (expected != run) out.push_back(path + ": " + run.dump() + " where the answer has " + expected.dump());
 }
 
-}  // namespace tfc::detail
-
-namespace tfc::io {
+}  // namespace detail
 
 /// What of a summary.json an answer file keeps: the metrics and the event counts (not the
 /// solver's step counts or wall time, which belong to the engine, not to the result).

@@ -131,7 +131,7 @@ CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
   H << Ab, -Gb, -Qb, -Ab.transpose();
   const Scalar h_norm = H.cwiseAbs().rowwise().sum().maxCoeff();
 
-  const auto schur = linalg::ordered_schur(H, [](const Complex& z) { return z.real() < 0; });
+  const auto schur = ordered_schur(H, [](const Complex& z) { return z.real() < 0; });
   const Scalar axis = Scalar(options.imaginary_axis_tolerance) * h_norm;
   for (Eigen::Index i = 0; i < 2 * n; ++i) {
     const Complex z = schur.T(i, i);
@@ -165,7 +165,7 @@ CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
 
   if (options.refine) {
     const MatN Acl = A - G * result.P;
-    const MatN P1 = linalg::lyapunov(Acl, MatN(Q + result.P * G * result.P));
+    const MatN P1 = lyapunov(Acl, MatN(Q + result.P * G * result.P));
     const Scalar residual1 = detail::care_relative_residual(A, G, Q, P1);
     if (residual1 < result.relative_residual) {
       // Kept only if it is still the stabilising solution: A - G P1 Hurwitz. The poles

@@ -6,7 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <complex>
 
-namespace tfc::linalg {
+namespace tfc {
 
 /// Solves A^T X + X A + C = 0 for X (C symmetric gives X symmetric).
 /// A must have no pair of eigenvalues with lambda_i + conj(lambda_j) = 0
@@ -39,4 +39,4 @@ auto lyapunov(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C) {
   return Plain((X + X.transpose()) / Scalar(2));
 }
 
-}  // namespace tfc::linalg
+}  // namespace tfc

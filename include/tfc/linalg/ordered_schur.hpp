@@ -7,7 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <complex>
 
-namespace tfc::linalg {
+namespace tfc {
 
 template <typename Scalar, int N>
 struct OrderedSchur {
@@ -66,4 +66,4 @@ auto ordered_schur(const Eigen::MatrixBase<Derived>& M, Predicate select) {
   return out;
 }
 
-}  // namespace tfc::linalg
+}  // namespace tfc
