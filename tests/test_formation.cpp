@@ -203,3 +203,27 @@ TEST_CASE("vehicle events at t = 0 act before the first step") {
   CHECK(active.back() == 0);
   CHECK(r.formation->parent(3) == 1);
 }
+
+TEST_CASE("formation defaults: one source, the library's, for the reader as for code") {
+  const auto s = tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_smc"),
+                                        {"formation={}", "controller={type = \"smc\", lambda = 1, beta = 1}"});
+  const auto& read = s.as<tfc::io::FormationScenario>().formation;
+  const tfc::FormationConfig library;
+  CHECK(read.vehicles == library.vehicles);
+  CHECK(read.setpoint_time_constant == library.setpoint_time_constant);
+  CHECK(read.orientation_time_constant == library.orientation_time_constant);
+  CHECK(read.initial_distance == library.initial_distance);
+  CHECK(read.rest_at_setpoint == library.rest_at_setpoint);
+  CHECK(read.link_dynamics.m == library.link_dynamics.m);
+  const auto* relay = std::get_if<tfc::RelaySmc>(&read.link_law);
+  REQUIRE(relay);
+  CHECK(relay->relay.hysteresis == tfc::SmcDefaults::hysteresis);
+  CHECK(relay->relay.amplitude == tfc::LinkLawDefaults::relay_amplitude);
+  REQUIRE(relay->filter);
+  CHECK(relay->filter->wn == tfc::LinkLawDefaults::relay_filter().wn);
+  CHECK(relay->filter->zeta == tfc::LinkLawDefaults::relay_filter().zeta);
+  // ... and the documented ones (docs/scenarios.md): 0.1 m, 300 rad/s, 0.9
+  CHECK(relay->relay.hysteresis == 0.1);
+  CHECK(relay->filter->wn == 300);
+  CHECK(relay->filter->zeta == 0.9);
+}

@@ -61,8 +61,7 @@ struct FormationConfig {
   /// After a re-join, each re-hung link's orientation returns to its designed theta as a
   /// first-order lag [s]: a vehicle re-joining from far away swings round at d theta' (the
   /// distance walks back at the link's own pace).
-  static constexpr double default_orientation_time_constant = 30;
-  double orientation_time_constant = default_orientation_time_constant;
+  double orientation_time_constant = 30;
   double initial_distance = 0;        ///< d(0) of every link [m]
   bool rest_at_setpoint = true;       ///< spring rest length = filtered setpoint (else 0)
   sim::SignalPtr disturbance;         ///< w(t) on every link [N]; null for none

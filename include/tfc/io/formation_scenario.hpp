@@ -14,16 +14,17 @@ struct FormationScenario {
   FormationConfig formation;
 };
 
+/// Every default is the library's (VirtualVehicleConfig's).
 inline void read_virtual_vehicle(TableReader t, VirtualVehicleConfig& v) {
-  const double K = t.number("K", 0.185, 1e-9, 1e3);
-  const double T1 = t.number("T1", 118.0, 1e-6, 1e6), T2 = t.number("T2", 7.8, 1e-6, 1e6);
-  const double T3 = t.number("T3", 18.5, 0.0, 1e6);
+  const double K = t.number("K", v.ship.K, 1e-9, 1e3);
+  const double T1 = t.number("T1", v.ship.T1, 1e-6, 1e6), T2 = t.number("T2", v.ship.T2, 1e-6, 1e6);
+  const double T3 = t.number("T3", v.ship.T3, 0.0, 1e6);
   v.ship = {K, T1, T2, T3};
-  v.rudder_limit = deg2rad(t.number("rudder_limit_deg", 45.0, 1e-3, 90));
-  const auto q = t.numbers("Q", std::vector<double>{3, 1000, 1, 1}, 0.0);
+  v.rudder_limit = deg2rad(t.number("rudder_limit_deg", rad2deg(v.rudder_limit), 1e-3, 90));
+  const auto q = t.numbers("Q", std::vector<double>(v.q.data(), v.q.data() + 4), 0.0);
   if (q.size() != 4) t.fail("Q", nullptr, "needs 4 diagonal weights over [xi, psi, r, x3]");
   v.q = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
-  v.r = t.number("R", 100.0, 1e-300);
+  v.r = t.number("R", v.r, 1e-300);
   v.route = read_route(t.table("route"));
   t.finish();
 }
@@ -80,15 +81,18 @@ inline FormationScenario read_formation_scenario(TableReader& root, const std::s
   auto& f = s.formation;
   {
     TableReader t = root.table("formation");
-    f.vehicles = int(t.integer("vehicles", 4, 2, 1000000));
+    // Every default is the library's (FormationConfig's), except theta's, which it needs given.
+    f.vehicles = int(t.integer("vehicles", f.vehicles, 2, 1000000));
     auto theta = read_degrees(t, "theta_deg", std::vector<double>{135, 225, 315});
     if (theta.empty()) t.fail("theta_deg", nullptr, "needs at least one orientation");
     for (int j = 0; j < f.vehicles - 1; ++j) f.theta.push_back(theta[std::size_t(j) % theta.size()]);
-    f.initial_distance = t.number("initial_distance_m", 0.0, 0.0);
-    f.setpoint_time_constant = t.number("setpoint_time_constant_s", 1.0, 1e-6, 1e6);
-    f.orientation_time_constant = t.number("orientation_time_constant_s", FormationConfig::default_orientation_time_constant, 1e-6, 1e6);
-    f.rest_at_setpoint = t.string("rest_length", "setpoint", {"setpoint", "zero"}) == "setpoint";
-    f.link_dynamics = {t.number("mass", 1.0, 1e-9), t.number("spring", 1.0, 0.0), t.number("damper", 1.0, 0.0)};
+    f.initial_distance = t.number("initial_distance_m", f.initial_distance, 0.0);
+    f.setpoint_time_constant = t.number("setpoint_time_constant_s", f.setpoint_time_constant, 1e-6, 1e6);
+    f.orientation_time_constant = t.number("orientation_time_constant_s", f.orientation_time_constant, 1e-6, 1e6);
+    f.rest_at_setpoint =
+        t.string("rest_length", f.rest_at_setpoint ? "setpoint" : "zero", {"setpoint", "zero"}) == "setpoint";
+    const auto& smd = f.link_dynamics;
+    f.link_dynamics = {t.number("mass", smd.m, 1e-9), t.number("spring", smd.k, 0.0), t.number("damper", smd.b, 0.0)};
     t.finish();
   }
   read_virtual_vehicle(root.table("virtual_vehicle"), f.leader);

@@ -77,26 +77,28 @@ inline NxtScenario read_nxt_scenario(TableReader& root, const std::string& file)
   {
     TableReader t = root.table("follower");
     read_drive(t, c.follower_drive);
-    f.period = t.number("period_s", 0.005, 1e-4, 1.0);
+    // Every default is the library's (FollowerProgramConfig's, NxtExperimentConfig's).
+    f.period = t.number("period_s", f.period, 1e-4, 1.0);
     f.speed_gain = t.number("speed_gain_pct_per_m_s", -100 / c.follower_drive.top_speed(), -1e6, 1e6);
-    f.rate_limit = t.number("rate_limit_pct_per_s", 100.0, 1e-6, 1e6);
-    f.power_limit = t.number("power_limit_pct", 60.0, 1e-3, 100.0);
-    f.stop_beyond_cm = int(t.integer("stop_beyond_cm", 100, 0, 255));
-    f.halt_below_cm = int(t.integer("halt_below_cm", 20, 0, 255));
+    f.rate_limit = t.number("rate_limit_pct_per_s", f.rate_limit, 1e-6, 1e6);
+    f.power_limit = t.number("power_limit_pct", f.power_limit, 1e-3, 100.0);
+    f.stop_beyond_cm = int(t.integer("stop_beyond_cm", f.stop_beyond_cm, 0, 255));
+    f.halt_below_cm = int(t.integer("halt_below_cm", f.halt_below_cm, 0, 255));
     if (!(f.halt_below_cm < f.stop_beyond_cm)) t.fail("halt_below_cm", nullptr, "must be below stop_beyond_cm");
-    f.steering_gain = t.number("steering_gain_pct_per_rad", 40.0, -1e4, 1e4);
-    f.setpoint_time_constant = t.number("setpoint_time_constant_s", 0.0, 0.0, 1e3);
-    f.rest_at_setpoint = t.string("rest_length", "setpoint", {"setpoint", "zero"}) == "setpoint";
-    f.smd = {t.number("mass", 1.0, 1e-9), t.number("spring", 1.0, 0.0), t.number("damper", 1.0, 0.0)};
-    c.head_offset = t.number("head_offset_m", 0.05, 0.0, 1.0);
+    f.steering_gain = t.number("steering_gain_pct_per_rad", f.steering_gain, -1e4, 1e4);
+    f.setpoint_time_constant = t.number("setpoint_time_constant_s", f.setpoint_time_constant, 0.0, 1e3);
+    f.rest_at_setpoint =
+        t.string("rest_length", f.rest_at_setpoint ? "setpoint" : "zero", {"setpoint", "zero"}) == "setpoint";
+    f.smd = {t.number("mass", f.smd.m, 1e-9), t.number("spring", f.smd.k, 0.0), t.number("damper", f.smd.b, 0.0)};
+    c.head_offset = t.number("head_offset_m", c.head_offset, 0.0, 1.0);
     {
       TableReader h = t.table("head");
-      f.head_pid.P = h.number("P", 0.5);
-      f.head_pid.I = h.number("I", 0.0);
-      f.head_pid.D = h.number("D", 0.02);
-      f.head_pid.N = h.number("N", 50.0, 1e-9, 1e9);
-      c.head_motor.top_speed_rpm = h.number("top_speed_rpm", 170.0, 1.0, 1e4);
-      c.head_motor.time_constant = h.number("motor_time_constant_s", 0.05, 1e-4, 10.0);
+      f.head_pid.P = h.number("P", f.head_pid.P);
+      f.head_pid.I = h.number("I", f.head_pid.I);
+      f.head_pid.D = h.number("D", f.head_pid.D);
+      f.head_pid.N = h.number("N", f.head_pid.N, 1e-9, 1e9);
+      c.head_motor.top_speed_rpm = h.number("top_speed_rpm", c.head_motor.top_speed_rpm, 1.0, 1e4);
+      c.head_motor.time_constant = h.number("motor_time_constant_s", c.head_motor.time_constant, 1e-4, 10.0);
       h.finish();
     }
     t.finish();

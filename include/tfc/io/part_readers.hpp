@@ -49,11 +49,11 @@ inline std::shared_ptr<const sim::StepSequence> read_schedule(TableReader& t, co
 }
 
 inline WaypointRoute read_route(TableReader t) {
-  WaypointRoute r;
+  WaypointRoute r;  // its defaults are the library's
   for (const auto& [x, y] : t.pairs("waypoints_m")) r.waypoints.push_back({x, y});
   if (r.waypoints.empty()) t.fail("waypoints_m", nullptr, "needs at least one waypoint");
-  r.speed = t.number("speed_m_s", 1.0, 1e-6, 1e3);
-  r.acceptance_radius = t.number("acceptance_radius_m", 5.0, 1e-6, 1e6);
+  r.speed = t.number("speed_m_s", r.speed, 1e-6, 1e3);
+  r.acceptance_radius = t.number("acceptance_radius_m", r.acceptance_radius, 1e-6, 1e6);
   const auto start = t.numbers("start_m", std::vector<double>{0, 0});
   if (start.size() != 2) t.fail("start_m", nullptr, "expected [x, y]");
   r.start = {start[0], start[1]};
@@ -70,17 +70,19 @@ inline std::vector<double> read_degrees(TableReader& t, const std::string& key, 
 
 /// K .. T3 (the Nomoto models) and, with `mariner`, the nonlinear ship's keys.
 inline void read_ship_parameters(TableReader& t, HeadingAutopilotConfig& c, bool mariner) {
-  const double K = t.number("K", 0.185, 1e-9, 1e3);
-  const double T1 = t.number("T1", 118.0, 1e-6, 1e6), T2 = t.number("T2", 7.8, 1e-6, 1e6);
-  const double T3 = t.number("T3", 18.5, 0.0, 1e6);
+  const NomotoSecondOrder defaults = NomotoSecondOrder::mariner();
+  const double K = t.number("K", defaults.K, 1e-9, 1e3);
+  const double T1 = t.number("T1", defaults.T1, 1e-6, 1e6), T2 = t.number("T2", defaults.T2, 1e-6, 1e6);
+  const double T3 = t.number("T3", defaults.T3, 0.0, 1e6);
   c.first_order = {K, T1 + T2 - T3};
   c.second_order = {K, T1, T2, T3};
   if (!(T1 + T2 - T3 > 0)) t.fail("T3", nullptr, "T1 + T2 - T3 must be positive");
   if (mariner) {  // the nonlinear ship; K .. T3 above are its Nomoto design model
-    c.mariner.constant_terms = t.boolean("constant_terms", true);
-    c.mariner.rudder_limit = deg2rad(t.number("servo_limit_deg", 40.0, 1e-3, 90));
-    c.mariner.rudder_rate_limit = deg2rad(t.number("servo_rate_limit_deg_s", 5.0, 1e-3, 1e3));
-    c.mariner.rudder_time_constant = t.number("servo_time_constant_s", 1.0, 1e-3, 100);
+    auto& m = c.mariner;  // defaults: MarinerNonlinear's
+    m.constant_terms = t.boolean("constant_terms", m.constant_terms);
+    m.rudder_limit = deg2rad(t.number("servo_limit_deg", rad2deg(m.rudder_limit), 1e-3, 90));
+    m.rudder_rate_limit = deg2rad(t.number("servo_rate_limit_deg_s", rad2deg(m.rudder_rate_limit), 1e-3, 1e3));
+    m.rudder_time_constant = t.number("servo_time_constant_s", m.rudder_time_constant, 1e-3, 100);
   }
 }
 
