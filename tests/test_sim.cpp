@@ -264,3 +264,13 @@ TEST_CASE("simulate: a run whose output would exceed the limit is refused before
   CHECK(end == 0.5);
   CHECK(last == Approx(0.5));
 }
+
+TEST_CASE("CVODE wrapper: a system without states is an input error, not a solver failure") {
+  const auto rhs = [](double, const double*, double*) {};
+  REQUIRE_TFC_ERROR(tfc::sim::Cvode(0, rhs, 0, nullptr), tfc::ErrorCode::invalid_argument, "the system has no states");
+  try {
+    tfc::sim::Cvode(0, rhs, 0, nullptr);
+  } catch (const tfc::InputError&) {
+    SUCCEED("an InputError");
+  }
+}
