@@ -57,26 +57,18 @@ inline sim::SignalPtr read_disturbance(TableReader t) {
       std::make_shared<sim::PulseTrain>(amplitude, period, width), std::make_shared<sim::RepeatingStair>(stair, step)});
 }
 
-inline void read_events(TableReader& root, FormationConfig& f, const std::string& file) {
-  const toml::node* node = root.raw("events");
-  if (!node) return;
-  const toml::array* events = node->as_array();
-  if (!events) root.fail("events", node, "expected an array of tables [[events]]");
-  for (std::size_t i = 0; i < events->size(); ++i) {
-    const toml::table* e = events->get(i)->as_table();
-    if (!e) root.fail("events", events->get(i), "every entry must be a table");
-    TableReader t(*e, file, "events[" + std::to_string(i) + "]");
+inline void read_events(TableReader& root, FormationConfig& f) {
+  root.tables("events", [&](TableReader& t) {
     VehicleEvent ev;
     ev.vehicle = int(t.integer("vehicle", std::nullopt, 2, f.vehicles));
     ev.t = t.number("t_s", std::nullopt, 0.0);
     ev.rejoin = t.string("action", std::nullopt, {"fail", "rejoin"}) == "rejoin";
-    t.finish();
     f.events.push_back(ev);
-  }
+  });
 }
 
 /// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]].
-inline FormationScenario read_formation_scenario(TableReader& root, const std::string& file) {
+inline FormationScenario read_formation_scenario(TableReader& root) {
   FormationScenario s;
   auto& f = s.formation;
   {
@@ -103,7 +95,7 @@ inline FormationScenario read_formation_scenario(TableReader& root, const std::s
     t.finish();
   }
   f.disturbance = read_disturbance(root.table("disturbance"));
-  read_events(root, f, file);
+  read_events(root, f);
   return s;
 }
 

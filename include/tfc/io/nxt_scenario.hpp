@@ -49,7 +49,7 @@ inline void read_nxt_controller(TableReader t, nxt::FollowerProgramConfig& f) {
 
 /// The chapter 5 experiment: [protocol], [setpoints], [leader], [follower], [controller],
 /// [ultrasonic], [light], [bluetooth], [[obstacles]].
-inline NxtScenario read_nxt_scenario(TableReader& root, const std::string& file) {
+inline NxtScenario read_nxt_scenario(TableReader& root) {
   NxtScenario s;
   auto& c = s.experiment;
   c.seed = std::uint64_t(root.integer("seed", 1, 0, std::int64_t(9007199254740992)));
@@ -130,17 +130,9 @@ inline NxtScenario read_nxt_scenario(TableReader& root, const std::string& file)
     c.bluetooth.lost_after = t.number("lost_after_s", sim::never, 0.0);
     t.finish();
   }
-  if (const toml::node* node = root.raw("obstacles")) {
-    const toml::array* list = node->as_array();
-    if (!list) root.fail("obstacles", node, "expected an array of tables [[obstacles]]");
-    for (std::size_t i = 0; i < list->size(); ++i) {
-      const toml::table* o = list->get(i)->as_table();
-      if (!o) root.fail("obstacles", list->get(i), "every entry must be a table");
-      TableReader t(*o, file, "obstacles[" + std::to_string(i) + "]");
-      c.obstacles.push_back({{t.number("x_m", std::nullopt), t.number("y_m", std::nullopt)}, t.number("radius_m", 0.0, 0.0)});
-      t.finish();
-    }
-  }
+  root.tables("obstacles", [&](TableReader& t) {
+    c.obstacles.push_back({{t.number("x_m", std::nullopt), t.number("y_m", std::nullopt)}, t.number("radius_m", 0.0, 0.0)});
+  });
   return s;
 }
 

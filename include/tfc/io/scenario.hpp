@@ -54,9 +54,9 @@ inline Scenario read_scenario(const std::string& path, const std::vector<std::st
   if (s.kind == "heading" || s.kind == "waypoint")
     s.system = read_heading_scenario(root, s.kind == "waypoint");
   else if (s.kind == "formation")
-    s.system = read_formation_scenario(root, path);
+    s.system = read_formation_scenario(root);
   else if (s.kind == "nxt")
-    s.system = read_nxt_scenario(root, path);
+    s.system = read_nxt_scenario(root);
   else
     s.system = read_manoeuvre_scenario(root);
   root.finish();

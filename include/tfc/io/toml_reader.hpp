@@ -124,6 +124,23 @@ class TableReader {
   }
 
   /// A sub-table, read by its own reader (absent: an empty table).
+  /// An optional array of tables ([[key]]): calls each(reader) for every entry, its keys
+  /// named key[i].name in errors.
+  template <typename Each>
+  void tables(const std::string& key, Each each) {
+    const toml::node* node = take(key);
+    if (!node) return;
+    const toml::array* list = node->as_array();
+    if (!list) fail(key, node, "expected an array of tables [[" + key + "]]");
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const toml::table* entry = list->get(i)->as_table();
+      if (!entry) fail(key, list->get(i), "every entry must be a table");
+      TableReader t(*entry, file_, key_name(key) + "[" + std::to_string(i) + "]");
+      each(t);
+      t.finish();
+    }
+  }
+
   TableReader table(const std::string& key) {
     const toml::node* node = take(key);
     if (node && !node->is_table()) fail(key, node, "expected a table, got " + type_name(*node));
