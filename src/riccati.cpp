@@ -8,7 +8,7 @@
 template tfc::CareResult<double, Eigen::Dynamic> tfc::detail::care_solve<double>(
     const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
     const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
-    const tfc::CareOptions&);
+    const tfc::detail::DynamicMatrix<double>&, const tfc::CareOptions&);
 template std::vector<tfc::UncontrollableMode<double>> tfc::detail::uncontrollable_modes<double>(
     const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&, bool,
     double);

@@ -192,17 +192,10 @@ TEST_CASE("every input error is reported with what is wrong") {
     REQUIRE_TFC_ERROR(tfc::care(A, Eigen::Matrix2d::Identity(), Q, R2),
                       ErrorCode::not_positive_definite, "R is not symmetric");
   }
-  SECTION("Q must be symmetric positive semidefinite") {
+  SECTION("Q must be symmetric (it may be indefinite)") {
     Eigen::Matrix2d Qn;
-    Qn << 1, 2, 2, 1;  // eigenvalues 3 and -1
-    REQUIRE_TFC_ERROR(tfc::care(A, B, Qn, scalar(1)), ErrorCode::not_positive_semidefinite,
-                      "smallest eigenvalue is -1");
-    REQUIRE_TFC_ERROR(tfc::care(A, B, Eigen::Vector2d(1, -1e-3).asDiagonal().toDenseMatrix(),
-                                scalar(1)),
-                      ErrorCode::not_positive_semidefinite, "Q is not positive semidefinite");
     Qn << 1, 1, 0, 1;
-    REQUIRE_TFC_ERROR(tfc::care(A, B, Qn, scalar(1)), ErrorCode::not_positive_semidefinite,
-                      "Q is not symmetric");
+    REQUIRE_TFC_ERROR(tfc::care(A, B, Qn, scalar(1)), ErrorCode::invalid_argument, "Q is not symmetric");
   }
   SECTION("(A, B) not stabilisable names the eigenvalue") {
     const Eigen::Matrix2d Au = Eigen::Vector2d(1.5, -1).asDiagonal();
@@ -230,4 +223,48 @@ TEST_CASE("every input error is reported with what is wrong") {
     CHECK_THROWS_AS(tfc::care(A, B, Q, scalar(0)), tfc::InputError);
     CHECK_THROWS_AS(tfc::care(scalar(1), scalar(0), scalar(1), scalar(1)), tfc::RiccatiError);
   }
+}
+
+TEST_CASE("CARE: a symmetric indefinite Q is solved when a stabilising solution exists, refused when none does") {
+  // Scalar: 2 a P - P^2 b^2 / r + q = 0 with a = b = r = 1: P = 1 + sqrt(1 + q).
+  const auto scalar = [](double v) { return Eigen::Matrix<double, 1, 1>::Constant(v); };
+  const auto solved = tfc::care(scalar(1), scalar(1), scalar(-0.5), scalar(1));
+  CHECK(solved.P(0, 0) == Approx(1 + std::sqrt(0.5)).epsilon(1e-12));
+  CHECK(solved.closed_loop_poles(0).real() == Approx(-std::sqrt(0.5)).epsilon(1e-12));
+  // q < -1: no real solution; the Hamiltonian's eigenvalues +-i sqrt(-1 - q) are on the axis.
+  REQUIRE_TFC_ERROR(tfc::care(scalar(1), scalar(1), scalar(-2), scalar(1)), tfc::ErrorCode::no_stabilising_solution,
+                    "imaginary axis");
+  // 2 x 2, Q with a negative eigenvalue (-0.13): solved to the residual tolerance, stabilising.
+  Eigen::Matrix2d A, Q;
+  A << 0, 1, -2, -3;
+  Q << 1, 0.3, 0.3, -0.05;
+  CHECK(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Q).eigenvalues()(0) < -0.1);
+  const auto r = tfc::care(A, Eigen::Matrix2d::Identity(), Q, Eigen::Matrix2d::Identity());
+  CHECK(r.relative_residual < 1e-12);
+  for (int i = 0; i < 2; ++i) CHECK(r.closed_loop_poles(i).real() < 0);
+  const Eigen::Matrix2d residual = A.transpose() * r.P + r.P * A - r.P * r.P + Q;
+  CHECK(residual.norm() < 1e-10);
+}
+
+TEST_CASE("LQR with a cross weight N: K = R^-1 (B^T P + N^T), the CARE with (P B + N) holds") {
+  Eigen::Matrix2d A, Q;
+  A << 0, 1, 1, -1;  // unstable
+  Q << 4, 1, 1, 2;
+  const Eigen::Vector2d B(0, 1), N(0.5, 0.2);
+  const Eigen::Matrix<double, 1, 1> R = Eigen::Matrix<double, 1, 1>::Constant(1);
+  const auto d = tfc::lqr(A, B, Q, R, N);
+  const Eigen::Matrix2d P = d.P;
+  const Eigen::Matrix2d residual = A.transpose() * P + P * A - (P * B + N) * R.inverse() * (B.transpose() * P + N.transpose()) + Q;
+  CHECK(residual.norm() < 1e-10 * P.norm());
+  const Eigen::RowVector2d K = R.inverse() * (B.transpose() * P + N.transpose());
+  CHECK((d.K - K).norm() < 1e-12 * K.norm());
+  const Eigen::EigenSolver<Eigen::Matrix2d> closed(A - B * d.K);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(closed.eigenvalues()(i).real() < 0);
+    CHECK(std::abs(closed.eigenvalues()(i).real() - d.poles(i).real()) + std::abs(std::abs(closed.eigenvalues()(i).imag()) - std::abs(d.poles(i).imag())) < 1e-9);
+  }
+  // N = 0 is the plain LQR.
+  const auto plain = tfc::lqr(A, B, Q, R);
+  CHECK((tfc::lqr(A, B, Q, R, Eigen::Vector2d::Zero()).K - plain.K).norm() < 1e-13 * plain.K.norm());
+  REQUIRE_TFC_ERROR(tfc::lqr(A, B, Q, R, Eigen::Vector3d(1, 2, 3)), tfc::ErrorCode::dimension_mismatch, "N");
 }

@@ -27,7 +27,7 @@ struct CareOptions {
 template <typename Scalar, int N>
 struct CareResult {
   Matrix<Scalar, N, N> P;                          ///< stabilising solution, symmetric
-  Vector<std::complex<Scalar>, N> closed_loop_poles;  ///< eig(A - B R^-1 B^T P)
+  Vector<std::complex<Scalar>, N> closed_loop_poles;  ///< eig(A - B K), K = R^-1 (B^T P + N^T)
   Scalar relative_residual = 0;  ///< ||Res||_F / (2||A^T P||_F + ||P G P||_F + ||Q||_F)
   bool refined = false;          ///< whether the Kleinman step was taken
 };
@@ -37,7 +37,7 @@ namespace detail {
 template <typename Scalar>
 CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A, const DynamicMatrix<Scalar>& B,
                                               const DynamicMatrix<Scalar>& Q, const DynamicMatrix<Scalar>& R,
-                                              const CareOptions& options);
+                                              const DynamicMatrix<Scalar>& N, const CareOptions& options);
 }  // namespace detail
 
 // TFC_PRECOMPILED_RICCATI: the solver is compiled once, in a unit that defines
@@ -48,17 +48,37 @@ CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A, co
 extern template CareResult<double, Eigen::Dynamic> detail::care_solve<double>(
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,
-    const CareOptions&);
+    const detail::DynamicMatrix<double>&, const CareOptions&);
 #endif
+
+namespace detail {
+template <typename DA, typename DB, typename DQ, typename DR>
+void require_care_shapes(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+                         const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R) {
+  constexpr int N = known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
+  constexpr int M = known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
+  static_assert(same_size(DA::RowsAtCompileTime, DA::ColsAtCompileTime) && same_size(N, DB::RowsAtCompileTime) &&
+                    same_size(N, DQ::RowsAtCompileTime) && same_size(N, DQ::ColsAtCompileTime) &&
+                    same_size(M, DB::ColsAtCompileTime) && same_size(M, DR::RowsAtCompileTime) &&
+                    same_size(M, DR::ColsAtCompileTime),
+                "tfc::care: the fixed sizes of A (n x n), B (n x m), Q (n x n) and R (m x m) disagree");
+  const Eigen::Index n = A.rows(), m = B.cols();
+  require_shape("A", A, n, n, "A must be square");
+  require_shape("B", B, n, m, "B needs one row per state of A");
+  require_shape("Q", Q, n, n, "Q weights the states of A");
+  require_shape("R", R, m, m, "R weights the inputs, the columns of B");
+}
+}  // namespace detail
 
 /// Stabilising solution of A^T P + P A - P B R^-1 B^T P + Q = 0.
 ///
-/// Sizes: A n x n, B n x m (a column vector for one input), Q n x n symmetric
-/// positive semidefinite, R m x m symmetric positive definite (1 x 1 for one input).
+/// Sizes: A n x n, B n x m (a column vector for one input), Q n x n symmetric (positive
+/// semidefinite or not: the verdict comes from the Hamiltonian), R m x m symmetric
+/// positive definite (1 x 1 for one input).
 /// Fixed-size and dynamic Eigen matrices are accepted alike; the result has the sizes of
 /// the arguments, the work is done on dynamic matrices (see detail::care_solve).
 /// Throws InputError for bad arguments (dimension mismatch, non-finite entry, R not
-/// SPD, Q not PSD) and RiccatiError when (A, B) is not stabilisable (naming the
+/// SPD, Q not symmetric) and RiccatiError when (A, B) is not stabilisable (naming the
 /// eigenvalue), when the Hamiltonian has eigenvalues on the imaginary axis, or when
 /// the solution's relative residual exceeds options.residual_tolerance.
 template <typename DA, typename DB, typename DQ, typename DR>
@@ -67,21 +87,27 @@ auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const CareOptions& options = {}) {
   using Scalar = typename DA::Scalar;
   constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
-  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
-  static_assert(detail::same_size(DA::RowsAtCompileTime, DA::ColsAtCompileTime) &&
-                    detail::same_size(N, DB::RowsAtCompileTime) && detail::same_size(N, DQ::RowsAtCompileTime) &&
-                    detail::same_size(N, DQ::ColsAtCompileTime) && detail::same_size(M, DB::ColsAtCompileTime) &&
-                    detail::same_size(M, DR::RowsAtCompileTime) && detail::same_size(M, DR::ColsAtCompileTime),
-                "tfc::care: the fixed sizes of A (n x n), B (n x m), Q (n x n) and R (m x m) disagree");
-  const Eigen::Index n = A.rows(), m = B.cols();
-  detail::require_shape("A", A, n, n, "A must be square");
-  detail::require_shape("B", B, n, m, "B needs one row per state of A");
-  detail::require_shape("Q", Q, n, n, "Q weights the states of A");
-  detail::require_shape("R", R, m, m, "R weights the inputs, the columns of B");
-  auto solution = detail::care_solve<Scalar>(A, B, Q, R, options);
+  detail::require_care_shapes(A, B, Q, R);
+  auto solution = detail::care_solve<Scalar>(A, B, Q, R, detail::DynamicMatrix<Scalar>(), options);
   return CareResult<Scalar, N>{std::move(solution.P), std::move(solution.closed_loop_poles),
                                solution.relative_residual, solution.refined};
 }
+
+/// The CARE with a cross weight N (n x m) on x^T N u, as MATLAB's lqr and python-control:
+/// A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q = 0. Otherwise as care above.
+template <typename DA, typename DB, typename DQ, typename DR, typename DN>
+auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const Eigen::MatrixBase<DN>& N_cross, const CareOptions& options = {}) {
+  using Scalar = typename DA::Scalar;
+  constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
+  detail::require_care_shapes(A, B, Q, R);
+  detail::require_shape("N", N_cross, A.rows(), B.cols(), "the cross weight N is n x m, as B");
+  auto solution = detail::care_solve<Scalar>(A, B, Q, R, N_cross, options);
+  return CareResult<Scalar, N>{std::move(solution.P), std::move(solution.closed_loop_poles),
+                               solution.relative_residual, solution.refined};
+}
+
 
 }  // namespace tfc
 

@@ -104,22 +104,35 @@ namespace detail {
 /// Shapes are checked by the front end; here the values are checked and the CARE solved.
 /// Declared `extern` when TFC_PRECOMPILED_RICCATI is defined (end of this file).
 template <typename Scalar>
-CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
+CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A_in,
                                               const DynamicMatrix<Scalar>& B,
                                               const DynamicMatrix<Scalar>& Q_in,
                                               const DynamicMatrix<Scalar>& R_in,
+                                              const DynamicMatrix<Scalar>& N_in,
                                               const CareOptions& options) {
   using MatN = DynamicMatrix<Scalar>;
   using Complex = std::complex<Scalar>;
 
-  const Eigen::Index n = A.rows();
-  detail::require_finite("A", A, "B", B, "Q", Q_in, "R", R_in);
-  detail::require_psd("Q", Q_in);
+  const Eigen::Index n = A_in.rows();
+  detail::require_finite("A", A_in, "B", B, "Q", Q_in, "R", R_in, "N", N_in);
+  // Q need only be symmetric: positive semidefiniteness is sufficient for a stabilising
+  // solution, not necessary (an H-infinity problem's Q is indefinite). The verdict comes
+  // from the Hamiltonian's spectrum and its stable subspace below.
+  detail::require_symmetric("Q", Q_in, ErrorCode::invalid_argument, "(it may be indefinite)");
   detail::require_spd("R", R_in);
 
-  const MatN Q = (Q_in + Q_in.transpose()) / Scalar(2);
   const MatN R = (R_in + R_in.transpose()) / Scalar(2);
-  const MatN G = B * Eigen::LLT<MatN>(R).solve(B.transpose());
+  const Eigen::LLT<MatN> R_chol(R);
+  // A cross weight x^T N u (MATLAB's lqr) is the CARE of A - B R^-1 N^T and
+  // Q - N R^-1 N^T: the same P, with K = R^-1 (B^T P + N^T).
+  MatN A = A_in, Q = (Q_in + Q_in.transpose()) / Scalar(2);
+  if (N_in.size() != 0) {
+    const MatN RinvNt = R_chol.solve(N_in.transpose());
+    A -= B * RinvNt;
+    Q -= N_in * RinvNt;
+    Q = (Q + Q.transpose()) / Scalar(2);
+  }
+  const MatN G = B * R_chol.solve(B.transpose());
   Vector<Scalar, Eigen::Dynamic> d = Vector<Scalar, Eigen::Dynamic>::Ones(n);
   if (options.balance) d = detail::symplectic_balance(A, G, Q);
   const auto Dinv = d.cwiseInverse().asDiagonal();
