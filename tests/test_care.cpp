@@ -266,5 +266,5 @@ TEST_CASE("LQR with a cross weight N: K = R^-1 (B^T P + N^T), the CARE with (P B
   // N = 0 is the plain LQR.
   const auto plain = tfc::lqr(A, B, Q, R);
   CHECK((tfc::lqr(A, B, Q, R, Eigen::Vector2d::Zero()).K - plain.K).norm() < 1e-13 * plain.K.norm());
-  REQUIRE_TFC_ERROR(tfc::lqr(A, B, Q, R, Eigen::Vector3d(1, 2, 3)), tfc::ErrorCode::dimension_mismatch, "N");
+  REQUIRE_TFC_ERROR(tfc::lqr(A, B, Q, R, Eigen::VectorXd::Ones(3)), tfc::ErrorCode::dimension_mismatch, "N");  // (a fixed 3-vector: a compile error)
 }

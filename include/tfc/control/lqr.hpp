@@ -17,38 +17,9 @@ struct LqrResult {
   Scalar relative_residual = 0;
 };
 
-namespace detail {
-/// K = R^-1 (B^T P + N^T) of a CARE solution (N empty: none).
-template <typename Scalar, int N, int M, typename DB, typename DR, typename Solution>
-LqrResult<Scalar, N, M> lqr_of(const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DR>& R,
-                               const DynamicMatrix<Scalar>& N_cross, Solution solution) {
-  using MatR = Matrix<Scalar, M, M>;
-  LqrResult<Scalar, N, M> result;
-  const MatR Rs = (R + R.transpose()) / Scalar(2);
-  Matrix<Scalar, M, N> BtP_Nt = B.transpose() * solution.P;
-  if (N_cross.size() != 0) BtP_Nt += N_cross.transpose();
-  result.K = Eigen::LLT<MatR>(Rs).solve(BtP_Nt);
-  result.P = std::move(solution.P);
-  result.poles = std::move(solution.closed_loop_poles);
-  result.relative_residual = solution.relative_residual;
-  return result;
-}
-}  // namespace detail
-
-/// K = R^-1 B^T P minimising J = integral of x^T Q x + u^T R u, with P from tfc::care.
-/// Sizes and exceptions as tfc::care.
-template <typename DA, typename DB, typename DQ, typename DR>
-auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
-         const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
-         const CareOptions& options = {}) {
-  using Scalar = typename DA::Scalar;
-  constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
-  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
-  return detail::lqr_of<Scalar, N, M>(B, R, detail::DynamicMatrix<Scalar>(), care(A, B, Q, R, options));
-}
-
-/// With a cross weight: J = integral of x^T Q x + u^T R u + 2 x^T N u, K = R^-1 (B^T P + N^T)
-/// (MATLAB's lqr(A, B, Q, R, N)). N is n x m.
+/// K = R^-1 (B^T P + N^T) minimising J = integral of x^T Q x + u^T R u + 2 x^T N u, with P
+/// from tfc::care; N (n x m) is the cross weight of MATLAB's lqr(A, B, Q, R, N), empty for
+/// none. Sizes and exceptions as tfc::care.
 template <typename DA, typename DB, typename DQ, typename DR, typename DN>
 auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
@@ -56,7 +27,23 @@ auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
   using Scalar = typename DA::Scalar;
   constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
   constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
-  return detail::lqr_of<Scalar, N, M>(B, R, detail::DynamicMatrix<Scalar>(N_cross), care(A, B, Q, R, N_cross, options));
+  using MatR = Matrix<Scalar, M, M>;
+  auto solution = care(A, B, Q, R, N_cross, options);
+  Matrix<Scalar, M, N> BtP_Nt = B.transpose() * solution.P;
+  if (N_cross.size() != 0) BtP_Nt += N_cross.transpose();
+  LqrResult<Scalar, N, M> result;
+  result.K = Eigen::LLT<MatR>(MatR((R + R.transpose()) / Scalar(2))).solve(BtP_Nt);
+  result.P = std::move(solution.P);
+  result.poles = std::move(solution.closed_loop_poles);
+  result.relative_residual = solution.relative_residual;
+  return result;
+}
+
+template <typename DA, typename DB, typename DQ, typename DR>
+auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+         const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+         const CareOptions& options = {}) {
+  return lqr(A, B, Q, R, detail::DynamicMatrix<typename DA::Scalar>(), options);
 }
 
 /// LQR servo of SPEC section 2: integrator states xi' = r - C x are prepended, the

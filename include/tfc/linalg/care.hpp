@@ -81,20 +81,9 @@ void require_care_shapes(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase
 /// SPD, Q not symmetric) and RiccatiError when (A, B) is not stabilisable (naming the
 /// eigenvalue), when the Hamiltonian has eigenvalues on the imaginary axis, or when
 /// the solution's relative residual exceeds options.residual_tolerance.
-template <typename DA, typename DB, typename DQ, typename DR>
-auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
-          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
-          const CareOptions& options = {}) {
-  using Scalar = typename DA::Scalar;
-  constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
-  detail::require_care_shapes(A, B, Q, R);
-  auto solution = detail::care_solve<Scalar>(A, B, Q, R, detail::DynamicMatrix<Scalar>(), options);
-  return CareResult<Scalar, N>{std::move(solution.P), std::move(solution.closed_loop_poles),
-                               solution.relative_residual, solution.refined};
-}
-
-/// The CARE with a cross weight N (n x m) on x^T N u, as MATLAB's lqr and python-control:
-/// A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q = 0. Otherwise as care above.
+///
+/// With a cross weight N (n x m, the term 2 x^T N u of the cost, as MATLAB's lqr and
+/// python-control): A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q = 0. An empty N is none.
 template <typename DA, typename DB, typename DQ, typename DR, typename DN>
 auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
@@ -102,10 +91,18 @@ auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
   using Scalar = typename DA::Scalar;
   constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
   detail::require_care_shapes(A, B, Q, R);
-  detail::require_shape("N", N_cross, A.rows(), B.cols(), "the cross weight N is n x m, as B");
+  if (N_cross.size() != 0)
+    detail::require_shape("N", N_cross, A.rows(), B.cols(), "the cross weight N is n x m, as B");
   auto solution = detail::care_solve<Scalar>(A, B, Q, R, N_cross, options);
   return CareResult<Scalar, N>{std::move(solution.P), std::move(solution.closed_loop_poles),
                                solution.relative_residual, solution.refined};
+}
+
+template <typename DA, typename DB, typename DQ, typename DR>
+auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const CareOptions& options = {}) {
+  return care(A, B, Q, R, detail::DynamicMatrix<typename DA::Scalar>(), options);
 }
 
 
