@@ -50,9 +50,8 @@ struct LqrServoLaw : ContinuousLaw {
   void sample(const LoopSignals& s, double* x, double dt) const { detail::euler_sample(*this, s, x, dt); }
   void rebase(double u, const LoopSignals& s, double* x) const {
     if (Ki == 0) return;
-    double feedback = 0;
-    for (Eigen::Index i = 0; i < Kx.size(); ++i) feedback += Kx(i) * s.plant[i];
-    x[0] = -(u + feedback) / Ki;
+    const double xi0 = 0, state_feedback = unsaturated(s, &xi0);  // -Kx x
+    x[0] = (state_feedback - u) / Ki;
   }
   void set_limit(double bound) { limit = bound; }
 };

@@ -130,7 +130,7 @@ class Formation final : public sim::HybridSystem {
     }
     // Events at the start act before the first step (the engine schedules only t > t0).
     for (const auto& e : c_.events)
-      if (at(e.t, 0.0)) e.rejoin ? rejoin(e.vehicle, 0.0, x, setpoint) : fail(e.vehicle, 0.0, x, setpoint);
+      if (sim::same_instant(e.t, 0.0)) e.rejoin ? rejoin(e.vehicle, 0.0, x, setpoint) : fail(e.vehicle, 0.0, x, setpoint);
   }
 
   void derivatives(double t, const double* x, double* dx) const override {
@@ -186,13 +186,13 @@ class Formation final : public sim::HybridSystem {
     double next = c_.setpoints->next_change(t);
     if (c_.disturbance) next = std::min(next, c_.disturbance->next_change(t));
     for (const auto& e : c_.events)
-      if (e.t > t && !at(e.t, t)) next = std::min(next, e.t);
+      if (e.t > t && !sim::same_instant(e.t, t)) next = std::min(next, e.t);
     return next;
   }
   int on_scheduled(double t, double* x) override {
     const double setpoint = c_.setpoints->value(t);
     for (const auto& e : c_.events)
-      if (at(e.t, t)) e.rejoin ? rejoin(e.vehicle, t, x, setpoint) : fail(e.vehicle, t, x, setpoint);
+      if (sim::same_instant(e.t, t)) e.rejoin ? rejoin(e.vehicle, t, x, setpoint) : fail(e.vehicle, t, x, setpoint);
     int switches = 0;
     for (int i = 2; i <= c_.vehicles; ++i)
       if (active_[std::size_t(i)]) switches += law_[std::size_t(i)].settle(link_signals(x + link_offset(i), setpoint));
@@ -262,7 +262,6 @@ class Formation final : public sim::HybridSystem {
       return from == to ? to : to + wrap_angle(from - to) * std::exp(-(t - t0) / tau);
     }
   };
-  static bool at(double event, double t) { return std::abs(event - t) <= 1e-9 * std::max(1.0, std::abs(t)); }
   static std::size_t link_offset(int vehicle) { return std::size_t(leader_states + link_states * (vehicle - 2)); }
   double designed_theta(int vehicle) const { return c_.theta[std::size_t(vehicle - 2)]; }
 

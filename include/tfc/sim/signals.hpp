@@ -4,6 +4,7 @@
 /// and their sum. Each knows its next change, so the simulator stops exactly there
 /// (a scheduled event) instead of stepping over the edge.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -23,6 +24,11 @@ class Signal {
   virtual double next_change(double t) const = 0;
 };
 using SignalPtr = std::shared_ptr<const Signal>;
+
+/// Two times closer than the signals' rounding tolerance (1e-9 relative) are one instant:
+/// an edge, an event or a root there happens at the same time.
+inline double time_tolerance(double t) { return 1e-9 * std::max(1.0, std::abs(t)); }
+inline bool same_instant(double a, double b) { return std::abs(a - b) <= time_tolerance(b); }
 
 namespace detail {
 /// Edge counting tolerant of rounding: an edge at t counts as passed at t.
@@ -53,7 +59,7 @@ class StepSequence final : public Signal {
   const std::vector<double>& values() const { return values_; }
 
  private:
-  static double tolerance(double t) { return 1e-9 * std::max(1.0, std::abs(t)); }
+  static double tolerance(double t) { return time_tolerance(t); }
   std::size_t index(double t) const {
     std::size_t k = 0;
     while (k + 1 < times_.size() && times_[k + 1] <= t + tolerance(t)) ++k;

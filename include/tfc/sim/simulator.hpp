@@ -56,8 +56,9 @@ namespace detail {
 /// window / rate of simulated time.
 class EventGuard {
  public:
+  static constexpr int scheduled = -1;  ///< the event of check(): a root function's index, or this
   EventGuard(double rate, long window) : rate_(rate), times_(std::size_t(std::max(1L, window))) {}
-  void check(double t, const char* event) {
+  void check(double t, int event) {
     const double oldest = times_[next_];
     times_[next_] = t;
     next_ = (next_ + 1) % times_.size();
@@ -65,7 +66,10 @@ class EventGuard {
     if (t - oldest < double(times_.size()) / rate_)
       throw SolverError(ErrorCode::solver_failure,
                         tfc::detail::concat("simulate: ", times_.size(), " events in ", t - oldest, " s up to t = ", t,
-                                            " s (the last: ", event, "), faster than ", rate_,
+                                            " s (the last: ",
+                                            event == scheduled ? std::string("a scheduled event")
+                                                               : "root function " + std::to_string(event),
+                                            "), faster than ", rate_,
                                             " per second: a cascade of events (Zeno), e.g. a relay without hysteresis"));
   }
 
@@ -89,7 +93,6 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
       [&system](double t, const double* x, double* dx) { system.derivatives(t, x, dx); }, nroots,
       [&system](double t, const double* x, double* g) { system.roots(t, x, g); }, solver_options);
   detail::EventGuard guard(options.max_event_rate, options.event_window);
-  std::string event_name;
 
   std::vector<std::string> names{"t"};
   for (auto& n : system.output_names()) names.push_back(std::move(n));
@@ -133,12 +136,11 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
     if (status == Cvode::Status::root) {
       ++result.stats.root_events;
       const auto& crossed = solver.root_info();
-      event_name = "root function " + std::to_string(std::find_if(crossed.begin(), crossed.end(), [](int c) { return c != 0; }) - crossed.begin());
-      guard.check(t, event_name.c_str());
+      guard.check(t, int(std::find_if(crossed.begin(), crossed.end(), [](int c) { return c != 0; }) - crossed.begin()));
       result.stats.switches += system.on_roots(t, solver.state(), crossed.data());
-      // A root on a scheduled time, within the signals' tolerance (1e-9 relative): the
-      // scheduled event happens there too, as next_scheduled would look past it from here.
-      if (scheduled <= options.t_end && std::abs(t - scheduled) <= 1e-9 * std::max(1.0, std::abs(t))) {
+      // A root on a scheduled time, within the signals' tolerance: the scheduled event
+      // happens there too, as next_scheduled would look past it from here.
+      if (scheduled <= options.t_end && same_instant(scheduled, t)) {
         result.stats.switches += system.on_scheduled(t, solver.state());
         ++result.stats.scheduled_events;
       }
@@ -154,7 +156,7 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
         record(t);
         ++output_index;
       }
-      guard.check(t, "a scheduled event");
+      guard.check(t, detail::EventGuard::scheduled);
       result.stats.switches += system.on_scheduled(t, solver.state());
       ++result.stats.scheduled_events;
       solver.reset(t);
