@@ -13,6 +13,7 @@ packages=(
   libcli11-dev           # CLI11 (command line)
   nlohmann-json3-dev     # JSON output
   libbenchmark-dev       # Google Benchmark (benchmarks/)
+  libslicot-dev          # SLICOT: the Riccati test and benchmark baseline (never linked by the library)
   ccache                 # compiler cache (used when present)
 )
 

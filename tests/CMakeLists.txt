@@ -28,7 +28,16 @@ function(tfc_add_test name)
 endfunction()
 
 # Core: Riccati solver, state space, LQR, control laws, models; Eigen alone (tfc::tfc).
-tfc_add_test(test_core test_care.cpp test_state_space.cpp test_lqr.cpp test_laws.cpp test_models.cpp)
+tfc_add_test(test_core test_care.cpp test_dare.cpp test_state_space.cpp test_lqr.cpp test_laws.cpp test_models.cpp)
+# The Riccati solvers against SLICOT (Debian's libslicot-dev, installed by
+# scripts/install-deps.sh): the CAREX and DAREX collections from BB01AD and BB02AD, with
+# SB02OD as the baseline. Test-only; the library never links SLICOT.
+find_library(TFC_SLICOT_LIBRARY slicot)
+if(TFC_SLICOT_LIBRARY)
+  tfc_add_test(test_riccati_slicot test_riccati_slicot.cpp LIBS ${TFC_SLICOT_LIBRARY})
+else()
+  message(STATUS "SLICOT not found: test_riccati_slicot is not built (scripts/install-deps.sh installs it)")
+endif()
 # Engine: CVODE wrapper, events, signals, blocks, metrics.
 tfc_add_test(test_sim test_sim.cpp LIBS tfc::sim)
 # Systems through their scenarios: chapters 3-5, the Mariner, the scenario files.

@@ -1,5 +1,4 @@
 // The CARE solver: closed forms, random systems, hard cases and every error path.
-#include <tfc/linalg/care_solver.hpp>  // detail::care_relative_residual
 #include <tfc/tfc.hpp>
 
 #include "test_helpers.hpp"
@@ -7,10 +6,11 @@
 using tfc::ErrorCode;
 
 namespace {
+// ||A^T P + P A - P G P + Q||_F over the sum of the terms' norms, independent of the solver.
 template <typename MA, typename MG, typename MQ, typename MP>
 double residual(const MA& A, const MG& G, const MQ& Q, const MP& P) {
-  return tfc::detail::care_relative_residual(Eigen::MatrixXd(A), Eigen::MatrixXd(G),
-                                             Eigen::MatrixXd(Q), Eigen::MatrixXd(P));
+  const Eigen::MatrixXd AtP = A.transpose() * P, PGP = P * G * P;
+  return (AtP + AtP.transpose() - PGP + Q).norm() / (2 * AtP.norm() + PGP.norm() + Q.norm());
 }
 Eigen::Matrix<double, 1, 1> scalar(double v) { return Eigen::Matrix<double, 1, 1>::Constant(v); }
 

@@ -1,45 +1,34 @@
 #pragma once
 /// \file
 /// The CARE solver behind tfc::care: the stabilising solution from the stable invariant
-/// subspace of the Hamiltonian matrix (Laub's Schur method) with symplectic balancing and
-/// an optional Newton-Kleinman refinement step. Works on dynamic matrices, so that one
-/// instance serves every size (docs/riccati.md, docs/development.md).
+/// subspace of the Hamiltonian matrix (Laub's Schur method, real Schur form reordered)
+/// or from the stable deflating subspace of the extended pencil (ordered QZ, no R^-1),
+/// with symplectic balancing and an optional Newton-Kleinman step. Works on dynamic
+/// matrices, so that one instance serves every size (docs/riccati.md).
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <cmath>
 #include <complex>
 #include <limits>
 
 #include "tfc/core/checks.hpp"
 #include "tfc/core/error.hpp"
-#include "tfc/core/state_space.hpp"
 #include "tfc/core/types.hpp"
 #include "tfc/linalg/care.hpp"
 #include "tfc/linalg/lyapunov.hpp"
+#include "tfc/linalg/ordered_qz.hpp"
 #include "tfc/linalg/ordered_schur.hpp"
+#include "tfc/linalg/riccati_subspace.hpp"
 
 namespace tfc {
 
 namespace detail {
 
-template <typename MatA, typename MatP>
-typename MatA::Scalar care_relative_residual(const MatA& A, const MatA& G, const MatA& Q,
-                                             const MatP& P) {
-  using Scalar = typename MatA::Scalar;
-  const MatA AtP = A.transpose() * P;
-  const MatA PGP = P * G * P;
-  const Scalar denom = Scalar(2) * AtP.norm() + PGP.norm() + Q.norm();
-  const Scalar res = (AtP + AtP.transpose() - PGP + Q).norm();
-  return denom > 0 ? res / denom : res;
-}
-
 /// Powers of two d with diag(D, D^-1) balancing H = [[A, -G], [-Q, -A^T]]: raising d_i
 /// scales column i of A and of Q up and row i of A and of G down (Parlett-Reinsch on
 /// the Hamiltonian's structure, Benner 1998).
 template <typename MatA>
-Vector<typename MatA::Scalar, MatA::RowsAtCompileTime> symplectic_balance(const MatA& A,
-                                                                          const MatA& G,
+Vector<typename MatA::Scalar, MatA::RowsAtCompileTime> symplectic_balance(const MatA& A, const MatA& G,
                                                                           const MatA& Q) {
   using Scalar = typename MatA::Scalar;
   const Eigen::Index n = A.rows();
@@ -69,23 +58,118 @@ Vector<typename MatA::Scalar, MatA::RowsAtCompileTime> symplectic_balance(const 
   return d;
 }
 
-template <typename MatA, typename MatB>
-[[noreturn]] void throw_no_stabilising_solution(const MatA& A, const MatB& B,
-                                                const std::string& why) {
-  using Scalar = typename MatA::Scalar;
-  const auto modes = uncontrollable_modes<Scalar>(A, B, true, default_rank_tolerance<Scalar>(A.rows()));
-  if (!modes.empty()) {
-    const auto& mode = modes.front();
-    throw RiccatiError(ErrorCode::not_stabilisable,
-                       concat("(A, B) is not stabilisable: the eigenvalue ", mode.eigenvalue.real(),
-                              (mode.eigenvalue.imag() < 0 ? " - " : " + "),
-                              std::abs(mode.eigenvalue.imag()),
-                              "i of A has Re >= 0 and is uncontrollable (PBH: sigma_min([A - "
-                              "lambda I, B]) / ||[A B]|| = ",
-                              mode.relative_singular_value, ")"));
+/// The CARE with its cross weight, in the terms every method and check uses.
+template <typename Scalar>
+struct CareProblem {
+  const DynamicMatrix<Scalar>& A;
+  const DynamicMatrix<Scalar>& B;
+  const DynamicMatrix<Scalar>& Q;
+  const DynamicMatrix<Scalar>& R;
+  const DynamicMatrix<Scalar>& N;  ///< empty for none
+  Eigen::LLT<DynamicMatrix<Scalar>> R_chol;
+
+  /// K = R^-1 (B^T X + N^T), the optimal gain of X.
+  DynamicMatrix<Scalar> gain(const DynamicMatrix<Scalar>& X) const {
+    DynamicMatrix<Scalar> BtX_Nt = B.transpose() * X;
+    if (N.size()) BtX_Nt += N.transpose();
+    return R_chol.solve(BtX_Nt);
   }
-  throw RiccatiError(ErrorCode::no_stabilising_solution,
-                     concat("the CARE has no stabilising solution: ", why));
+  /// ||A^T X + X A - (X B + N) K + Q||_F / (2 ||A^T X||_F + ||(X B + N) K||_F + ||Q||_F).
+  Scalar relative_residual(const DynamicMatrix<Scalar>& X) const {
+    const DynamicMatrix<Scalar> AtX = A.transpose() * X;
+    DynamicMatrix<Scalar> XB_N = X * B;
+    if (N.size()) XB_N += N;
+    const DynamicMatrix<Scalar> quadratic = XB_N * gain(X);
+    const Scalar denom = Scalar(2) * AtX.norm() + quadratic.norm() + Q.norm();
+    const Scalar res = (AtX + AtX.transpose() - quadratic + Q).norm();
+    return denom > 0 ? res / denom : res;
+  }
+};
+
+/// Laub's method: the 2n x 2n Hamiltonian of A - B R^-1 N^T and Q - N R^-1 N^T (the cross
+/// weight folded in), balanced, its real Schur form ordered stable first.
+template <typename Scalar>
+RiccatiResult<Scalar, Eigen::Dynamic> care_by_hamiltonian(const CareProblem<Scalar>& p,
+                                                          const RiccatiOptions& options) {
+  using Mat = DynamicMatrix<Scalar>;
+  const Eigen::Index n = p.A.rows();
+  Mat A = p.A, Q = p.Q;
+  if (p.N.size() != 0) {
+    const Mat RinvNt = p.R_chol.solve(p.N.transpose());
+    A -= p.B * RinvNt;
+    Q -= p.N * RinvNt;
+    Q = (Q + Q.transpose()) / Scalar(2);
+  }
+  const Mat G = p.B * p.R_chol.solve(p.B.transpose());
+  Vector<Scalar, Eigen::Dynamic> d = Vector<Scalar, Eigen::Dynamic>::Ones(n);
+  if (options.balance) d = symplectic_balance(A, G, Q);
+  const auto Dinv = d.cwiseInverse().asDiagonal();
+  Mat H(2 * n, 2 * n);
+  H << Dinv * A * d.asDiagonal(), -(Dinv * G * Dinv), -(d.asDiagonal() * Q * d.asDiagonal()),
+      -(Dinv * A * d.asDiagonal()).transpose();
+  const Scalar h_norm = H.cwiseAbs().rowwise().sum().maxCoeff();
+
+  const auto schur = ordered_schur(H, [](const std::complex<Scalar>& z) { return z.real() < 0; });
+  Vector<std::complex<Scalar>, Eigen::Dynamic> lambda(2 * n);
+  for (Eigen::Index i = 0; i < 2 * n; ++i) lambda(i) = schur.eigenvalue(i);
+  require_stable_split(lambda, schur.selected, false, Scalar(options.imaginary_axis_tolerance) * h_norm, p.A, p.B);
+
+  RiccatiResult<Scalar, Eigen::Dynamic> result;
+  result.method = RiccatiMethod::hamiltonian;
+  result.P = Dinv * solution_from_subspace<Scalar>(schur.U.leftCols(n), p.A, p.B, false) * Dinv;
+  result.closed_loop_poles = lambda.head(n);
+  return result;
+}
+
+/// Van Dooren's method: the extended pencil compressed to 2n, its QZ form ordered stable
+/// first. R is never inverted, so an ill-conditioned R costs no accuracy here.
+template <typename Scalar>
+RiccatiResult<Scalar, Eigen::Dynamic> care_by_pencil(const CareProblem<Scalar>& p, const RiccatiOptions& options) {
+  using Mat = DynamicMatrix<Scalar>;
+  const Eigen::Index n = p.A.rows();
+  const Scalar scale_weights = weight_scale(p.Q, p.R, p.N);
+  const Pencil<Scalar> pencil = compressed_riccati_pencil<Scalar>(false, p.A, p.B, p.Q, p.R, p.N, scale_weights);
+  const auto qz = ordered_qz(pencil.A, pencil.E, [](const std::complex<Scalar>& z) { return z.real() < 0; });
+  Vector<std::complex<Scalar>, Eigen::Dynamic> lambda(2 * n);
+  for (Eigen::Index i = 0; i < 2 * n;) {
+    const Eigen::Index size = schur_block_size(qz.S, i);
+    lambda(i) = qz_block_eigenvalue(qz.S, qz.T, i, size);
+    if (size == 2) lambda(i + 1) = std::conj(lambda(i));
+    i += size;
+  }
+  // The pencil's scale: ||A_p|| / (smallest singular value of E_p is of order one after the
+  // compression of [I 0; 0 I; 0 0]), so the boundary is measured against ||A_p||.
+  const Scalar scale = pencil.A.cwiseAbs().rowwise().sum().maxCoeff() /
+                       std::max(pencil.E.cwiseAbs().rowwise().sum().maxCoeff(), std::numeric_limits<Scalar>::min());
+  require_stable_split(lambda, qz.selected, false, Scalar(options.imaginary_axis_tolerance) * scale, p.A, p.B);
+  RiccatiResult<Scalar, Eigen::Dynamic> result;
+  result.method = RiccatiMethod::extended_pencil;
+  result.P = scale_weights * solution_from_subspace<Scalar>(Mat(qz.Z.leftCols(n)), p.A, p.B, false);
+  result.closed_loop_poles = lambda.head(n);
+  return result;
+}
+
+/// One Newton-Kleinman step from X: the cost of the closed loop A - B K(X),
+/// (A - BK)^T X1 + X1 (A - BK) + Q + K^T R K - N K - K^T N^T = 0. Kept when it lowers the
+/// residual and keeps A - B K(X1) Hurwitz.
+template <typename Scalar>
+void refine_care(const CareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dynamic>& result) {
+  using Mat = DynamicMatrix<Scalar>;
+  const Mat K = p.gain(result.P);
+  Mat C = p.Q + K.transpose() * p.R * K;
+  if (p.N.size()) {
+    const Mat NK = p.N * K;
+    C -= NK + NK.transpose();
+  }
+  const Mat X1 = lyapunov(Mat(p.A - p.B * K), C);
+  const Scalar residual1 = p.relative_residual(X1);
+  if (!(residual1 < result.relative_residual)) return;
+  Eigen::ComplexEigenSolver<Mat> poles(Mat(p.A - p.B * p.gain(X1)), false);
+  if (poles.info() != Eigen::Success || !(poles.eigenvalues().real().array() < Scalar(0)).all()) return;
+  result.P = X1;
+  result.relative_residual = residual1;
+  result.closed_loop_poles = poles.eigenvalues();
+  result.refined = true;
 }
 
 }  // namespace detail
@@ -102,104 +186,42 @@ namespace detail {
 /// The solver behind tfc::care, on dynamic matrices: one instance serves every size, so a
 /// unit that designs at three sizes compiles the Eigen decompositions once, not three times.
 /// Shapes are checked by the front end; here the values are checked and the CARE solved.
-/// Declared `extern` when TFC_PRECOMPILED_RICCATI is defined (end of this file).
+/// Declared `extern` when TFC_PRECOMPILED_RICCATI is defined (tfc/linalg/care.hpp).
 template <typename Scalar>
-CareResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A_in,
-                                              const DynamicMatrix<Scalar>& B,
-                                              const DynamicMatrix<Scalar>& Q_in,
-                                              const DynamicMatrix<Scalar>& R_in,
-                                              const DynamicMatrix<Scalar>& N_in,
-                                              const CareOptions& options) {
-  using MatN = DynamicMatrix<Scalar>;
-  using Complex = std::complex<Scalar>;
-
-  const Eigen::Index n = A_in.rows();
-  detail::require_finite("A", A_in, "B", B, "Q", Q_in, "R", R_in, "N", N_in);
+RiccatiResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A, const DynamicMatrix<Scalar>& B,
+                                                 const DynamicMatrix<Scalar>& Q_in, const DynamicMatrix<Scalar>& R_in,
+                                                 const DynamicMatrix<Scalar>& N, const RiccatiOptions& options) {
+  using Mat = DynamicMatrix<Scalar>;
+  require_finite("A", A, "B", B, "Q", Q_in, "R", R_in, "N", N);
   // Q need only be symmetric: positive semidefiniteness is sufficient for a stabilising
   // solution, not necessary (an H-infinity problem's Q is indefinite). The verdict comes
-  // from the Hamiltonian's spectrum and its stable subspace below.
-  detail::require_symmetric("Q", Q_in, ErrorCode::invalid_argument, "(it may be indefinite)");
-  detail::require_spd("R", R_in);
+  // from the spectrum and the stable subspace.
+  require_symmetric("Q", Q_in, ErrorCode::invalid_argument, "(it may be indefinite)");
+  require_spd("R", R_in);
+  const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
+  const CareProblem<Scalar> problem{A, B, Q, R, N, Eigen::LLT<Mat>(R)};
 
-  const MatN R = (R_in + R_in.transpose()) / Scalar(2);
-  const Eigen::LLT<MatN> R_chol(R);
-  // A cross weight x^T N u (MATLAB's lqr) is the CARE of A - B R^-1 N^T and
-  // Q - N R^-1 N^T: the same P, with K = R^-1 (B^T P + N^T).
-  MatN A = A_in, Q = (Q_in + Q_in.transpose()) / Scalar(2);
-  if (N_in.size() != 0) {
-    const MatN RinvNt = R_chol.solve(N_in.transpose());
-    A -= B * RinvNt;
-    Q -= N_in * RinvNt;
-    Q = (Q + Q.transpose()) / Scalar(2);
+  const auto solve_by = [&](RiccatiMethod method) {
+    auto result = method == RiccatiMethod::extended_pencil ? care_by_pencil(problem, options)
+                                                           : care_by_hamiltonian(problem, options);
+    result.relative_residual = problem.relative_residual(result.P);
+    if (options.refine) refine_care(problem, result);
+    if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
+      throw_inaccurate("CARE", double(result.relative_residual), options.residual_tolerance);
+    return result;
+  };
+  if (options.method != RiccatiMethod::automatic) return solve_by(options.method);
+  // Automatic: the Hamiltonian (the faster) when R is well conditioned; the pencil when it
+  // is not, or when the Hamiltonian's answer is refused (scaling the Hamiltonian cannot
+  // mend, CAREX 2.6). Not stabilisable is a property of (A, B): no second try.
+  if (problem.R_chol.rcond() < Scalar(options.pencil_below_rcond)) return solve_by(RiccatiMethod::extended_pencil);
+  try {
+    return solve_by(RiccatiMethod::hamiltonian);
+  } catch (const RiccatiError& e) {
+    if (e.code() == ErrorCode::not_stabilisable) throw;
+    require_stabilisable(A, B, false);
+    return solve_by(RiccatiMethod::extended_pencil);
   }
-  const MatN G = B * R_chol.solve(B.transpose());
-  Vector<Scalar, Eigen::Dynamic> d = Vector<Scalar, Eigen::Dynamic>::Ones(n);
-  if (options.balance) d = detail::symplectic_balance(A, G, Q);
-  const auto Dinv = d.cwiseInverse().asDiagonal();
-  const MatN Ab = Dinv * A * d.asDiagonal();
-  const MatN Gb = Dinv * G * Dinv;
-  const MatN Qb = d.asDiagonal() * Q * d.asDiagonal();
-
-  MatN H(2 * n, 2 * n);
-  H << Ab, -Gb, -Qb, -Ab.transpose();
-  const Scalar h_norm = H.cwiseAbs().rowwise().sum().maxCoeff();
-
-  const auto schur = ordered_schur(H, [](const Complex& z) { return z.real() < 0; });
-  const Scalar axis = Scalar(options.imaginary_axis_tolerance) * h_norm;
-  for (Eigen::Index i = 0; i < 2 * n; ++i) {
-    const Complex z = schur.T(i, i);
-    if (std::abs(z.real()) <= axis)
-      detail::throw_no_stabilising_solution(
-          A, B,
-          detail::concat("the Hamiltonian matrix has the eigenvalue ", z.real(), " + ", z.imag(),
-                         "i on (or within ", options.imaginary_axis_tolerance,
-                         " ||H|| of) the imaginary axis; typically (Q, A) has an unobservable "
-                         "mode on the imaginary axis"));
-  }
-  if (schur.selected != n)
-    detail::throw_no_stabilising_solution(
-        A, B, detail::concat("the Hamiltonian has ", schur.selected, " stable eigenvalues, not ", n));
-
-  using ComplexN = Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic>;
-  const ComplexN U11 = schur.U.topLeftCorner(n, n);
-  const ComplexN U21 = schur.U.bottomLeftCorner(n, n);
-  const Eigen::PartialPivLU<ComplexN> lu(U11.transpose());
-  const Scalar rcond = lu.rcond();
-  if (!(rcond > Scalar(10) * std::numeric_limits<Scalar>::epsilon()))
-    detail::throw_no_stabilising_solution(
-        A, B, detail::concat("the stable invariant subspace is not a graph (rcond(U11) = ", rcond,
-                             ")"));
-  const MatN Pb = lu.solve(U21.transpose()).transpose().real();
-
-  CareResult<Scalar, Eigen::Dynamic> result;
-  result.P = Dinv * ((Pb + Pb.transpose()) / Scalar(2)) * Dinv;
-  result.closed_loop_poles = schur.T.diagonal().head(n);
-  result.relative_residual = detail::care_relative_residual(A, G, Q, result.P);
-
-  if (options.refine) {
-    const MatN Acl = A - G * result.P;
-    const MatN P1 = lyapunov(Acl, MatN(Q + result.P * G * result.P));
-    const Scalar residual1 = detail::care_relative_residual(A, G, Q, P1);
-    if (residual1 < result.relative_residual) {
-      // Kept only if it is still the stabilising solution: A - G P1 Hurwitz. The poles
-      // reported are then those of the refined P.
-      Eigen::ComplexEigenSolver<MatN> poles(MatN(A - G * P1), false);
-      if (poles.info() == Eigen::Success && (poles.eigenvalues().real().array() < Scalar(0)).all()) {
-        result.P = P1;
-        result.relative_residual = residual1;
-        result.closed_loop_poles = poles.eigenvalues();
-        result.refined = true;
-      }
-    }
-  }
-  if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
-    throw RiccatiError(ErrorCode::inaccurate_solution,
-                       detail::concat("the CARE solution is inaccurate: relative residual ",
-                                      result.relative_residual, " exceeds the tolerance ",
-                                      options.residual_tolerance,
-                                      " (the problem is ill-conditioned: check for nearly "
-                                      "uncontrollable modes or widely scaled Q and R)"));
-  return result;
 }
 
 }  // namespace detail

@@ -1,0 +1,151 @@
+#pragma once
+/// \file
+/// The DARE solver behind tfc::dare: the stabilising solution from the stable deflating
+/// subspace of the symplectic extended pencil (Van Dooren 1981, SLICOT's SB02OD), ordered
+/// QZ, weights scaled to unit norm, and an optional Newton-Hewer step. Works on dynamic
+/// matrices, so that one instance serves every size (docs/riccati.md).
+
+#include <Eigen/LU>
+#include <complex>
+#include <limits>
+
+#include "tfc/core/checks.hpp"
+#include "tfc/core/error.hpp"
+#include "tfc/core/types.hpp"
+#include "tfc/linalg/dare.hpp"
+#include "tfc/linalg/lyapunov.hpp"
+#include "tfc/linalg/ordered_qz.hpp"
+#include "tfc/linalg/riccati_subspace.hpp"
+
+namespace tfc::detail {
+
+template <typename Scalar>
+struct DareProblem {
+  const DynamicMatrix<Scalar>& A;
+  const DynamicMatrix<Scalar>& B;
+  const DynamicMatrix<Scalar>& Q;
+  const DynamicMatrix<Scalar>& R;
+  const DynamicMatrix<Scalar>& N;  ///< empty for none
+
+  /// K = (R + B^T X B)^-1 (B^T X A + N^T). R + B^T X B need only be nonsingular (it is
+  /// indefinite in DAREX 1.2 and 1.4); throws if it is numerically singular.
+  DynamicMatrix<Scalar> gain(const DynamicMatrix<Scalar>& X) const {
+    const DynamicMatrix<Scalar> BtX = B.transpose() * X;
+    DynamicMatrix<Scalar> BtXA_Nt = BtX * A;
+    if (N.size()) BtXA_Nt += N.transpose();
+    const Eigen::PartialPivLU<DynamicMatrix<Scalar>> lu(DynamicMatrix<Scalar>(R + BtX * B));
+    if (B.cols() > 0 && !(lu.rcond() > std::numeric_limits<Scalar>::epsilon()))
+      throw RiccatiError(ErrorCode::no_stabilising_solution,
+                         concat("the DARE has no stabilising solution: R + B^T P B is singular (rcond ", lu.rcond(), ")"));
+    return lu.solve(BtXA_Nt);
+  }
+  /// ||A^T X A - X - (A^T X B + N) K + Q||_F over the sum of the four terms' norms.
+  Scalar relative_residual(const DynamicMatrix<Scalar>& X) const {
+    const DynamicMatrix<Scalar> AtXA = A.transpose() * X * A;
+    DynamicMatrix<Scalar> AtXB_N = A.transpose() * X * B;
+    if (N.size()) AtXB_N += N;
+    const DynamicMatrix<Scalar> quadratic = AtXB_N * gain(X);
+    const Scalar denom = AtXA.norm() + X.norm() + quadratic.norm() + Q.norm();
+    const Scalar res = (AtXA - X - quadratic + Q).norm();
+    return denom > 0 ? res / denom : res;
+  }
+};
+
+/// One Newton-Hewer step; false if it was not kept.
+template <typename Scalar>
+bool newton_hewer_step(const DareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dynamic>& result) {
+  using Mat = DynamicMatrix<Scalar>;
+  const Mat K = p.gain(result.P);
+  Mat C = p.Q + K.transpose() * p.R * K;
+  if (p.N.size()) {
+    const Mat NK = p.N * K;
+    C -= NK + NK.transpose();
+  }
+  const Mat X1 = stein(Mat(p.A - p.B * K), C);
+  if (!X1.allFinite()) return false;
+  Scalar residual1;
+  Mat K1;
+  try {
+    residual1 = p.relative_residual(X1);
+    K1 = p.gain(X1);
+  } catch (const RiccatiError&) {
+    return false;
+  }
+  if (!(residual1 < result.relative_residual)) return false;
+  Eigen::ComplexEigenSolver<Mat> poles(Mat(p.A - p.B * K1), false);
+  if (poles.info() != Eigen::Success || !(poles.eigenvalues().cwiseAbs().array() < Scalar(1)).all()) return false;
+  result.P = X1;
+  result.relative_residual = residual1;
+  result.closed_loop_poles = poles.eigenvalues();
+  result.refined = true;
+  return true;
+}
+
+/// Newton-Hewer steps from X: the cost of the closed loop A - B K(X),
+/// (A - BK)^T X1 (A - BK) - X1 + Q + K^T R K - N K - K^T N^T = 0. A step is kept when it
+/// lowers the residual and keeps A - B K(X1) Schur stable; they are repeated while the
+/// residual is above `goal` or still falls tenfold (a badly scaled problem, DAREX 2.5,
+/// starts far from X and converges in a few).
+template <typename Scalar>
+void refine_dare(const DareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dynamic>& result, double goal) {
+  for (int step = 0; step < 20; ++step) {
+    const Scalar before = result.relative_residual;
+    if (!newton_hewer_step(p, result)) return;
+    if (result.relative_residual <= Scalar(100) * std::numeric_limits<Scalar>::epsilon()) return;
+    if (result.relative_residual <= Scalar(goal) * Scalar(1e-3) && !(result.relative_residual < before / 10)) return;
+  }
+}
+
+// GCC 12 reports a false -Warray-bounds on Eigen's vectorised loads for 1x1 fixed-size
+// matrices (the scalar DARE); the loads are guarded by Eigen's size logic.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
+
+/// The solver behind tfc::dare, on dynamic matrices. Declared `extern` when
+/// TFC_PRECOMPILED_RICCATI is defined (tfc/linalg/dare.hpp).
+template <typename Scalar>
+RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A, const DynamicMatrix<Scalar>& B,
+                                                 const DynamicMatrix<Scalar>& Q_in, const DynamicMatrix<Scalar>& R_in,
+                                                 const DynamicMatrix<Scalar>& N, const RiccatiOptions& options) {
+  using Mat = DynamicMatrix<Scalar>;
+  require_finite("A", A, "B", B, "Q", Q_in, "R", R_in, "N", N);
+  require_symmetric("Q", Q_in, ErrorCode::invalid_argument, "(it may be indefinite)");
+  require_psd("R", R_in);
+  if (options.method == RiccatiMethod::hamiltonian)
+    throw InputError(ErrorCode::invalid_argument,
+                     "tfc::dare: the method 'hamiltonian' is for the CARE; the DARE is solved on its pencil");
+  const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
+  const DareProblem<Scalar> problem{A, B, Q, R, N};
+  const Eigen::Index n = A.rows();
+
+  const Scalar scale_weights = weight_scale(Q, R, N);
+  const Pencil<Scalar> pencil = compressed_riccati_pencil<Scalar>(true, A, B, Q, R, N, scale_weights);
+  const auto qz = ordered_qz(pencil.A, pencil.E, [](const std::complex<Scalar>& z) { return std::abs(z) < Scalar(1); });
+  Vector<std::complex<Scalar>, Eigen::Dynamic> lambda(2 * n);
+  for (Eigen::Index i = 0; i < 2 * n;) {
+    const Eigen::Index size = schur_block_size(qz.S, i);
+    lambda(i) = qz_block_eigenvalue(qz.S, qz.T, i, size);
+    if (size == 2) lambda(i + 1) = std::conj(lambda(i));
+    i += size;
+  }
+  // On the unit circle the distance ||z| - 1| is already relative.
+  require_stable_split(lambda, qz.selected, true, Scalar(options.imaginary_axis_tolerance) * Scalar(2 * n), A, B);
+
+  RiccatiResult<Scalar, Eigen::Dynamic> result;
+  result.method = RiccatiMethod::extended_pencil;
+  result.P = scale_weights * solution_from_subspace<Scalar>(Mat(qz.Z.leftCols(n)), A, B, true);
+  result.closed_loop_poles = lambda.head(n);
+  result.relative_residual = problem.relative_residual(result.P);
+  if (options.refine) refine_dare(problem, result, options.residual_tolerance);
+  if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
+    throw_inaccurate("DARE", double(result.relative_residual), options.residual_tolerance);
+  return result;
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+}  // namespace tfc::detail

@@ -1,0 +1,148 @@
+#pragma once
+/// \file
+/// What the CARE and DARE solvers share: the extended (2n + m) pencil compressed to 2n
+/// without R^-1 (Van Dooren 1981, the method of SLICOT's SB02OD), the verdict on the
+/// spectrum of a Hamiltonian or symplectic problem, and the solution X = U21 U11^-1 from
+/// a basis [U11; U21] of its stable subspace.
+
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <complex>
+#include <limits>
+#include <string>
+
+#include "tfc/core/error.hpp"
+#include "tfc/core/state_space.hpp"
+#include "tfc/core/types.hpp"
+
+namespace tfc::detail {
+
+/// The scale SB02OD gives the weights: ||Q||_1 + ||R||_1 + ||N||_1 (1 if all vanish).
+template <typename Scalar>
+Scalar weight_scale(const DynamicMatrix<Scalar>& Q, const DynamicMatrix<Scalar>& R, const DynamicMatrix<Scalar>& N) {
+  const auto norm1 = [](const DynamicMatrix<Scalar>& M) {
+    return M.size() ? M.cwiseAbs().colwise().sum().maxCoeff() : Scalar(0);
+  };
+  const Scalar s = norm1(Q) + norm1(R) + norm1(N);
+  return s > 0 ? s : Scalar(1);
+}
+
+template <typename Scalar>
+struct Pencil {
+  DynamicMatrix<Scalar> A, E;  ///< A - lambda E, 2n x 2n
+};
+
+/// The extended pencil of the CARE (discrete = false) or the DARE (discrete = true),
+///   continuous  [A 0 B; -Q -A^T -N; N^T B^T R] - s [I 0 0; 0 I 0; 0 0 0],
+///   discrete    [A 0 B; -Q I -N; N^T 0 R]      - z [I 0 0; 0 A^T 0; 0 -B^T 0],
+/// compressed to 2n: an orthogonal W with W [B; -N; R] = [0; *] removes the input
+/// columns, so R is used as it is, never inverted. An empty N is none.
+/// Q, R and N enter divided by `weight_scale` (X scales with them: the solution of the
+/// pencil is X / weight_scale), as SB02OD scales them to unit total 1-norm.
+template <typename Scalar>
+Pencil<Scalar> compressed_riccati_pencil(bool discrete, const DynamicMatrix<Scalar>& A,
+                                         const DynamicMatrix<Scalar>& B, const DynamicMatrix<Scalar>& Q,
+                                         const DynamicMatrix<Scalar>& R, const DynamicMatrix<Scalar>& N,
+                                         Scalar weight_scale) {
+  using Mat = DynamicMatrix<Scalar>;
+  const Eigen::Index n = A.rows(), m = B.cols();
+  const Scalar w = Scalar(1) / weight_scale;
+  Mat inputs(2 * n + m, m);
+  inputs << B, (N.size() ? Mat(-w * N) : Mat::Zero(n, m)), w * R;
+  Mat L = Mat::Zero(2 * n + m, 2 * n), M = Mat::Zero(2 * n + m, 2 * n);
+  L.topLeftCorner(n, n) = A;
+  L.block(n, 0, n, n) = -w * Q;
+  if (N.size()) L.bottomLeftCorner(m, n) = w * N.transpose();
+  M.topLeftCorner(n, n).setIdentity();
+  if (discrete) {
+    L.block(n, n, n, n).setIdentity();
+    M.block(n, n, n, n) = A.transpose();
+    M.bottomRightCorner(m, n) = -B.transpose();
+  } else {
+    L.block(n, n, n, n) = -A.transpose();
+    L.bottomRightCorner(m, n) = B.transpose();
+    M.block(n, n, n, n).setIdentity();
+  }
+  // Householder QR of the input columns: rows m.. of Q^T annihilate them.
+  const Eigen::HouseholderQR<Mat> qr(inputs);
+  L.applyOnTheLeft(qr.householderQ().transpose());
+  M.applyOnTheLeft(qr.householderQ().transpose());
+  return {L.bottomRows(2 * n), M.bottomRows(2 * n)};
+}
+
+/// The PBH diagnosis behind every refusal: throws not_stabilisable, naming the mode, if
+/// (A, B) has an uncontrollable eigenvalue with Re >= 0 (continuous) or |z| >= 1 (discrete).
+template <typename MatA, typename MatB>
+void require_stabilisable(const MatA& A, const MatB& B, bool discrete) {
+  using Scalar = typename MatA::Scalar;
+  const auto modes = uncontrollable_modes<Scalar>(A, B, !discrete, default_rank_tolerance<Scalar>(A.rows()));
+  for (const auto& mode : modes) {
+    if (discrete && std::abs(mode.eigenvalue) < Scalar(1) - default_rank_tolerance<Scalar>(A.rows())) continue;
+    throw RiccatiError(ErrorCode::not_stabilisable,
+                       concat("(A, B) is not stabilisable: the eigenvalue ", mode.eigenvalue.real(),
+                              (mode.eigenvalue.imag() < 0 ? " - " : " + "), std::abs(mode.eigenvalue.imag()),
+                              "i of A has ", discrete ? "|z| >= 1" : "Re >= 0",
+                              " and is uncontrollable (PBH: sigma_min([A - lambda I, B]) / ||[A B]|| = ",
+                              mode.relative_singular_value, ")"));
+  }
+}
+
+template <typename MatA, typename MatB>
+[[noreturn]] void throw_no_stabilising_solution(const MatA& A, const MatB& B, bool discrete, const std::string& why) {
+  require_stabilisable(A, B, discrete);
+  throw RiccatiError(ErrorCode::no_stabilising_solution,
+                     concat(discrete ? "the DARE" : "the CARE", " has no stabilising solution: ", why));
+}
+
+/// The verdict on the 2n eigenvalues of a Hamiltonian (continuous) or symplectic
+/// (discrete) problem, ordered with the `selected` stable ones first: none may lie within
+/// `boundary` of the stability boundary, and exactly n must be stable.
+template <typename Scalar, typename Eigenvalues, typename MatA, typename MatB>
+void require_stable_split(const Eigenvalues& lambda, int selected, bool discrete, Scalar boundary, const MatA& A,
+                          const MatB& B) {
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    const std::complex<Scalar> z = lambda(i);
+    const Scalar distance = discrete ? std::abs(std::abs(z) - Scalar(1)) : std::abs(z.real());
+    if (distance <= boundary)
+      throw_no_stabilising_solution(
+          A, B, discrete,
+          concat(discrete ? "the symplectic pencil" : "the Hamiltonian", " has the eigenvalue ", z.real(), " + ",
+                 z.imag(), "i on (or within ", boundary, " of) the ", discrete ? "unit circle" : "imaginary axis",
+                 "; typically (Q, A) has an unobservable mode there"));
+  }
+  if (selected != n)
+    throw_no_stabilising_solution(A, B, discrete,
+                                  concat("it has ", selected, " stable eigenvalues, not ", n));
+}
+
+/// X = U21 U11^-1 (symmetrised) from the basis [U11; U21] of the stable subspace. A U11
+/// that is numerically singular leaves X undetermined to working precision.
+template <typename Scalar>
+DynamicMatrix<Scalar> solution_from_subspace(const DynamicMatrix<Scalar>& U1, const DynamicMatrix<Scalar>& A,
+                                             const DynamicMatrix<Scalar>& B, bool discrete) {
+  const char* equation = discrete ? "DARE" : "CARE";
+  const Eigen::Index n = U1.cols();
+  const Eigen::PartialPivLU<DynamicMatrix<Scalar>> lu(U1.topRows(n).transpose());
+  const Scalar rcond = lu.rcond();
+  if (!(rcond > Scalar(10) * std::numeric_limits<Scalar>::epsilon())) {
+    require_stabilisable(A, B, discrete);  // an uncontrollable unstable mode makes U11 singular
+    throw RiccatiError(ErrorCode::inaccurate_solution,
+                       concat("the ", equation,
+                              " solution cannot be computed to working precision: the stable subspace is "
+                              "numerically not a graph (rcond(U11) = ",
+                              rcond, "); the problem is too ill-conditioned"));
+  }
+  const DynamicMatrix<Scalar> X = lu.solve(U1.bottomRows(n).transpose()).transpose();
+  return (X + X.transpose()) / Scalar(2);
+}
+
+[[noreturn]] inline void throw_inaccurate(const char* equation, double residual, double tolerance) {
+  throw RiccatiError(ErrorCode::inaccurate_solution,
+                     concat("the ", equation, " solution is inaccurate: relative residual ", residual,
+                            " exceeds the tolerance ", tolerance,
+                            " (the problem is ill-conditioned: check for nearly uncontrollable modes or widely "
+                            "scaled Q and R)"));
+}
+
+}  // namespace tfc::detail
