@@ -69,7 +69,7 @@ TEST_CASE("ordered QZ form: backward stable, a deflating subspace, infinite eige
   }
 }
 
-TEST_CASE("scalar DARE matches its closed form; dlqr's gain and pole follow") {
+TEST_CASE("scalar DARE matches its closed form, dlqr's gain and pole follow") {
   // p = a^2 p - a^2 b^2 p^2 / (r + b^2 p) + q  =>  b^2 p^2 + (r - a^2 r - q b^2) p - q r = 0.
   for (double a : {-1.7, -0.3, 0.0, 0.9, 1.0, 2.5}) {
     const double b = 0.8, q = 2.0, r = 0.5;
@@ -102,7 +102,7 @@ TEST_CASE("DARE on random systems: agrees with the Riccati iteration, residual a
   }
 }
 
-TEST_CASE("DARE with a cross weight equals the DARE of the folded problem; a singular R is solved") {
+TEST_CASE("DARE with a cross weight equals the DARE of the folded problem, a singular R is solved") {
   Eigen::Matrix2d A, Q;
   A << 1.1, 0.3, 0, 0.8;
   Q << 2, 0.2, 0.2, 1;
@@ -122,7 +122,7 @@ TEST_CASE("DARE with a cross weight equals the DARE of the folded problem; a sin
   CHECK((singular.P - Eigen::Matrix2d::Identity()).norm() <= 1e-12);
 }
 
-TEST_CASE("dlqr_servo: integral action tracks a step; the gain tends to lqr_servo's as Ts -> 0") {
+TEST_CASE("dlqr_servo: integral action tracks a step, the gain tends to lqr_servo's as Ts -> 0") {
   const tfc::SpringMassDamper link{};
   const Eigen::Matrix3d Qc = Eigen::Vector3d(40, 1000, 10000).asDiagonal();
   const Eigen::Matrix<double, 1, 1> Rc = scalar(5);

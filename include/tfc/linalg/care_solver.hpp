@@ -212,15 +212,22 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
   };
   if (options.method != RiccatiMethod::automatic) return solve_by(options.method);
   // Automatic: the Hamiltonian (the faster) when R is well conditioned; the pencil when it
-  // is not, or when the Hamiltonian's answer is refused (scaling the Hamiltonian cannot
-  // mend, CAREX 2.6). Not stabilisable is a property of (A, B): no second try.
+  // is not, or when the Hamiltonian's answer is inaccurate (a bad scaling that balancing
+  // cannot mend, CAREX 2.6). A verdict on the spectrum (not stabilisable, eigenvalues on
+  // the axis) is a property of the problem, not of the method: no second try.
   if (problem.R_chol.rcond() < Scalar(options.pencil_below_rcond)) return solve_by(RiccatiMethod::extended_pencil);
   try {
     return solve_by(RiccatiMethod::hamiltonian);
   } catch (const RiccatiError& e) {
-    if (e.code() == ErrorCode::not_stabilisable) throw;
+    if (e.code() != ErrorCode::inaccurate_solution && e.code() != ErrorCode::solver_failure) throw;
     require_stabilisable(A, B, false);
-    return solve_by(RiccatiMethod::extended_pencil);
+    const RiccatiError first = e;
+    try {
+      return solve_by(RiccatiMethod::extended_pencil);
+    } catch (const RiccatiError& second) {
+      if (second.code() == ErrorCode::solver_failure) throw first;  // the more telling of the two
+      throw;
+    }
   }
 }
 
