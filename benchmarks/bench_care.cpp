@@ -1,7 +1,10 @@
-// Time per CARE / LQR solve: the dissertation's fixed-size designs (n = 2, 3, 4) and random
-// dynamic systems n = 10 ... 200 (n/2 inputs, Q = I, R = I), with and without the
-// Kleinman refinement; Google Benchmark fits the growth of the dynamic sizes (O(n^3)
-// expected).
+// Time per Riccati solve, tfc against SLICOT on the same problems in the same run (when
+// Debian's libslicot-dev is installed: SB02MD, the Schur method on the Hamiltonian, and
+// SB02OD, the extended pencil with ordered QZ; both on reference LAPACK):
+// - CARE, the dissertation's fixed-size designs (n = 2, 3, 4) with and without the
+//   Kleinman step, and random dynamic systems n = 10 ... 200 (n/2 inputs, Q = I, R = I);
+// - DARE, a fixed 5-state, 2-input system (the size of the published WPILib/Drake anchor).
+// Google Benchmark fits the growth of the dynamic sizes (O(n^3) expected).
 #include <cmath>
 #include <random>
 #include <tfc/models/nomoto.hpp>
@@ -9,6 +12,9 @@
 #include <tfc/tfc.hpp>
 
 #include "bench_main.hpp"
+#ifdef TFC_HAVE_SLICOT
+#include "slicot.hpp"
+#endif
 
 namespace {
 tfc::CareOptions with_refinement(bool refine) {
@@ -17,12 +23,37 @@ tfc::CareOptions with_refinement(bool refine) {
   return o;
 }
 
+/// SLICOT on the same data, as dynamic matrices (what its Fortran interface takes).
+void add_slicot(tfc::bench::Registry& reg, const std::string& what, const Eigen::MatrixXd& A,
+                const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R, char dico, bool unit) {
+#ifdef TFC_HAVE_SLICOT
+  const auto set_unit = [unit](benchmark::internal::Benchmark* b) {
+    if (unit) b->Unit(benchmark::kMicrosecond);
+  };
+  set_unit(reg.add(what + "/slicot_sb02od", [=](benchmark::State& state) {
+    int info = 0;
+    for (auto _ : state) info = slicot::sb02od(dico, A, B, Q, R, Eigen::MatrixXd()).info;
+    tfc::bench::require(info == 0, "SB02OD solves " + what);
+  }));
+  if (dico == 'C') {
+    const Eigen::MatrixXd G = B * R.llt().solve(B.transpose());
+    set_unit(reg.add(what + "/slicot_sb02md", [=](benchmark::State& state) {
+      int info = 0;
+      for (auto _ : state) info = slicot::sb02md(A, G, Q).info;
+      tfc::bench::require(info == 0, "SB02MD solves " + what);
+    }));
+  }
+#else
+  (void)reg, (void)what, (void)A, (void)B, (void)Q, (void)R, (void)dico, (void)unit;
+#endif
+}
+
 template <typename MA, typename MB, typename MQ>
 void add_fixed(tfc::bench::Registry& reg, const std::string& what, const MA& A, const MB& B, const MQ& Q,
                double r) {
+  const Eigen::Matrix<double, 1, 1> R = Eigen::Matrix<double, 1, 1>::Constant(r);
   for (const bool refine : {true, false}) {
-    reg.add("lqr_fixed/" + what + (refine ? "/kleinman" : "/plain"), [=](benchmark::State& state) {
-      const Eigen::Matrix<double, 1, 1> R = Eigen::Matrix<double, 1, 1>::Constant(r);
+    reg.add("care_fixed/" + what + (refine ? "/tfc_kleinman" : "/tfc_plain"), [=](benchmark::State& state) {
       for (auto _ : state) {
         const auto d = tfc::lqr(A, B, Q, R, with_refinement(refine));
         benchmark::DoNotOptimize(d.K);
@@ -30,6 +61,7 @@ void add_fixed(tfc::bench::Registry& reg, const std::string& what, const MA& A, 
       state.counters["n"] = double(MA::RowsAtCompileTime);
     })->Unit(benchmark::kMicrosecond);
   }
+  add_slicot(reg, "care_fixed/" + what, A, B, Q, R, 'C', true);
 }
 
 void register_all(tfc::bench::Registry& reg) {
@@ -45,23 +77,42 @@ void register_all(tfc::bench::Registry& reg) {
                                       Eigen::Matrix<double, 1, 1>::Constant(100));
   add_fixed(reg, "nomoto2_heading_servo_n4", heading.A_aug, heading.B_aug, q_heading, 100);
 
-  for (const bool refine : {true, false}) {
-    auto* b = reg.add(std::string("care_dynamic/") + (refine ? "kleinman" : "plain"), [=](benchmark::State& state) {
-      const auto n = static_cast<Eigen::Index>(state.range(0));
-      std::mt19937 rng(7);
-      std::normal_distribution<double> normal;
-      Eigen::MatrixXd A(n, n), B(n, n / 2);
-      for (Eigen::Index i = 0; i < A.size(); ++i) A(i) = normal(rng) / std::sqrt(double(n));
-      for (Eigen::Index i = 0; i < B.size(); ++i) B(i) = normal(rng);
-      const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(n, n), R = Eigen::MatrixXd::Identity(n / 2, n / 2);
-      double residual = 0;
-      for (auto _ : state) residual = tfc::care(A, B, Q, R, with_refinement(refine)).relative_residual;
-      tfc::bench::require(residual < 1e-10, "CARE residual at n = " + std::to_string(n));
-      state.SetComplexityN(n);
-    });
-    for (const int n : reg.sizes<int>({10, 50, 100, 200}, {10})) b->Arg(n);
-    if (!reg.smoke) b->Complexity(benchmark::oAuto);
+  for (const int n : reg.sizes<int>({10, 50, 100, 200}, {10})) {
+    std::mt19937 rng(7);
+    std::normal_distribution<double> normal;
+    Eigen::MatrixXd A(n, n), B(n, n / 2);
+    for (Eigen::Index i = 0; i < A.size(); ++i) A(i) = normal(rng) / std::sqrt(double(n));
+    for (Eigen::Index i = 0; i < B.size(); ++i) B(i) = normal(rng);
+    const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(n, n), R = Eigen::MatrixXd::Identity(n / 2, n / 2);
+    const std::string what = "care_dynamic/n" + std::to_string(n);
+    for (const bool refine : {true, false}) {
+      reg.add(what + (refine ? "/tfc_kleinman" : "/tfc_plain"), [=](benchmark::State& state) {
+        double residual = 0;
+        for (auto _ : state) residual = tfc::care(A, B, Q, R, with_refinement(refine)).relative_residual;
+        tfc::bench::require(residual < 1e-10, "CARE residual at n = " + std::to_string(n));
+        state.counters["n"] = n;
+      });
+    }
+    add_slicot(reg, what, A, B, Q, R, 'C', false);
   }
+
+  // DARE, 5 states and 2 inputs, fixed size: a lightly damped sampled plant.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  Eigen::Matrix<double, 5, 5> A;
+  Eigen::Matrix<double, 5, 2> B;
+  for (Eigen::Index i = 0; i < A.size(); ++i) A(i) = 0.45 * normal(rng);
+  for (Eigen::Index i = 0; i < B.size(); ++i) B(i) = normal(rng);
+  const Eigen::Matrix<double, 5, 5> Q = Eigen::Matrix<double, 5, 5>::Identity();
+  const Eigen::Matrix2d R = Eigen::Matrix2d::Identity();
+  for (const bool refine : {true, false}) {
+    reg.add(std::string("dare_fixed/n5_m2") + (refine ? "/tfc_hewer" : "/tfc_plain"), [=](benchmark::State& state) {
+      double residual = 0;
+      for (auto _ : state) residual = tfc::dare(A, B, Q, R, with_refinement(refine)).relative_residual;
+      tfc::bench::require(residual < 1e-10, "DARE residual, n = 5");
+    })->Unit(benchmark::kMicrosecond);
+  }
+  add_slicot(reg, "dare_fixed/n5_m2", A, B, Q, R, 'D', true);
 }
 }  // namespace
 

@@ -25,8 +25,9 @@ namespace tfc {
 namespace detail {
 
 /// Powers of two d with diag(D, D^-1) balancing H = [[A, -G], [-Q, -A^T]]: raising d_i
-/// scales column i of A and of Q up and row i of A and of G down (Parlett-Reinsch on
-/// the Hamiltonian's structure, Benner 1998).
+/// by f scales column i of A and of Q up and row i of A and of G down (Parlett-Reinsch on
+/// the Hamiltonian's structure, Benner 1998), Q_ii by f^2 and G_ii by f^-2. A scaling is
+/// taken only when it lowers the sum of the two norms by 5 %, so the sweeps end.
 template <typename MatA>
 Vector<typename MatA::Scalar, MatA::RowsAtCompileTime> symplectic_balance(const MatA& A, const MatA& G,
                                                                           const MatA& Q) {
@@ -37,13 +38,15 @@ Vector<typename MatA::Scalar, MatA::RowsAtCompileTime> symplectic_balance(const 
   for (int sweep = 0; sweep < 40; ++sweep) {
     bool changed = false;
     for (Eigen::Index i = 0; i < n; ++i) {
-      const Scalar up = a.col(i).cwiseAbs().sum() - std::abs(a(i, i)) + q.col(i).cwiseAbs().sum();
-      const Scalar down = a.row(i).cwiseAbs().sum() - std::abs(a(i, i)) + g.row(i).cwiseAbs().sum();
-      if (!(up > 0) || !(down > 0)) continue;
+      const Scalar qii = std::abs(q(i, i)), gii = std::abs(g(i, i));
+      const Scalar up = a.col(i).cwiseAbs().sum() - std::abs(a(i, i)) + q.col(i).cwiseAbs().sum() - qii;
+      const Scalar down = a.row(i).cwiseAbs().sum() - std::abs(a(i, i)) + g.row(i).cwiseAbs().sum() - gii;
+      if (!(up + qii > 0) || !(down + gii > 0)) continue;
       int e = 0;
-      std::frexp(std::sqrt(down / up), &e);
+      std::frexp(std::sqrt((down + gii) / (up + qii)), &e);
       if (e >= -1 && e <= 1) continue;  // already within a factor of about two
       const Scalar f = std::ldexp(Scalar(1), e);
+      if (!(up * f + qii * f * f + down / f + gii / (f * f) < Scalar(0.95) * (up + qii + down + gii))) continue;
       a.col(i) *= f;
       a.row(i) /= f;
       q.col(i) *= f;
