@@ -27,7 +27,7 @@ struct Example {
 
 std::string label(const slicot::RiccatiProblem& p, const Example& e) {
   std::string s = p.name;
-  if (e.parameter) s += tfc::detail::concat(", parameter ", *e.parameter);
+  if (e.parameter) s += tfc::detail::concat(", parameter ", std::setprecision(3), *e.parameter);
   if (e.order) s += tfc::detail::concat(", order ", *e.order);
   return s;
 }

@@ -83,16 +83,14 @@ bool newton_hewer_step(const DareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen
 
 /// Newton-Hewer steps from X: the cost of the closed loop A - B K(X),
 /// (A - BK)^T X1 (A - BK) - X1 + Q + K^T R K - N K - K^T N^T = 0. A step is kept when it
-/// lowers the residual and keeps A - B K(X1) Schur stable; they are repeated while the
-/// residual is above `goal` or still falls tenfold (a badly scaled problem, DAREX 2.5,
-/// starts far from X and converges in a few).
+/// lowers the residual and keeps A - B K(X1) Schur stable; steps are repeated while the
+/// residual falls and is above rounding, at most 20 (a badly scaled problem, DAREX 2.5,
+/// starts far from X and needs several; a small residual alone does not show that).
 template <typename Scalar>
-void refine_dare(const DareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dynamic>& result, double goal) {
+void refine_dare(const DareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dynamic>& result) {
   for (int step = 0; step < 20; ++step) {
-    const Scalar before = result.relative_residual;
-    if (!newton_hewer_step(p, result)) return;
+    if (!newton_hewer_step(p, result)) return;  // not kept: the residual did not fall
     if (result.relative_residual <= Scalar(100) * std::numeric_limits<Scalar>::epsilon()) return;
-    if (result.relative_residual <= Scalar(goal) * Scalar(1e-3) && !(result.relative_residual < before / 10)) return;
   }
 }
 
@@ -138,7 +136,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
   result.P = scale_weights * solution_from_subspace<Scalar>(Mat(qz.Z.leftCols(n)), A, B, true);
   result.closed_loop_poles = lambda.head(n);
   result.relative_residual = problem.relative_residual(result.P);
-  if (options.refine) refine_dare(problem, result, options.residual_tolerance);
+  if (options.refine) refine_dare(problem, result);
   if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
     throw_inaccurate("DARE", double(result.relative_residual), options.residual_tolerance);
   return result;
