@@ -49,6 +49,11 @@ inline std::string trim(const char* text, std::size_t size) {
   return end == std::string::npos ? std::string() : s.substr(0, end + 1);
 }
 
+/// The leading rows x cols of a Fortran array with leading dimension ld.
+inline Eigen::MatrixXd leading(const std::vector<double>& v, int rows, int cols, int ld) {
+  return Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>(v.data(), rows, cols, Eigen::OuterStride<>(ld));
+}
+
 /// CAREX example nr1.nr2 (BB01AD), with DPAR(1) and IPAR(1) when given, defaults otherwise.
 inline RiccatiProblem carex(int nr1, int nr2, std::optional<double> parameter = {},
                             std::optional<int> order = {}) {
@@ -84,12 +89,11 @@ inline RiccatiProblem carex(int nr1, int nr2, std::optional<double> parameter = 
   out.info = info;
   out.notes = trim(chpar, 255);
   if (info != 0) return out;
-  using Map = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
-  out.A = Map(a.data(), n, n, Eigen::OuterStride<>(ld));
-  out.B = Map(b.data(), n, m, Eigen::OuterStride<>(ld));
-  out.R = Map(g.data(), m, m, Eigen::OuterStride<>(ld));
-  out.Q = Map(q.data(), n, n, Eigen::OuterStride<>(ld));
-  if (vec[8]) out.X = Map(x.data(), n, n, Eigen::OuterStride<>(ld));
+  out.A = leading(a, n, n, ld);
+  out.B = leading(b, n, m, ld);
+  out.R = leading(g, m, m, ld);
+  out.Q = leading(q, n, n, ld);
+  if (vec[8]) out.X = leading(x, n, n, ld);
   return out;
 }
 
@@ -122,14 +126,13 @@ inline RiccatiProblem darex(int nr1, int nr2, std::optional<double> parameter = 
   out.info = info;
   out.notes = trim(chpar, 255);
   if (info != 0) return out;
-  using Map = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
-  out.A = Map(a.data(), n, n, Eigen::OuterStride<>(ld));
-  out.B = Map(b.data(), n, m, Eigen::OuterStride<>(ld));
-  out.Q = Map(q.data(), n, n, Eigen::OuterStride<>(ld));
-  out.R = Map(r.data(), m, m, Eigen::OuterStride<>(ld));
-  out.S = Map(s.data(), n, m, Eigen::OuterStride<>(ld));
+  out.A = leading(a, n, n, ld);
+  out.B = leading(b, n, m, ld);
+  out.Q = leading(q, n, n, ld);
+  out.R = leading(r, m, m, ld);
+  out.S = leading(s, n, m, ld);
   if (out.S.cwiseAbs().maxCoeff() == 0) out.S.resize(0, 0);
-  if (vec[9]) out.X = Map(x.data(), n, n, Eigen::OuterStride<>(ld));
+  if (vec[9]) out.X = leading(x, n, n, ld);
   return out;
 }
 

@@ -133,13 +133,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_by_pencil(const CareProblem<Scalar>& 
   const Scalar scale_weights = weight_scale(p.Q, p.R, p.N);
   const Pencil<Scalar> pencil = compressed_riccati_pencil<Scalar>(false, p.A, p.B, p.Q, p.R, p.N, scale_weights);
   const auto qz = ordered_qz(pencil.A, pencil.E, [](const std::complex<Scalar>& z) { return z.real() < 0; });
-  Vector<std::complex<Scalar>, Eigen::Dynamic> lambda(2 * n);
-  for (Eigen::Index i = 0; i < 2 * n;) {
-    const Eigen::Index size = schur_block_size(qz.S, i);
-    lambda(i) = qz_block_eigenvalue(qz.S, qz.T, i, size);
-    if (size == 2) lambda(i + 1) = std::conj(lambda(i));
-    i += size;
-  }
+  const Vector<std::complex<Scalar>, Eigen::Dynamic> lambda = qz_eigenvalues(qz);
   // The pencil's scale: ||A_p|| / (smallest singular value of E_p is of order one after the
   // compression of [I 0; 0 I; 0 0]), so the boundary is measured against ||A_p||.
   const Scalar scale = pencil.A.cwiseAbs().rowwise().sum().maxCoeff() /
@@ -159,11 +153,7 @@ template <typename Scalar>
 void refine_care(const CareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dynamic>& result) {
   using Mat = DynamicMatrix<Scalar>;
   const Mat K = p.gain(result.P);
-  Mat C = p.Q + K.transpose() * p.R * K;
-  if (p.N.size()) {
-    const Mat NK = p.N * K;
-    C -= NK + NK.transpose();
-  }
+  const Mat C = closed_loop_cost_weight(p.Q, p.R, p.N, K);
   const Mat X1 = lyapunov(Mat(p.A - p.B * K), C);
   const Scalar residual1 = p.relative_residual(X1);
   if (!(residual1 < result.relative_residual)) return;

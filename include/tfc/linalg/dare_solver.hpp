@@ -56,11 +56,7 @@ template <typename Scalar>
 bool newton_hewer_step(const DareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dynamic>& result) {
   using Mat = DynamicMatrix<Scalar>;
   const Mat K = p.gain(result.P);
-  Mat C = p.Q + K.transpose() * p.R * K;
-  if (p.N.size()) {
-    const Mat NK = p.N * K;
-    C -= NK + NK.transpose();
-  }
+  const Mat C = closed_loop_cost_weight(p.Q, p.R, p.N, K);
   const Mat X1 = stein(Mat(p.A - p.B * K), C);
   if (!X1.allFinite()) return false;
   Scalar residual1;
@@ -121,13 +117,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
   const Scalar scale_weights = weight_scale(Q, R, N);
   const Pencil<Scalar> pencil = compressed_riccati_pencil<Scalar>(true, A, B, Q, R, N, scale_weights);
   const auto qz = ordered_qz(pencil.A, pencil.E, [](const std::complex<Scalar>& z) { return std::abs(z) < Scalar(1); });
-  Vector<std::complex<Scalar>, Eigen::Dynamic> lambda(2 * n);
-  for (Eigen::Index i = 0; i < 2 * n;) {
-    const Eigen::Index size = schur_block_size(qz.S, i);
-    lambda(i) = qz_block_eigenvalue(qz.S, qz.T, i, size);
-    if (size == 2) lambda(i + 1) = std::conj(lambda(i));
-    i += size;
-  }
+  const Vector<std::complex<Scalar>, Eigen::Dynamic> lambda = qz_eigenvalues(qz);
   // On the unit circle the distance ||z| - 1| is already relative.
   require_stable_split(lambda, qz.selected, true, Scalar(options.imaginary_axis_tolerance) * Scalar(2 * n), A, B);
 

@@ -111,34 +111,13 @@ bool swap_qz_blocks(Mat& S, Mat& T, Mat& Q, Mat& Z, Eigen::Index j, Eigen::Index
   return true;
 }
 
-/// Moves the selected blocks of (S, T) to the leading positions, in order (the loop of
-/// LAPACK's dtgsen over dtgexc). Returns the number selected; throws RiccatiError if a
-/// swap is refused.
+/// reorder_blocks (tfc/linalg/ordered_schur.hpp) for a QZ form A = Q S Z^T, B = Q T Z^T.
 template <typename Mat, typename Predicate>
 int reorder_qz(Mat& S, Mat& T, Mat& Q, Mat& Z, Predicate select) {
-  using Scalar = typename Mat::Scalar;
-  const Eigen::Index n = S.rows();
-  Eigen::Index next = 0;
-  for (Eigen::Index i = 0; i < n;) {
-    const Eigen::Index size = schur_block_size(S, i);
-    const std::complex<Scalar> lambda = qz_block_eigenvalue(S, T, i, size);
-    if (!select(lambda)) {
-      i += size;
-      continue;
-    }
-    Eigen::Index here = i;
-    while (here > next) {
-      const Eigen::Index before = (here - 2 >= next && S(here - 1, here - 2) != Scalar(0)) ? 2 : 1;
-      if (!swap_qz_blocks(S, T, Q, Z, here - before, before, size))
-        throw RiccatiError(ErrorCode::solver_failure,
-                           concat("ordered QZ form: the eigenvalue ", lambda.real(), " + ", lambda.imag(),
-                                  "i is too close to a neighbour to be swapped stably"));
-      here -= before;
-    }
-    next += size;
-    i += size;
-  }
-  return static_cast<int>(next);
+  return reorder_blocks(
+      S, [&](Eigen::Index i, Eigen::Index size) { return qz_block_eigenvalue(S, T, i, size); },
+      [&](Eigen::Index j, Eigen::Index p, Eigen::Index q) { return swap_qz_blocks(S, T, Q, Z, j, p, q); }, select,
+      "ordered QZ form");
 }
 
 }  // namespace detail

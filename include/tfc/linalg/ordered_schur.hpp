@@ -98,18 +98,19 @@ bool swap_schur_blocks(Mat& T, Mat& U, Eigen::Index j, Eigen::Index p, Eigen::In
   return true;
 }
 
-/// Moves the selected blocks of a quasi-triangular T to its leading positions, in order,
-/// by adjacent swaps (the loop of LAPACK's dtrsen over dtrexc). Returns how many
-/// eigenvalues were selected; throws RiccatiError if a swap is refused.
-template <typename Mat, typename Predicate>
-int reorder_schur(Mat& T, Mat& U, Predicate select) {
+/// Moves the selected diagonal blocks of a quasi-triangular form to its leading positions,
+/// in order, by adjacent swaps (the loop of LAPACK's dtrsen / dtgsen over dtrexc /
+/// dtgexc). `T` gives the block structure, `eigenvalue(i, size)` a block's eigenvalue and
+/// `swap(j, p, q)` swaps the blocks at j (size p) and j + p (size q), false if refused.
+/// Returns how many eigenvalues were selected; throws RiccatiError if a swap is refused.
+template <typename Mat, typename Eigenvalue, typename Swap, typename Predicate>
+int reorder_blocks(const Mat& T, Eigenvalue eigenvalue, Swap swap, Predicate select, const char* form) {
   using Scalar = typename Mat::Scalar;
   const Eigen::Index n = T.rows();
   Eigen::Index next = 0;  // first row not yet holding a selected eigenvalue
   for (Eigen::Index i = 0; i < n;) {
     const Eigen::Index size = schur_block_size(T, i);
-    const std::complex<Scalar> lambda =
-        size == 1 ? std::complex<Scalar>(T(i, i)) : block_eigenvalue<Scalar>(T.block(i, i, 2, 2), true);
+    const std::complex<Scalar> lambda = eigenvalue(i, size);
     if (!select(lambda)) {
       i += size;
       continue;
@@ -117,9 +118,9 @@ int reorder_schur(Mat& T, Mat& U, Predicate select) {
     Eigen::Index here = i;  // bubble the block up past the unselected ones before it
     while (here > next) {
       const Eigen::Index before = (here - 2 >= next && T(here - 1, here - 2) != Scalar(0)) ? 2 : 1;
-      if (!swap_schur_blocks(T, U, here - before, before, size))
+      if (!swap(here - before, before, size))
         throw RiccatiError(ErrorCode::solver_failure,
-                           concat("ordered Schur form: the eigenvalue ", lambda.real(), " + ", lambda.imag(),
+                           concat(form, ": the eigenvalue ", lambda.real(), " + ", lambda.imag(),
                                   "i is too close to a neighbour to be swapped stably"));
       here -= before;
     }
@@ -127,6 +128,19 @@ int reorder_schur(Mat& T, Mat& U, Predicate select) {
     i += size;
   }
   return static_cast<int>(next);
+}
+
+/// reorder_blocks for a real Schur form M = U T U^T.
+template <typename Mat, typename Predicate>
+int reorder_schur(Mat& T, Mat& U, Predicate select) {
+  using Scalar = typename Mat::Scalar;
+  return reorder_blocks(
+      T,
+      [&](Eigen::Index i, Eigen::Index size) {
+        return size == 1 ? std::complex<Scalar>(T(i, i)) : block_eigenvalue<Scalar>(T.block(i, i, 2, 2), true);
+      },
+      [&](Eigen::Index j, Eigen::Index p, Eigen::Index q) { return swap_schur_blocks(T, U, j, p, q); }, select,
+      "ordered Schur form");
 }
 
 }  // namespace detail

@@ -14,6 +14,7 @@
 #include "tfc/core/error.hpp"
 #include "tfc/core/state_space.hpp"
 #include "tfc/core/types.hpp"
+#include "tfc/linalg/ordered_qz.hpp"
 
 namespace tfc::detail {
 
@@ -135,6 +136,34 @@ DynamicMatrix<Scalar> solution_from_subspace(const DynamicMatrix<Scalar>& U1, co
   }
   const DynamicMatrix<Scalar> X = lu.solve(U1.bottomRows(n).transpose()).transpose();
   return (X + X.transpose()) / Scalar(2);
+}
+
+/// Q + K^T R K - N K - K^T N^T: the weight of x in the cost of the loop u = -K x, the
+/// constant term of a Newton step's Lyapunov (CARE) or Stein (DARE) equation.
+template <typename Scalar>
+DynamicMatrix<Scalar> closed_loop_cost_weight(const DynamicMatrix<Scalar>& Q, const DynamicMatrix<Scalar>& R,
+                                              const DynamicMatrix<Scalar>& N, const DynamicMatrix<Scalar>& K) {
+  DynamicMatrix<Scalar> C = Q + K.transpose() * R * K;
+  if (N.size()) {
+    const DynamicMatrix<Scalar> NK = N * K;
+    C -= NK + NK.transpose();
+  }
+  return C;
+}
+
+/// The 2n generalised eigenvalues of an ordered QZ form, in its order (a 2 x 2 block's
+/// pair as conjugates).
+template <typename Qz>
+Vector<std::complex<typename Qz::RealMatrix::Scalar>, Eigen::Dynamic> qz_eigenvalues(const Qz& qz) {
+  const Eigen::Index size = qz.S.rows();
+  Vector<std::complex<typename Qz::RealMatrix::Scalar>, Eigen::Dynamic> lambda(size);
+  for (Eigen::Index i = 0; i < size;) {
+    const Eigen::Index block = schur_block_size(qz.S, i);
+    lambda(i) = qz_block_eigenvalue(qz.S, qz.T, i, block);
+    if (block == 2) lambda(i + 1) = std::conj(lambda(i));
+    i += block;
+  }
+  return lambda;
 }
 
 [[noreturn]] inline void throw_inaccurate(const char* equation, double residual, double tolerance) {
