@@ -1,16 +1,12 @@
-// The Riccati stack (CARE and DARE solvers, ordered Schur form, Lyapunov solver, PBH and rank
-// tests), compiled once for tfc's own tests, programs and benchmarks: they are built with
-// TFC_PRECOMPILED_RICCATI and link this unit (CMake target tfc_riccati) instead of
-// instantiating the stack in every translation unit.
+// Part of the Riccati stack compiled once for tfc's own tests, programs and benchmarks
+// (CMake target tfc_riccati, three units that compile in parallel): they are built with
+// TFC_PRECOMPILED_RICCATI and link these units instead of instantiating the stack in every
+// translation unit (include/tfc/linalg/care.hpp, docs/development.md).
+// This unit: the CARE solver, the PBH and rank tests.
 #define TFC_INSTANTIATE_RICCATI
 #include <tfc/linalg/care_solver.hpp>
-#include <tfc/linalg/dare_solver.hpp>
 
 template tfc::RiccatiResult<double, Eigen::Dynamic> tfc::detail::care_solve<double>(
-    const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
-    const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
-    const tfc::detail::DynamicMatrix<double>&, const tfc::RiccatiOptions&);
-template tfc::RiccatiResult<double, Eigen::Dynamic> tfc::detail::dare_solve<double>(
     const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
     const tfc::detail::DynamicMatrix<double>&, const tfc::detail::DynamicMatrix<double>&,
     const tfc::detail::DynamicMatrix<double>&, const tfc::RiccatiOptions&);

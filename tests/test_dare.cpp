@@ -1,7 +1,6 @@
 // The ordered Schur and QZ forms, the DARE and the discrete LQR: closed forms, an
 // independent fixed-point iteration, the continuous limit, the methods of the CARE, and
 // every error path. CAREX and DAREX against SLICOT are in test_riccati_slicot.cpp.
-#include <unsupported/Eigen/MatrixFunctions>
 #include <tfc/models/spring_mass_damper.hpp>
 #include <tfc/tfc.hpp>
 
@@ -25,6 +24,20 @@ Eigen::MatrixXd dare_by_iteration(const Eigen::MatrixXd& A, const Eigen::MatrixX
     P = next;
   }
   return P;
+}
+// e^M by scaling and squaring of a Taylor series: enough for the 3 x 3 zero-order hold
+// below (Eigen's MatrixFunctions would cost this unit a minute of compile time).
+Eigen::Matrix3d exponential(const Eigen::Matrix3d& M) {
+  int squarings = 0;
+  for (double norm = M.cwiseAbs().rowwise().sum().maxCoeff(); norm > 0.5; norm /= 2) ++squarings;
+  const Eigen::Matrix3d X = M / std::ldexp(1.0, squarings);
+  Eigen::Matrix3d E = Eigen::Matrix3d::Identity(), term = Eigen::Matrix3d::Identity();
+  for (int k = 1; k <= 20; ++k) {
+    term = term * X / k;
+    E += term;
+  }
+  for (int i = 0; i < squarings; ++i) E = E * E;
+  return E;
 }
 }  // namespace
 
@@ -134,7 +147,7 @@ TEST_CASE("dlqr_servo: integral action tracks a step, the gain tends to lqr_serv
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
     M.topLeftCorner<2, 2>() = link.A();
     M.topRightCorner<2, 1>() = link.B();
-    const Eigen::Matrix3d E = (M * Ts).exp();
+    const Eigen::Matrix3d E = exponential(M * Ts);
     const Eigen::Matrix2d Ad = E.topLeftCorner<2, 2>();
     const Eigen::Vector2d Bd = E.topRightCorner<2, 1>();
     // The sum over samples approximates the integral over time / Ts.

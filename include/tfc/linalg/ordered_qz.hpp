@@ -142,3 +142,18 @@ auto ordered_qz(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B, 
 }
 
 }  // namespace tfc
+
+// TFC_PRECOMPILED_RICCATI (tfc/linalg/care.hpp): the dynamic-size decompositions and block
+// swaps are compiled once, in src/decompositions.cpp, not in every unit that reorders a form.
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_DECOMPOSITIONS)
+extern template class Eigen::RealSchur<Eigen::MatrixXd>;
+extern template class Eigen::RealQZ<Eigen::MatrixXd>;
+extern template class Eigen::EigenSolver<Eigen::MatrixXd>;
+extern template class Eigen::ComplexEigenSolver<Eigen::MatrixXd>;
+extern template class Eigen::GeneralizedEigenSolver<Eigen::MatrixXd>;
+extern template bool tfc::detail::swap_schur_blocks<Eigen::MatrixXd>(Eigen::MatrixXd&, Eigen::MatrixXd&, Eigen::Index,
+                                                                     Eigen::Index, Eigen::Index);
+extern template bool tfc::detail::swap_qz_blocks<Eigen::MatrixXd>(Eigen::MatrixXd&, Eigen::MatrixXd&, Eigen::MatrixXd&,
+                                                                  Eigen::MatrixXd&, Eigen::Index, Eigen::Index,
+                                                                  Eigen::Index);
+#endif
