@@ -16,7 +16,6 @@
 #include "tfc/core/types.hpp"
 #include "tfc/linalg/care.hpp"
 #include "tfc/linalg/lyapunov.hpp"
-#include "tfc/linalg/ordered_qz.hpp"
 #include "tfc/linalg/ordered_schur.hpp"
 #include "tfc/linalg/riccati_subspace.hpp"
 
@@ -124,28 +123,6 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_by_hamiltonian(const CareProblem<Scal
   return result;
 }
 
-/// Van Dooren's method: the extended pencil compressed to 2n, its QZ form ordered stable
-/// first. R is never inverted, so an ill-conditioned R costs no accuracy here.
-template <typename Scalar>
-RiccatiResult<Scalar, Eigen::Dynamic> care_by_pencil(const CareProblem<Scalar>& p, const RiccatiOptions& options) {
-  using Mat = DynamicMatrix<Scalar>;
-  const Eigen::Index n = p.A.rows();
-  const Scalar scale_weights = weight_scale(p.Q, p.R, p.N);
-  const Pencil<Scalar> pencil = compressed_riccati_pencil<Scalar>(false, p.A, p.B, p.Q, p.R, p.N, scale_weights);
-  const auto qz = ordered_qz(pencil.A, pencil.E, [](const std::complex<Scalar>& z) { return z.real() < 0; });
-  const Vector<std::complex<Scalar>, Eigen::Dynamic> lambda = qz_eigenvalues(qz);
-  // The pencil's scale: ||A_p|| / (smallest singular value of E_p is of order one after the
-  // compression of [I 0; 0 I; 0 0]), so the boundary is measured against ||A_p||.
-  const Scalar scale = pencil.A.cwiseAbs().rowwise().sum().maxCoeff() /
-                       std::max(pencil.E.cwiseAbs().rowwise().sum().maxCoeff(), std::numeric_limits<Scalar>::min());
-  require_stable_split(lambda, qz.selected, false, Scalar(options.imaginary_axis_tolerance) * scale, p.A, p.B);
-  RiccatiResult<Scalar, Eigen::Dynamic> result;
-  result.method = RiccatiMethod::extended_pencil;
-  result.P = scale_weights * solution_from_subspace<Scalar>(Mat(qz.Z.leftCols(n)), p.A, p.B, false);
-  result.closed_loop_poles = lambda.head(n);
-  return result;
-}
-
 /// One Newton-Kleinman step from X: the cost of the closed loop A - B K(X),
 /// (A - BK)^T X1 + X1 (A - BK) + Q + K^T R K - N K - K^T N^T = 0. Kept when it lowers the
 /// residual and keeps A - B K(X1) Hurwitz.
@@ -195,7 +172,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
   const CareProblem<Scalar> problem{A, B, Q, R, N, Eigen::LLT<Mat>(R)};
 
   const auto solve_by = [&](RiccatiMethod method) {
-    auto result = method == RiccatiMethod::extended_pencil ? care_by_pencil(problem, options)
+    auto result = method == RiccatiMethod::extended_pencil ? solve_by_pencil(false, A, B, Q, R, N, Scalar(options.imaginary_axis_tolerance))
                                                            : care_by_hamiltonian(problem, options);
     result.relative_residual = problem.relative_residual(result.P);
     if (options.refine) refine_care(problem, result);

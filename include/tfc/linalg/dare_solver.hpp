@@ -14,7 +14,6 @@
 #include "tfc/core/types.hpp"
 #include "tfc/linalg/dare.hpp"
 #include "tfc/linalg/lyapunov.hpp"
-#include "tfc/linalg/ordered_qz.hpp"
 #include "tfc/linalg/riccati_subspace.hpp"
 
 namespace tfc::detail {
@@ -112,19 +111,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
                      "tfc::dare: the method 'hamiltonian' is for the CARE; the DARE is solved on its pencil");
   const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
   const DareProblem<Scalar> problem{A, B, Q, R, N};
-  const Eigen::Index n = A.rows();
-
-  const Scalar scale_weights = weight_scale(Q, R, N);
-  const Pencil<Scalar> pencil = compressed_riccati_pencil<Scalar>(true, A, B, Q, R, N, scale_weights);
-  const auto qz = ordered_qz(pencil.A, pencil.E, [](const std::complex<Scalar>& z) { return std::abs(z) < Scalar(1); });
-  const Vector<std::complex<Scalar>, Eigen::Dynamic> lambda = qz_eigenvalues(qz);
-  // On the unit circle the distance ||z| - 1| is already relative.
-  require_stable_split(lambda, qz.selected, true, Scalar(options.imaginary_axis_tolerance) * Scalar(2 * n), A, B);
-
-  RiccatiResult<Scalar, Eigen::Dynamic> result;
-  result.method = RiccatiMethod::extended_pencil;
-  result.P = scale_weights * solution_from_subspace<Scalar>(Mat(qz.Z.leftCols(n)), A, B, true);
-  result.closed_loop_poles = lambda.head(n);
+  auto result = solve_by_pencil(true, A, B, Q, R, N, Scalar(options.imaginary_axis_tolerance));
   result.relative_residual = problem.relative_residual(result.P);
   if (options.refine) refine_dare(problem, result);
   if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))

@@ -15,6 +15,7 @@
 #include "tfc/core/state_space.hpp"
 #include "tfc/core/types.hpp"
 #include "tfc/linalg/ordered_qz.hpp"
+#include "tfc/linalg/riccati.hpp"
 
 namespace tfc::detail {
 
@@ -164,6 +165,35 @@ Vector<std::complex<typename Qz::RealMatrix::Scalar>, Eigen::Dynamic> qz_eigenva
     i += block;
   }
   return lambda;
+}
+
+/// Van Dooren's method for the CARE (discrete = false) or the DARE (true): the weights
+/// scaled, the extended pencil compressed, its QZ form ordered stable first (Re s < 0 or
+/// |z| < 1), the verdict on its spectrum, P = U21 U11^-1 scaled back, and the closed-loop
+/// poles. The residual and the refinement are the caller's.
+template <typename Scalar>
+RiccatiResult<Scalar, Eigen::Dynamic> solve_by_pencil(bool discrete, const DynamicMatrix<Scalar>& A,
+                                                      const DynamicMatrix<Scalar>& B, const DynamicMatrix<Scalar>& Q,
+                                                      const DynamicMatrix<Scalar>& R, const DynamicMatrix<Scalar>& N,
+                                                      Scalar imaginary_axis_tolerance) {
+  const Eigen::Index n = A.rows();
+  const Scalar scale_weights = weight_scale(Q, R, N);
+  const Pencil<Scalar> pencil = compressed_riccati_pencil<Scalar>(discrete, A, B, Q, R, N, scale_weights);
+  const auto qz = ordered_qz(pencil.A, pencil.E, [discrete](const std::complex<Scalar>& z) {
+    return discrete ? std::abs(z) < Scalar(1) : z.real() < Scalar(0);
+  });
+  const Vector<std::complex<Scalar>, Eigen::Dynamic> lambda = qz_eigenvalues(qz);
+  // The boundary: on the unit circle the distance ||z| - 1| is already relative (2n times
+  // the tolerance); off the imaginary axis Re s is measured against ||A_p|| / ||E_p||.
+  const auto norm_inf = [](const DynamicMatrix<Scalar>& M) { return M.cwiseAbs().rowwise().sum().maxCoeff(); };
+  const Scalar scale = discrete ? Scalar(2 * n)
+                                : norm_inf(pencil.A) / std::max(norm_inf(pencil.E), std::numeric_limits<Scalar>::min());
+  require_stable_split(lambda, qz.selected, discrete, imaginary_axis_tolerance * scale, A, B);
+  RiccatiResult<Scalar, Eigen::Dynamic> result;
+  result.method = RiccatiMethod::extended_pencil;
+  result.P = scale_weights * solution_from_subspace<Scalar>(DynamicMatrix<Scalar>(qz.Z.leftCols(n)), A, B, discrete);
+  result.closed_loop_poles = lambda.head(n);
+  return result;
 }
 
 [[noreturn]] inline void throw_inaccurate(const char* equation, double residual, double tolerance) {
