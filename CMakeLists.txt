@@ -61,7 +61,7 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
   include(cmake/tfcIo.cmake)
   # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
   # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
-  add_library(tfc_riccati STATIC src/riccati.cpp src/riccati_dare.cpp src/decompositions.cpp)
+  add_library(tfc_riccati STATIC src/riccati.cpp src/riccati_dare.cpp src/riccati_doubling.cpp src/decompositions.cpp)
   target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
   # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).

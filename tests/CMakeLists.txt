@@ -29,6 +29,9 @@ endfunction()
 
 # Core: Riccati solver, state space, LQR, control laws, models; Eigen alone (tfc::tfc).
 tfc_add_test(test_core test_care.cpp test_dare.cpp test_state_space.cpp test_lqr.cpp test_laws.cpp test_models.cpp)
+# The doubling method and the heap-free fixed-size path; its own program, since it counts
+# every malloc.
+tfc_add_test(test_doubling test_doubling.cpp)
 # The Riccati solvers against SLICOT (Debian's libslicot-dev, installed by
 # scripts/install-deps.sh): the CAREX and DAREX collections from BB01AD and BB02AD, with
 # SB02OD as the baseline. Test-only; the library never links SLICOT.

@@ -105,13 +105,17 @@ TEST_CASE("DARE on random systems: agrees with the Riccati iteration, residual a
     const Eigen::MatrixXd B = random_matrix(rng, n, m);
     const Eigen::MatrixXd C = random_matrix(rng, n, n);
     const Eigen::MatrixXd Q = C.transpose() * C, R = Eigen::MatrixXd::Identity(m, m) * 0.3;
-    const auto s = tfc::dare(A, B, Q, R);
-    CHECK(s.relative_residual <= 1e-13);
-    CHECK(s.method == tfc::RiccatiMethod::extended_pencil);
-    CHECK((s.closed_loop_poles.cwiseAbs().array() < 1).all());
+    tfc::DareOptions pencil;
+    pencil.method = tfc::RiccatiMethod::extended_pencil;
     const Eigen::MatrixXd iterated = dare_by_iteration(A, B, Q, R);
-    INFO("trial " << trial << ", closed-loop spectral radius " << s.closed_loop_poles.cwiseAbs().maxCoeff());
-    CHECK((s.P - iterated).norm() <= 1e-9 * s.P.norm());
+    for (const auto& s : {tfc::dare(A, B, Q, R), tfc::dare(A, B, Q, R, pencil)}) {
+      INFO("trial " << trial << ", " << tfc::to_string(s.method) << ", closed-loop spectral radius "
+                    << s.closed_loop_poles.cwiseAbs().maxCoeff());
+      CHECK(s.relative_residual <= 1e-13);
+      CHECK((s.closed_loop_poles.cwiseAbs().array() < 1).all());
+      CHECK((s.P - iterated).norm() <= 1e-9 * s.P.norm());
+    }
+    CHECK(tfc::dare(A, B, Q, R).method == tfc::RiccatiMethod::doubling);  // R = 0.3 I: the fastest method
   }
 }
 
@@ -133,6 +137,7 @@ TEST_CASE("DARE with a cross weight equals the DARE of the folded problem, a sin
   const Eigen::Matrix2d Q1 = Eigen::Vector2d(0, 1).asDiagonal();
   const auto singular = tfc::dare(A1, Eigen::Vector2d(1, 0), Q1, scalar(0));
   CHECK((singular.P - Eigen::Matrix2d::Identity()).norm() <= 1e-12);
+  CHECK(singular.method == tfc::RiccatiMethod::extended_pencil);  // the doubling needs R^-1
 }
 
 TEST_CASE("dlqr_servo: integral action tracks a step, the gain tends to lqr_servo's as Ts -> 0") {
@@ -189,7 +194,7 @@ TEST_CASE("DARE errors: the PBH mode, the unit circle, an indefinite R, the wron
                     ErrorCode::invalid_argument, "sample time must be positive");
 }
 
-TEST_CASE("CARE methods: the pencil agrees with the Hamiltonian, the result names its method, automatic follows R") {
+TEST_CASE("CARE methods: the pencil and the doubling agree with the Hamiltonian, the result names its method, automatic follows R") {
   std::mt19937 rng(17);
   for (int trial = 0; trial < 8; ++trial) {
     const Eigen::Index n = 2 + trial, m = 1 + trial % 2;
@@ -202,7 +207,10 @@ TEST_CASE("CARE methods: the pencil agrees with the Hamiltonian, the result name
     CHECK(h.method == tfc::RiccatiMethod::hamiltonian);
     CHECK(p.method == tfc::RiccatiMethod::extended_pencil);
     CHECK((h.P - p.P).norm() <= 1e-10 * h.P.norm());
-    CHECK(tfc::care(A, B, Q, R).method == tfc::RiccatiMethod::hamiltonian);  // R = I: the faster method
+    const auto automatic = tfc::care(A, B, Q, R);
+    INFO("trial " << trial << ", automatic: " << tfc::to_string(automatic.method));
+    CHECK(automatic.method == tfc::RiccatiMethod::doubling);  // R = I: the fastest method
+    CHECK((automatic.P - h.P).norm() <= 1e-10 * h.P.norm());
   }
   // R with rcond 1e-9: the automatic choice is the pencil, which never forms R^-1.
   const Eigen::Matrix2d A = (Eigen::Matrix2d() << 0, 1, -2, -3).finished();

@@ -7,6 +7,7 @@
 /// unless the project compiles it once (TFC_PRECOMPILED_RICCATI, below).
 
 #include "tfc/linalg/riccati.hpp"
+#include "tfc/linalg/riccati_doubling.hpp"
 
 namespace tfc {
 
@@ -35,7 +36,9 @@ extern template RiccatiResult<double, Eigen::Dynamic> detail::care_solve<double>
 /// semidefinite or not: the verdict comes from the Hamiltonian), R m x m symmetric
 /// positive definite (1 x 1 for one input).
 /// Fixed-size and dynamic Eigen matrices are accepted alike; the result has the sizes of
-/// the arguments, the work is done on dynamic matrices (see detail::care_solve).
+/// the arguments. For fixed sizes up to 16 the doubling runs on stack-stored matrices,
+/// without the heap; where it gives no final answer, and for dynamic sizes,
+/// detail::care_solve works on dynamic matrices (doubling, then the Schur or QZ methods).
 /// Throws InputError for bad arguments (dimension mismatch, non-finite entry, R not
 /// SPD, Q not symmetric) and RiccatiError when (A, B) is not stabilisable (naming the
 /// eigenvalue), when the Hamiltonian has eigenvalues on the imaginary axis, or when
@@ -49,8 +52,10 @@ auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DN>& N_cross, const RiccatiOptions& options = {}) {
   using Scalar = typename DA::Scalar;
   constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
+  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
   detail::require_riccati_shapes(A, B, Q, R);
   detail::require_cross_weight_shape(A, B, N_cross);
+  if (auto solution = detail::riccati_fixed_size<N, M>(false, A, B, Q, R, N_cross, options)) return *solution;
   return detail::sized<N>(detail::care_solve<Scalar>(A, B, Q, R, N_cross, options));
 }
 

@@ -17,6 +17,8 @@
 #include "tfc/linalg/care.hpp"
 #include "tfc/linalg/lyapunov.hpp"
 #include "tfc/linalg/ordered_schur.hpp"
+#include "tfc/linalg/riccati_doubling.hpp"
+#include "tfc/linalg/riccati_problem.hpp"
 #include "tfc/linalg/riccati_subspace.hpp"
 
 namespace tfc {
@@ -59,34 +61,6 @@ Vector<typename MatA::Scalar, MatA::RowsAtCompileTime> symplectic_balance(const 
   }
   return d;
 }
-
-/// The CARE with its cross weight, in the terms every method and check uses.
-template <typename Scalar>
-struct CareProblem {
-  const DynamicMatrix<Scalar>& A;
-  const DynamicMatrix<Scalar>& B;
-  const DynamicMatrix<Scalar>& Q;
-  const DynamicMatrix<Scalar>& R;
-  const DynamicMatrix<Scalar>& N;  ///< empty for none
-  Eigen::LLT<DynamicMatrix<Scalar>> R_chol;
-
-  /// K = R^-1 (B^T X + N^T), the optimal gain of X.
-  DynamicMatrix<Scalar> gain(const DynamicMatrix<Scalar>& X) const {
-    DynamicMatrix<Scalar> BtX_Nt = B.transpose() * X;
-    if (N.size()) BtX_Nt += N.transpose();
-    return R_chol.solve(BtX_Nt);
-  }
-  /// ||A^T X + X A - (X B + N) K + Q||_F / (2 ||A^T X||_F + ||(X B + N) K||_F + ||Q||_F).
-  Scalar relative_residual(const DynamicMatrix<Scalar>& X) const {
-    const DynamicMatrix<Scalar> AtX = A.transpose() * X;
-    DynamicMatrix<Scalar> XB_N = X * B;
-    if (N.size()) XB_N += N;
-    const DynamicMatrix<Scalar> quadratic = XB_N * gain(X);
-    const Scalar denom = Scalar(2) * AtX.norm() + quadratic.norm() + Q.norm();
-    const Scalar res = (AtX + AtX.transpose() - quadratic + Q).norm();
-    return denom > 0 ? res / denom : res;
-  }
-};
 
 /// Laub's method: the 2n x 2n Hamiltonian of A - B R^-1 N^T and Q - N R^-1 N^T (the cross
 /// weight folded in), balanced, its real Schur form ordered stable first.
@@ -162,30 +136,42 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
                                                  const DynamicMatrix<Scalar>& Q_in, const DynamicMatrix<Scalar>& R_in,
                                                  const DynamicMatrix<Scalar>& N, const RiccatiOptions& options) {
   using Mat = DynamicMatrix<Scalar>;
-  require_finite("A", A, "B", B, "Q", Q_in, "R", R_in, "N", N);
-  // Q need only be symmetric: positive semidefiniteness is sufficient for a stabilising
-  // solution, not necessary (an H-infinity problem's Q is indefinite). The verdict comes
-  // from the spectrum and the stable subspace.
-  require_symmetric("Q", Q_in, ErrorCode::invalid_argument, "(it may be indefinite)");
-  require_spd("R", R_in);
+  require_riccati_values(false, A, B, Q_in, R_in, N);
   const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
   const CareProblem<Scalar> problem{A, B, Q, R, N, Eigen::LLT<Mat>(R)};
+  const Scalar axis_tolerance = Scalar(options.imaginary_axis_tolerance);
 
   const auto solve_by = [&](RiccatiMethod method) {
-    auto result = method == RiccatiMethod::extended_pencil ? solve_by_pencil(false, A, B, Q, R, N, Scalar(options.imaginary_axis_tolerance))
-                                                           : care_by_hamiltonian(problem, options);
-    result.relative_residual = problem.relative_residual(result.P);
-    if (options.refine) refine_care(problem, result);
+    RiccatiResult<Scalar, Eigen::Dynamic> result;
+    if (method == RiccatiMethod::doubling) {
+      auto doubled = care_by_doubling(problem, axis_tolerance);
+      if (!doubled) throw_no_convergence("CARE");
+      result = doubled->template result<Eigen::Dynamic>();
+    } else {
+      result = method == RiccatiMethod::extended_pencil ? solve_by_pencil(false, A, B, Q, R, N, axis_tolerance)
+                                                        : care_by_hamiltonian(problem, options);
+      result.relative_residual = problem.relative_residual(result.P);
+    }
+    // The doubling's X is the limit of a converged iteration: a Newton step at rounding
+    // level adds nothing. The subspace methods' X always gets its step.
+    const bool at_rounding = method == RiccatiMethod::doubling &&
+                             result.relative_residual <= riccati_rounding_level<Scalar>(A.rows());
+    if (options.refine && !at_rounding) refine_care(problem, result);
     if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
       throw_inaccurate("CARE", double(result.relative_residual), options.residual_tolerance);
     return result;
   };
   if (options.method != RiccatiMethod::automatic) return solve_by(options.method);
-  // Automatic: the Hamiltonian (the faster) when R is well conditioned; the pencil when it
-  // is not, or when the Hamiltonian's answer is inaccurate (a bad scaling that balancing
-  // cannot mend, CAREX 2.6). A verdict on the spectrum (not stabilisable, eigenvalues on
-  // the axis) is a property of the problem, not of the method: no second try.
+  // Automatic: the doubling (the fastest) and then the Hamiltonian when R is well
+  // conditioned; the pencil when it is not, or when the Hamiltonian's answer is inaccurate
+  // (a bad scaling that balancing cannot mend, CAREX 2.6). The doubling gives no verdict:
+  // where it fails the Schur methods judge. A verdict on the spectrum (not stabilisable,
+  // eigenvalues on the axis) is a property of the problem, not of the method: no retry.
   if (problem.R_chol.rcond() < Scalar(options.pencil_below_rcond)) return solve_by(RiccatiMethod::extended_pencil);
+  try {
+    return solve_by(RiccatiMethod::doubling);
+  } catch (const RiccatiError&) {
+  }
   try {
     return solve_by(RiccatiMethod::hamiltonian);
   } catch (const RiccatiError& e) {

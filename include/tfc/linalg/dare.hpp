@@ -7,6 +7,7 @@
 /// the project compiles it once (TFC_PRECOMPILED_RICCATI, as tfc/linalg/care.hpp).
 
 #include "tfc/linalg/riccati.hpp"
+#include "tfc/linalg/riccati_doubling.hpp"
 
 namespace tfc {
 
@@ -28,7 +29,8 @@ extern template RiccatiResult<double, Eigen::Dynamic> detail::dare_solve<double>
 /// Stabilising solution of the DARE: the P for which A - B K, K = (R + B^T P B)^-1
 /// (B^T P A + N^T), has every eigenvalue inside the unit circle.
 ///
-/// Sizes as tfc::care. Q is symmetric (indefinite allowed), R symmetric positive
+/// Sizes as tfc::care (fixed sizes are solved without the heap where the doubling gives
+/// the answer). Q is symmetric (indefinite allowed), R symmetric positive
 /// semidefinite: a singular R is solved as long as R + B^T P B is positive definite (the
 /// pencil never inverts R). A singular A is fine too. N (n x m) is the cross weight; empty
 /// for none. Throws InputError for bad arguments, RiccatiError when (A, B) is not
@@ -39,8 +41,10 @@ auto dare(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B, const 
           const Eigen::MatrixBase<DR>& R, const Eigen::MatrixBase<DN>& N_cross, const RiccatiOptions& options = {}) {
   using Scalar = typename DA::Scalar;
   constexpr int N = detail::known_size(DA::RowsAtCompileTime, DQ::RowsAtCompileTime);
+  constexpr int M = detail::known_size(DB::ColsAtCompileTime, DR::RowsAtCompileTime);
   detail::require_riccati_shapes(A, B, Q, R);
   detail::require_cross_weight_shape(A, B, N_cross);
+  if (auto solution = detail::riccati_fixed_size<N, M>(true, A, B, Q, R, N_cross, options)) return *solution;
   return detail::sized<N>(detail::dare_solve<Scalar>(A, B, Q, R, N_cross, options));
 }
 

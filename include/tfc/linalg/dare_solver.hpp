@@ -14,41 +14,11 @@
 #include "tfc/core/types.hpp"
 #include "tfc/linalg/dare.hpp"
 #include "tfc/linalg/lyapunov.hpp"
+#include "tfc/linalg/riccati_doubling.hpp"
+#include "tfc/linalg/riccati_problem.hpp"
 #include "tfc/linalg/riccati_subspace.hpp"
 
 namespace tfc::detail {
-
-template <typename Scalar>
-struct DareProblem {
-  const DynamicMatrix<Scalar>& A;
-  const DynamicMatrix<Scalar>& B;
-  const DynamicMatrix<Scalar>& Q;
-  const DynamicMatrix<Scalar>& R;
-  const DynamicMatrix<Scalar>& N;  ///< empty for none
-
-  /// K = (R + B^T X B)^-1 (B^T X A + N^T). R + B^T X B need only be nonsingular (it is
-  /// indefinite in DAREX 1.2 and 1.4); throws if it is numerically singular.
-  DynamicMatrix<Scalar> gain(const DynamicMatrix<Scalar>& X) const {
-    const DynamicMatrix<Scalar> BtX = B.transpose() * X;
-    DynamicMatrix<Scalar> BtXA_Nt = BtX * A;
-    if (N.size()) BtXA_Nt += N.transpose();
-    const Eigen::PartialPivLU<DynamicMatrix<Scalar>> lu(DynamicMatrix<Scalar>(R + BtX * B));
-    if (B.cols() > 0 && !(lu.rcond() > std::numeric_limits<Scalar>::epsilon()))
-      throw RiccatiError(ErrorCode::no_stabilising_solution,
-                         concat("the DARE has no stabilising solution: R + B^T P B is singular (rcond ", lu.rcond(), ")"));
-    return lu.solve(BtXA_Nt);
-  }
-  /// ||A^T X A - X - (A^T X B + N) K + Q||_F over the sum of the four terms' norms.
-  Scalar relative_residual(const DynamicMatrix<Scalar>& X) const {
-    const DynamicMatrix<Scalar> AtXA = A.transpose() * X * A;
-    DynamicMatrix<Scalar> AtXB_N = A.transpose() * X * B;
-    if (N.size()) AtXB_N += N;
-    const DynamicMatrix<Scalar> quadratic = AtXB_N * gain(X);
-    const Scalar denom = AtXA.norm() + X.norm() + quadratic.norm() + Q.norm();
-    const Scalar res = (AtXA - X - quadratic + Q).norm();
-    return denom > 0 ? res / denom : res;
-  }
-};
 
 /// One Newton-Hewer step; false if it was not kept.
 template <typename Scalar>
@@ -103,20 +73,48 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
                                                  const DynamicMatrix<Scalar>& Q_in, const DynamicMatrix<Scalar>& R_in,
                                                  const DynamicMatrix<Scalar>& N, const RiccatiOptions& options) {
   using Mat = DynamicMatrix<Scalar>;
-  require_finite("A", A, "B", B, "Q", Q_in, "R", R_in, "N", N);
-  require_symmetric("Q", Q_in, ErrorCode::invalid_argument, "(it may be indefinite)");
-  require_psd("R", R_in);
+  require_riccati_values(true, A, B, Q_in, R_in, N);
   if (options.method == RiccatiMethod::hamiltonian)
     throw InputError(ErrorCode::invalid_argument,
-                     "tfc::dare: the method 'hamiltonian' is for the CARE; the DARE is solved on its pencil");
+                     "tfc::dare: the method 'hamiltonian' is for the CARE; the DARE is solved by doubling or on its pencil");
   const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
   const DareProblem<Scalar> problem{A, B, Q, R, N};
-  auto result = solve_by_pencil(true, A, B, Q, R, N, Scalar(options.imaginary_axis_tolerance));
-  result.relative_residual = problem.relative_residual(result.P);
-  if (options.refine) refine_dare(problem, result);
-  if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
-    throw_inaccurate("DARE", double(result.relative_residual), options.residual_tolerance);
-  return result;
+  const Scalar axis_tolerance = Scalar(options.imaginary_axis_tolerance);
+
+  const auto solve_by = [&](RiccatiMethod method) {
+    RiccatiResult<Scalar, Eigen::Dynamic> result;
+    if (method == RiccatiMethod::doubling) {
+      const Eigen::LLT<Mat> R_chol(R);
+      if (R_chol.info() != Eigen::Success)
+        throw InputError(ErrorCode::not_positive_definite,
+                         "tfc::dare: the method 'doubling' forms R^-1, and R is singular; use 'extended_pencil'");
+      auto doubled = dare_by_doubling(problem, R_chol, axis_tolerance);
+      if (!doubled) throw_no_convergence("DARE");
+      result = doubled->template result<Eigen::Dynamic>();
+    } else {
+      result = solve_by_pencil(true, A, B, Q, R, N, axis_tolerance);
+      result.relative_residual = problem.relative_residual(result.P);
+    }
+    // The doubling's X is the limit of a converged iteration: a Newton step at rounding
+    // level adds nothing. The subspace methods' X always gets its step.
+    const bool at_rounding = method == RiccatiMethod::doubling &&
+                             result.relative_residual <= riccati_rounding_level<Scalar>(A.rows());
+    if (options.refine && !at_rounding) refine_dare(problem, result);
+    if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
+      throw_inaccurate("DARE", double(result.relative_residual), options.residual_tolerance);
+    return result;
+  };
+  if (options.method != RiccatiMethod::automatic) return solve_by(options.method);
+  // Automatic: the doubling when R is well conditioned, else or where it fails the pencil,
+  // which also gives the verdict on the spectrum.
+  const Eigen::LLT<Mat> R_chol(R);
+  if (R_chol.info() == Eigen::Success && R_chol.rcond() >= Scalar(options.pencil_below_rcond)) {
+    try {
+      return solve_by(RiccatiMethod::doubling);
+    } catch (const RiccatiError&) {
+    }
+  }
+  return solve_by(RiccatiMethod::extended_pencil);
 }
 
 #if defined(__GNUC__) && !defined(__clang__)

@@ -12,9 +12,14 @@ namespace tfc {
 
 /// How the stabilising solution is computed (docs/riccati.md).
 enum class RiccatiMethod {
-  /// The Hamiltonian matrix when R is well conditioned (CARE), else, or when that result
-  /// is refused, the extended pencil. The DARE always uses its pencil.
+  /// Doubling when R is well conditioned; if it gives no stabilising X at rounding level,
+  /// the Hamiltonian (CARE), and the extended pencil when R is ill conditioned or the
+  /// Hamiltonian's result is refused. The DARE goes from doubling to its pencil.
   automatic,
+  /// The structure-preserving doubling algorithm: LU factorisations and products only,
+  /// heap-free for fixed sizes (forms B R^-1 B^T). Gives no verdict on the spectrum: where
+  /// it does not converge, it throws RiccatiError (solver_failure).
+  doubling,
   /// Laub's Schur method on the 2n x 2n Hamiltonian (forms B R^-1 B^T; CARE only).
   hamiltonian,
   /// Van Dooren's extended (2n + m) pencil, compressed to 2n, ordered QZ: no R^-1 formed.
@@ -24,6 +29,7 @@ enum class RiccatiMethod {
 inline const char* to_string(RiccatiMethod method) {
   switch (method) {
     case RiccatiMethod::automatic: return "automatic";
+    case RiccatiMethod::doubling: return "doubling";
     case RiccatiMethod::hamiltonian: return "hamiltonian";
     case RiccatiMethod::extended_pencil: return "extended_pencil";
   }

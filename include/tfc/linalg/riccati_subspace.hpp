@@ -15,6 +15,7 @@
 #include "tfc/core/state_space.hpp"
 #include "tfc/core/types.hpp"
 #include "tfc/linalg/ordered_qz.hpp"
+#include "tfc/linalg/riccati_doubling.hpp"
 #include "tfc/linalg/riccati.hpp"
 
 namespace tfc::detail {
@@ -202,6 +203,14 @@ RiccatiResult<Scalar, Eigen::Dynamic> solve_by_pencil(bool discrete, const Dynam
                             " exceeds the tolerance ", tolerance,
                             " (the problem is ill-conditioned: check for nearly uncontrollable modes or widely "
                             "scaled Q and R)"));
+}
+
+[[noreturn]] inline void throw_no_convergence(const char* equation) {
+  throw RiccatiError(ErrorCode::solver_failure,
+                     concat("the ", equation, " doubling iteration did not reach a stabilising solution in ",
+                            doubling_max_iterations,
+                            " steps (eigenvalues near the stability boundary, or none that stabilises); the "
+                            "method 'automatic' then uses the Schur or QZ methods, which give the verdict"));
 }
 
 }  // namespace tfc::detail
