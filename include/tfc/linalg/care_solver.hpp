@@ -138,7 +138,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
   using Mat = DynamicMatrix<Scalar>;
   require_riccati_values(false, A, B, Q_in, R_in, N);
   const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
-  const CareProblem<Scalar> problem{A, B, Q, R, N, Eigen::LLT<Mat>(R)};
+  const CareProblem<Scalar> problem{{A, B, Q, R, N}, Eigen::LLT<Mat>(R)};
   const Scalar axis_tolerance = Scalar(options.imaginary_axis_tolerance);
 
   const auto solve_by = [&](RiccatiMethod method) {
@@ -152,13 +152,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
                                                         : care_by_hamiltonian(problem, options);
       result.relative_residual = problem.relative_residual(result.P);
     }
-    // The doubling's X is the limit of a converged iteration: a Newton step at rounding
-    // level adds nothing. The subspace methods' X always gets its step.
-    const bool at_rounding = method == RiccatiMethod::doubling &&
-                             result.relative_residual <= riccati_rounding_level<Scalar>(A.rows());
-    if (options.refine && !at_rounding) refine_care(problem, result);
-    if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
-      throw_inaccurate("CARE", double(result.relative_residual), options.residual_tolerance);
+    finish_solution(result, method, options, "CARE", [&](auto& r) { refine_care(problem, r); });
     return result;
   };
   if (options.method != RiccatiMethod::automatic) return solve_by(options.method);

@@ -78,7 +78,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
     throw InputError(ErrorCode::invalid_argument,
                      "tfc::dare: the method 'hamiltonian' is for the CARE; the DARE is solved by doubling or on its pencil");
   const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
-  const DareProblem<Scalar> problem{A, B, Q, R, N};
+  const DareProblem<Scalar> problem{{A, B, Q, R, N}};
   const Scalar axis_tolerance = Scalar(options.imaginary_axis_tolerance);
 
   const auto solve_by = [&](RiccatiMethod method) {
@@ -95,13 +95,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
       result = solve_by_pencil(true, A, B, Q, R, N, axis_tolerance);
       result.relative_residual = problem.relative_residual(result.P);
     }
-    // The doubling's X is the limit of a converged iteration: a Newton step at rounding
-    // level adds nothing. The subspace methods' X always gets its step.
-    const bool at_rounding = method == RiccatiMethod::doubling &&
-                             result.relative_residual <= riccati_rounding_level<Scalar>(A.rows());
-    if (options.refine && !at_rounding) refine_dare(problem, result);
-    if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
-      throw_inaccurate("DARE", double(result.relative_residual), options.residual_tolerance);
+    finish_solution(result, method, options, "DARE", [&](auto& r) { refine_dare(problem, r); });
     return result;
   };
   if (options.method != RiccatiMethod::automatic) return solve_by(options.method);

@@ -252,8 +252,8 @@ std::optional<DoublingSolution<Scalar, bounded_size>> riccati_by_bounded_doublin
   const Eigen::LLT<Mat> R_chol(R);
   if (R_chol.info() != Eigen::Success || !(R_chol.rcond() >= Scalar(options.pencil_below_rcond))) return std::nullopt;
   const Scalar tol = Scalar(options.imaginary_axis_tolerance);
-  const auto solution = discrete ? dare_by_doubling(DareProblem<Scalar, bounded_size>{A, B, Q, R, N}, R_chol, tol)
-                                 : care_by_doubling(CareProblem<Scalar, bounded_size>{A, B, Q, R, N, R_chol}, tol);
+  const auto solution = discrete ? dare_by_doubling(DareProblem<Scalar, bounded_size>{{A, B, Q, R, N}}, R_chol, tol)
+                                 : care_by_doubling(CareProblem<Scalar, bounded_size>{{A, B, Q, R, N}, R_chol}, tol);
   if (!solution || !(solution->relative_residual <= Scalar(options.residual_tolerance)) ||
       (options.refine && solution->relative_residual > riccati_rounding_level<Scalar>(A.rows())))
     return std::nullopt;

@@ -19,9 +19,9 @@ namespace tfc::detail {
 template <typename Scalar, int MaxSize = Eigen::Dynamic>
 using WorkMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, MaxSize, MaxSize>;
 
-/// A^T X + X A - (X B + N) R^-1 (B^T X + N^T) + Q = 0.
+/// The data of either equation: A, B, Q, R and the cross weight N (empty for none).
 template <typename Scalar, int MaxSize = Eigen::Dynamic>
-struct CareProblem {
+struct RiccatiData {
   using StateMatrix = WorkMatrix<Scalar, MaxSize>;
   using InputMatrix = WorkMatrix<Scalar, MaxSize>;
   using WeightMatrix = WorkMatrix<Scalar, MaxSize>;
@@ -29,7 +29,17 @@ struct CareProblem {
   const InputMatrix& B;
   const StateMatrix& Q;
   const WeightMatrix& R;
-  const InputMatrix& N;  ///< empty for none
+  const InputMatrix& N;
+};
+
+/// A^T X + X A - (X B + N) R^-1 (B^T X + N^T) + Q = 0.
+template <typename Scalar, int MaxSize = Eigen::Dynamic>
+struct CareProblem : RiccatiData<Scalar, MaxSize> {
+  using Data = RiccatiData<Scalar, MaxSize>;
+  using typename Data::InputMatrix;
+  using typename Data::StateMatrix;
+  using typename Data::WeightMatrix;
+  using Data::A, Data::B, Data::Q, Data::N;
   Eigen::LLT<WeightMatrix> R_chol;
 
   /// K = R^-1 (B^T X + N^T), the optimal gain of X.
@@ -52,15 +62,12 @@ struct CareProblem {
 
 /// A^T X A - X - (A^T X B + N) (R + B^T X B)^-1 (B^T X A + N^T) + Q = 0.
 template <typename Scalar, int MaxSize = Eigen::Dynamic>
-struct DareProblem {
-  using StateMatrix = WorkMatrix<Scalar, MaxSize>;
-  using InputMatrix = WorkMatrix<Scalar, MaxSize>;
-  using WeightMatrix = WorkMatrix<Scalar, MaxSize>;
-  const StateMatrix& A;
-  const InputMatrix& B;
-  const StateMatrix& Q;
-  const WeightMatrix& R;
-  const InputMatrix& N;  ///< empty for none
+struct DareProblem : RiccatiData<Scalar, MaxSize> {
+  using Data = RiccatiData<Scalar, MaxSize>;
+  using typename Data::InputMatrix;
+  using typename Data::StateMatrix;
+  using typename Data::WeightMatrix;
+  using Data::A, Data::B, Data::Q, Data::R, Data::N;
 
   /// K = (R + B^T X B)^-1 (B^T X A + N^T). R + B^T X B need only be nonsingular (it is
   /// indefinite in DAREX 1.2 and 1.4); throws if it is numerically singular.

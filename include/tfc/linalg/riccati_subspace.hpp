@@ -205,6 +205,19 @@ RiccatiResult<Scalar, Eigen::Dynamic> solve_by_pencil(bool discrete, const Dynam
                             "scaled Q and R)"));
 }
 
+/// The end of every method's X: a Newton step (refine(result)) when options.refine asks
+/// for one, except on a doubling X already at rounding level (the limit of a converged
+/// iteration, where a step adds nothing); then the refusal of an inaccurate X.
+template <typename Scalar, typename Refine>
+void finish_solution(RiccatiResult<Scalar, Eigen::Dynamic>& result, RiccatiMethod method,
+                     const RiccatiOptions& options, const char* equation, Refine&& refine) {
+  const bool at_rounding = method == RiccatiMethod::doubling &&
+                           result.relative_residual <= riccati_rounding_level<Scalar>(result.P.rows());
+  if (options.refine && !at_rounding) refine(result);
+  if (!result.P.allFinite() || !(result.relative_residual <= Scalar(options.residual_tolerance)))
+    throw_inaccurate(equation, double(result.relative_residual), options.residual_tolerance);
+}
+
 [[noreturn]] inline void throw_no_convergence(const char* equation) {
   throw RiccatiError(ErrorCode::solver_failure,
                      concat("the ", equation, " doubling iteration did not reach a stabilising solution in ",
