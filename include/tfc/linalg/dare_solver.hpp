@@ -80,11 +80,11 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
   const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
   const DareProblem<Scalar> problem{{A, B, Q, R, N}};
   const Scalar axis_tolerance = Scalar(options.imaginary_axis_tolerance);
+  const Eigen::LLT<Mat> R_chol(R);  // the doubling's R^-1; R may be singular for the pencil
 
   const auto solve_by = [&](RiccatiMethod method) {
     RiccatiResult<Scalar, Eigen::Dynamic> result;
     if (method == RiccatiMethod::doubling) {
-      const Eigen::LLT<Mat> R_chol(R);
       if (R_chol.info() != Eigen::Success)
         throw InputError(ErrorCode::not_positive_definite,
                          "tfc::dare: the method 'doubling' forms R^-1, and R is singular; use 'extended_pencil'");
@@ -101,7 +101,6 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
   if (options.method != RiccatiMethod::automatic) return solve_by(options.method);
   // Automatic: the doubling when R is well conditioned, else or where it fails the pencil,
   // which also gives the verdict on the spectrum.
-  const Eigen::LLT<Mat> R_chol(R);
   if (R_chol.info() == Eigen::Success && R_chol.rcond() >= Scalar(options.pencil_below_rcond)) {
     try {
       return solve_by(RiccatiMethod::doubling);

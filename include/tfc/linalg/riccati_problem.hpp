@@ -35,25 +35,23 @@ struct RiccatiData {
 /// A^T X + X A - (X B + N) R^-1 (B^T X + N^T) + Q = 0.
 template <typename Scalar, int MaxSize = Eigen::Dynamic>
 struct CareProblem : RiccatiData<Scalar, MaxSize> {
-  using Data = RiccatiData<Scalar, MaxSize>;
-  using typename Data::InputMatrix;
-  using typename Data::StateMatrix;
-  using typename Data::WeightMatrix;
-  using Data::A, Data::B, Data::Q, Data::N;
-  Eigen::LLT<WeightMatrix> R_chol;
+  using Mat = WorkMatrix<Scalar, MaxSize>;
+  using RiccatiData<Scalar, MaxSize>::A, RiccatiData<Scalar, MaxSize>::B, RiccatiData<Scalar, MaxSize>::Q,
+      RiccatiData<Scalar, MaxSize>::N;
+  Eigen::LLT<Mat> R_chol;
 
   /// K = R^-1 (B^T X + N^T), the optimal gain of X.
-  WorkMatrix<Scalar, MaxSize> gain(const StateMatrix& X) const {
-    WorkMatrix<Scalar, MaxSize> BtX_Nt = B.transpose() * X;
+  Mat gain(const Mat& X) const {
+    Mat BtX_Nt = B.transpose() * X;
     if (N.size()) BtX_Nt += N.transpose();
     return R_chol.solve(BtX_Nt);
   }
   /// ||A^T X + X A - (X B + N) K + Q||_F / (2 ||A^T X||_F + ||(X B + N) K||_F + ||Q||_F).
-  Scalar relative_residual(const StateMatrix& X) const {
-    const StateMatrix AtX = A.transpose() * X;
-    InputMatrix XB_N = X * B;
+  Scalar relative_residual(const Mat& X) const {
+    const Mat AtX = A.transpose() * X;
+    Mat XB_N = X * B;
     if (N.size()) XB_N += N;
-    const StateMatrix quadratic = XB_N * gain(X);
+    const Mat quadratic = XB_N * gain(X);
     const Scalar denom = Scalar(2) * AtX.norm() + quadratic.norm() + Q.norm();
     const Scalar res = (AtX + AtX.transpose() - quadratic + Q).norm();
     return denom > 0 ? res / denom : res;
@@ -63,30 +61,28 @@ struct CareProblem : RiccatiData<Scalar, MaxSize> {
 /// A^T X A - X - (A^T X B + N) (R + B^T X B)^-1 (B^T X A + N^T) + Q = 0.
 template <typename Scalar, int MaxSize = Eigen::Dynamic>
 struct DareProblem : RiccatiData<Scalar, MaxSize> {
-  using Data = RiccatiData<Scalar, MaxSize>;
-  using typename Data::InputMatrix;
-  using typename Data::StateMatrix;
-  using typename Data::WeightMatrix;
-  using Data::A, Data::B, Data::Q, Data::R, Data::N;
+  using Mat = WorkMatrix<Scalar, MaxSize>;
+  using RiccatiData<Scalar, MaxSize>::A, RiccatiData<Scalar, MaxSize>::B, RiccatiData<Scalar, MaxSize>::Q,
+      RiccatiData<Scalar, MaxSize>::R, RiccatiData<Scalar, MaxSize>::N;
 
   /// K = (R + B^T X B)^-1 (B^T X A + N^T). R + B^T X B need only be nonsingular (it is
   /// indefinite in DAREX 1.2 and 1.4); throws if it is numerically singular.
-  WorkMatrix<Scalar, MaxSize> gain(const StateMatrix& X) const {
-    const WorkMatrix<Scalar, MaxSize> BtX = B.transpose() * X;
-    WorkMatrix<Scalar, MaxSize> BtXA_Nt = BtX * A;
+  Mat gain(const Mat& X) const {
+    const Mat BtX = B.transpose() * X;
+    Mat BtXA_Nt = BtX * A;
     if (N.size()) BtXA_Nt += N.transpose();
-    const Eigen::PartialPivLU<WeightMatrix> lu(WeightMatrix(R + BtX * B));
+    const Eigen::PartialPivLU<Mat> lu(Mat(R + BtX * B));
     if (B.cols() > 0 && !(lu.rcond() > std::numeric_limits<Scalar>::epsilon()))
       throw RiccatiError(ErrorCode::no_stabilising_solution,
                          concat("the DARE has no stabilising solution: R + B^T P B is singular (rcond ", lu.rcond(), ")"));
     return lu.solve(BtXA_Nt);
   }
   /// ||A^T X A - X - (A^T X B + N) K + Q||_F over the sum of the four terms' norms.
-  Scalar relative_residual(const StateMatrix& X) const {
-    const StateMatrix AtXA = A.transpose() * X * A;
-    InputMatrix AtXB_N = A.transpose() * X * B;
+  Scalar relative_residual(const Mat& X) const {
+    const Mat AtXA = A.transpose() * X * A;
+    Mat AtXB_N = A.transpose() * X * B;
     if (N.size()) AtXB_N += N;
-    const StateMatrix quadratic = AtXB_N * gain(X);
+    const Mat quadratic = AtXB_N * gain(X);
     const Scalar denom = AtXA.norm() + X.norm() + quadratic.norm() + Q.norm();
     const Scalar res = (AtXA - X - quadratic + Q).norm();
     return denom > 0 ? res / denom : res;
