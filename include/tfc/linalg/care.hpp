@@ -2,8 +2,8 @@
 /// \file
 /// Continuous-time algebraic Riccati equation A^T P + P A - P B R^-1 B^T P + Q = 0
 /// (dissertation eq. 3.20): tfc::care. The solver is in tfc/linalg/care_solver.hpp
-/// (Laub's Schur method on the Hamiltonian, or the extended pencil with an ordered QZ;
-/// symplectic balancing; one Newton-Kleinman step), included at the end of this header
+/// (the doubling first, then Laub's Schur method on the Hamiltonian or the extended pencil
+/// with an ordered QZ; symplectic balancing; one Newton-Kleinman step), included at the end of this header
 /// unless the project compiles it once (TFC_PRECOMPILED_RICCATI, below).
 
 #include "tfc/linalg/riccati.hpp"

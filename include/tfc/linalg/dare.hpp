@@ -2,8 +2,8 @@
 /// \file
 /// Discrete-time algebraic Riccati equation
 ///   A^T P A - P - (A^T P B + N) (R + B^T P B)^-1 (B^T P A + N^T) + Q = 0:
-/// tfc::dare. The solver is in tfc/linalg/dare_solver.hpp (the symplectic extended
-/// pencil, ordered QZ, one Newton-Hewer step), included at the end of this header unless
+/// tfc::dare. The solver is in tfc/linalg/dare_solver.hpp (the doubling first, then the
+/// symplectic extended pencil with an ordered QZ; Newton-Hewer steps), included at the end of this header unless
 /// the project compiles it once (TFC_PRECOMPILED_RICCATI, as tfc/linalg/care.hpp).
 
 #include "tfc/linalg/riccati.hpp"

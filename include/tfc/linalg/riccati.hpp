@@ -42,7 +42,8 @@ struct RiccatiOptions {
   double pencil_below_rcond = 1e-6;
   /// Symplectic diagonal scaling of the Hamiltonian (powers of two, exact).
   bool balance = true;
-  /// One Newton step (Kleinman for the CARE, Hewer for the DARE), kept only when it
+  /// A Newton step (Kleinman for the CARE, Hewer steps for the DARE; none on a doubling X
+  /// already at rounding level, 10 n eps), kept only when it
   /// lowers the residual and keeps the closed loop stable.
   bool refine = true;
   /// Eigenvalues with |Re lambda| (CARE) or ||lambda| - 1| (DARE) <= this * ||H|| (the

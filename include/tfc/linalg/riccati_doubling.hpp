@@ -2,8 +2,8 @@
 /// \file
 /// The structure-preserving doubling algorithm (SDA) for the CARE and the DARE: no
 /// eigenvalue problem, only n x n LU factorisations and products, quadratically
-/// convergent, and templated on the sizes, so that a fixed-size design runs without the
-/// heap. Chu, Fan, Lin & Wang 2004 (DARE) and Chu, Fan & Lin 2005 (CARE, after a Cayley
+/// convergent, and templated on the storage bound, so that a fixed-size design runs on
+/// stack-stored matrices, without the heap. Chu, Fan, Lin & Wang 2004 (DARE) and Chu, Fan & Lin 2005 (CARE, after a Cayley
 /// transform). Its answer is only a candidate: it is taken when it converged, its closed
 /// loop is stable and its residual is small; otherwise the Schur and QZ methods decide
 /// (docs/riccati.md).
