@@ -57,11 +57,13 @@ if(TFC_SANITIZE)
   target_link_options(tfc_build_flags INTERFACE -fsanitize=${TFC_SANITIZE})
 endif()
 
+# The Riccati stack's units: tfc_riccati here, tfc::riccati for an installed consumer.
+set(TFC_RICCATI_SOURCES src/riccati.cpp src/riccati_dare.cpp src/riccati_doubling.cpp src/decompositions.cpp)
 if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPLES)
   include(cmake/tfcIo.cmake)
   # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
   # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
-  add_library(tfc_riccati STATIC src/riccati.cpp src/riccati_dare.cpp src/riccati_doubling.cpp src/decompositions.cpp)
+  add_library(tfc_riccati STATIC ${TFC_RICCATI_SOURCES})
   target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
   # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).

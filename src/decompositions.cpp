@@ -1,7 +1,7 @@
-// Part of the Riccati stack compiled once for tfc's own tests, programs and benchmarks
-// (CMake target tfc_riccati, four units that compile in parallel): they are built with
-// TFC_PRECOMPILED_RICCATI and link these units instead of instantiating the stack in every
-// translation unit (include/tfc/linalg/care.hpp, docs/development.md).
+// Part of the Riccati stack compiled once, in four units that compile in parallel: for
+// tfc's own programs (CMake target tfc_riccati) and, installed, for a consumer's
+// (tfc::riccati, cmake/tfcConfig.cmake.in). Units that link it are built with
+// TFC_PRECOMPILED_RICCATI and do not instantiate the stack (include/tfc/linalg/care.hpp).
 // This unit: the dynamic-size Eigen decompositions and the block swaps of the ordered forms.
 #define TFC_INSTANTIATE_DECOMPOSITIONS
 #include <tfc/linalg/ordered_qz.hpp>
@@ -9,8 +9,6 @@
 template class Eigen::RealSchur<Eigen::MatrixXd>;
 template class Eigen::RealQZ<Eigen::MatrixXd>;
 template class Eigen::EigenSolver<Eigen::MatrixXd>;
-template class Eigen::ComplexEigenSolver<Eigen::MatrixXd>;
-template class Eigen::GeneralizedEigenSolver<Eigen::MatrixXd>;
 template bool tfc::detail::swap_schur_blocks<Eigen::MatrixXd>(Eigen::MatrixXd&, Eigen::MatrixXd&, Eigen::Index,
                                                               Eigen::Index, Eigen::Index);
 template bool tfc::detail::swap_qz_blocks<Eigen::MatrixXd>(Eigen::MatrixXd&, Eigen::MatrixXd&, Eigen::MatrixXd&,

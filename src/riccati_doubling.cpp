@@ -1,7 +1,7 @@
-// Part of the Riccati stack compiled once for tfc's own tests, programs and benchmarks
-// (CMake target tfc_riccati, four units that compile in parallel): they are built with
-// TFC_PRECOMPILED_RICCATI and link these units instead of instantiating the stack in every
-// translation unit (include/tfc/linalg/care.hpp, docs/development.md).
+// Part of the Riccati stack compiled once, in four units that compile in parallel: for
+// tfc's own programs (CMake target tfc_riccati) and, installed, for a consumer's
+// (tfc::riccati, cmake/tfcConfig.cmake.in). Units that link it are built with
+// TFC_PRECOMPILED_RICCATI and do not instantiate the stack (include/tfc/linalg/care.hpp).
 // This unit: the fixed-size designs' heap-free doubling, on stack-stored matrices.
 #define TFC_INSTANTIATE_RICCATI
 #include <tfc/linalg/riccati_doubling.hpp>

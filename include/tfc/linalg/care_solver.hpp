@@ -108,11 +108,11 @@ void refine_care(const CareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen::Dyna
   const Mat X1 = lyapunov(Mat(p.A - p.B * K), C);
   const Scalar residual1 = p.relative_residual(X1);
   if (!(residual1 < result.relative_residual)) return;
-  Eigen::ComplexEigenSolver<Mat> poles(Mat(p.A - p.B * p.gain(X1)), false);
-  if (poles.info() != Eigen::Success || !(poles.eigenvalues().real().array() < Scalar(0)).all()) return;
+  Vector<std::complex<Scalar>, Eigen::Dynamic> poles;
+  if (!schur_eigenvalues(Mat(p.A - p.B * p.gain(X1)), poles) || !(poles.real().array() < Scalar(0)).all()) return;
   result.P = X1;
   result.relative_residual = residual1;
-  result.closed_loop_poles = poles.eigenvalues();
+  result.closed_loop_poles = poles;
   result.refined = true;
 }
 

@@ -37,11 +37,11 @@ bool newton_hewer_step(const DareProblem<Scalar>& p, RiccatiResult<Scalar, Eigen
     return false;
   }
   if (!(residual1 < result.relative_residual)) return false;
-  Eigen::ComplexEigenSolver<Mat> poles(Mat(p.A - p.B * K1), false);
-  if (poles.info() != Eigen::Success || !(poles.eigenvalues().cwiseAbs().array() < Scalar(1)).all()) return false;
+  Vector<std::complex<Scalar>, Eigen::Dynamic> poles;
+  if (!schur_eigenvalues(Mat(p.A - p.B * K1), poles) || !(poles.cwiseAbs().array() < Scalar(1)).all()) return false;
   result.P = X1;
   result.relative_residual = residual1;
-  result.closed_loop_poles = poles.eigenvalues();
+  result.closed_loop_poles = poles;
   result.refined = true;
   return true;
 }

@@ -148,9 +148,7 @@ auto ordered_qz(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B, 
 #if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_DECOMPOSITIONS)
 extern template class Eigen::RealSchur<Eigen::MatrixXd>;
 extern template class Eigen::RealQZ<Eigen::MatrixXd>;
-extern template class Eigen::EigenSolver<Eigen::MatrixXd>;
-extern template class Eigen::ComplexEigenSolver<Eigen::MatrixXd>;
-extern template class Eigen::GeneralizedEigenSolver<Eigen::MatrixXd>;
+extern template class Eigen::EigenSolver<Eigen::MatrixXd>;  // the tests check poles with it
 extern template bool tfc::detail::swap_schur_blocks<Eigen::MatrixXd>(Eigen::MatrixXd&, Eigen::MatrixXd&, Eigen::Index,
                                                                      Eigen::Index, Eigen::Index);
 extern template bool tfc::detail::swap_qz_blocks<Eigen::MatrixXd>(Eigen::MatrixXd&, Eigen::MatrixXd&, Eigen::MatrixXd&,

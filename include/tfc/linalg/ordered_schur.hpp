@@ -47,6 +47,27 @@ std::complex<Scalar> block_eigenvalue(const Block& S, bool upper) {
   return {half_trace, (upper ? 1 : -1) * std::sqrt(-disc)};
 }
 
+/// The eigenvalues of M, read off its real Schur form. Eigen::EigenSolver computes the
+/// same form and also compiles the eigenvectors (twice the compile time for nothing here).
+/// False when the Schur iteration does not converge.
+template <typename Mat, typename Vec>
+bool schur_eigenvalues(const Mat& M, Vec& lambda) {
+  using Scalar = typename Mat::Scalar;
+  const Eigen::RealSchur<Mat> schur(M, false);
+  if (schur.info() != Eigen::Success) return false;
+  const Mat& T = schur.matrixT();
+  lambda.resize(M.rows());
+  for (Eigen::Index i = 0; i < M.rows(); i += schur_block_size(T, i)) {
+    if (schur_block_size(T, i) == 1) {
+      lambda(i) = T(i, i);
+    } else {
+      lambda(i) = block_eigenvalue<Scalar>(T.block(i, i, 2, 2), true);
+      lambda(i + 1) = block_eigenvalue<Scalar>(T.block(i, i, 2, 2), false);
+    }
+  }
+  return true;
+}
+
 /// Small dense matrices of the block swaps (at most 4 x 4, 8 x 8): fixed capacity, no heap.
 template <typename Scalar, int Max>
 using SmallMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, 0, Max, Max>;

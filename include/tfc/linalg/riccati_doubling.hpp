@@ -8,7 +8,6 @@
 /// loop is stable and its residual is small; otherwise the Schur and QZ methods decide
 /// (docs/riccati.md).
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -18,6 +17,7 @@
 
 #include "tfc/core/error.hpp"
 #include "tfc/core/types.hpp"
+#include "tfc/linalg/ordered_schur.hpp"
 #include "tfc/linalg/riccati.hpp"
 #include "tfc/linalg/riccati_problem.hpp"
 
@@ -180,9 +180,7 @@ std::optional<DoublingSolution<Scalar, MaxSize>> checked_doubling_solution(const
   DoublingSolution<Scalar, MaxSize> solution;
   solution.P = X;
   const StateMatrix closed_loop = p.A - p.B * p.gain(X);
-  const Eigen::EigenSolver<StateMatrix> eig(closed_loop, false);
-  if (eig.info() != Eigen::Success) return std::nullopt;
-  solution.closed_loop_poles = eig.eigenvalues();
+  if (!schur_eigenvalues(closed_loop, solution.closed_loop_poles)) return std::nullopt;
   for (Eigen::Index i = 0; i < X.rows(); ++i) {
     const auto z = solution.closed_loop_poles(i);
     if (discrete ? !(std::abs(z) < Scalar(1) - boundary) : !(z.real() < -boundary)) return std::nullopt;
@@ -234,7 +232,7 @@ template <typename Scalar>
 using BoundedMatrix = WorkMatrix<Scalar, bounded_size>;
 
 /// The heap-free path of tfc::care and tfc::dare for fixed sizes up to bounded_size: the
-/// value checks, then the doubling, on stack-stored matrices; one instance for every size.
+/// value checks that need no decomposition, then the doubling, on stack-stored matrices; one instance for every size.
 /// The solution is returned only when it is final: R well conditioned, a stabilising X
 /// whose residual is within the tolerance and, when a Newton step is asked for, already at
 /// rounding level. Otherwise nothing, and the dynamic-size solver (doubling, Schur, QZ,
@@ -246,7 +244,12 @@ std::optional<DoublingSolution<Scalar, bounded_size>> riccati_by_bounded_doublin
     const RiccatiOptions& options) {
   using Mat = BoundedMatrix<Scalar>;
   if (options.method != RiccatiMethod::automatic && options.method != RiccatiMethod::doubling) return std::nullopt;
-  require_riccati_values(discrete, A, B, Q_in, R_in, N_in);
+  // The checks that need no decomposition; R's definiteness is the Cholesky factorisation
+  // below (when it fails, the dynamic solver's checks give the error).
+  require_finite("A", A, "B", B, "Q", Q_in, "R", R_in, "N", N_in);
+  require_symmetric("Q", Q_in, ErrorCode::invalid_argument, "(it may be indefinite)");
+  require_symmetric("R", R_in, discrete ? ErrorCode::not_positive_semidefinite : ErrorCode::not_positive_definite,
+                    discrete ? "positive semidefinite" : "positive definite");
   const Mat Q = (Q_in + Q_in.transpose()) / Scalar(2), R = (R_in + R_in.transpose()) / Scalar(2);
   const Mat N = N_in.size() ? N_in : Mat(Mat::Zero(A.rows(), B.cols()));
   const Eigen::LLT<Mat> R_chol(R);
