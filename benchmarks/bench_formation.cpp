@@ -1,14 +1,19 @@
 // Chapter 4: wall time of the 4-vehicle LQR, PID and SMC runs, and of the LQR formation
-// for m = 10 ... 10 000 vehicles; Google Benchmark fits the growth in m (linear expected,
-// through the banded Jacobian).
+// for m = 10 ... 10 000 vehicles, on both engines in the same run (the monolithic CVODE
+// run and the exact engine, tfc/formation/exact_run.hpp), so that their ratio holds on a
+// noisy machine. Google Benchmark fits the growth in m (linear expected on both).
+#include <tfc/formation/exact_run.hpp>
 #include <tfc/io/scenario.hpp>
 
 #include "bench_main.hpp"
 
 namespace {
-tfc::sim::SimulationStats run_once(const tfc::io::Scenario& s) {
+using tfc::sim::Engine;
+
+tfc::sim::SimulationStats run_once(const tfc::io::Scenario& s, Engine engine) {
   tfc::Formation formation(s.as<tfc::io::FormationScenario>().formation);
-  return tfc::sim::simulate(formation, s.simulation).stats;
+  return engine == Engine::exact ? tfc::simulate_exact(formation, s.simulation).stats
+                                 : tfc::sim::simulate(formation, s.simulation).stats;
 }
 
 void count(benchmark::State& state, const tfc::sim::SimulationStats& stats, double t_end) {
@@ -22,29 +27,35 @@ void register_all(tfc::bench::Registry& reg) {
   const auto names = reg.sizes<std::string>(
       {"ch4_formation_lqr", "ch4_formation_pid", "ch4_formation_smc", "ch4_formation_smc_bl",
        "ch4_formation_smc_st"},
-      {"ch4_formation_lqr"});
+      {"ch4_formation_lqr", "ch4_formation_smc"});
   for (const auto& name : names) {
     const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
     const bool smc = name.find("smc") != std::string::npos;
-    reg.add(name, [scenario](benchmark::State& state) {
-      tfc::sim::SimulationStats stats;
-      for (auto _ : state) stats = run_once(scenario);
-      count(state, stats, scenario.simulation.t_end);
-    }, smc ? 3 : 5);
+    const bool affine = name.find("_bl") == std::string::npos && name.find("_st") == std::string::npos;
+    for (const Engine engine : {Engine::monolithic, Engine::exact}) {
+      if (engine == Engine::exact && !affine) continue;  // not linear between events
+      reg.add(name + "/" + to_string(engine), [scenario, engine](benchmark::State& state) {
+        tfc::sim::SimulationStats stats;
+        for (auto _ : state) stats = run_once(scenario, engine);
+        count(state, stats, scenario.simulation.t_end);
+      }, smc && engine == Engine::monolithic ? 3 : 5);
+    }
   }
   const auto vehicles = reg.sizes<int>({10, 100, 1000, 10000}, {10});
-  auto* b = reg.add("ch4_scaling", [](benchmark::State& state) {
-    const auto m = state.range(0);
-    const auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch4_scaling"),
-                                                 {"formation.vehicles=" + std::to_string(m)});
-    tfc::sim::SimulationStats stats;
-    for (auto _ : state) stats = run_once(scenario);
-    count(state, stats, scenario.simulation.t_end);
-    state.counters["s_per_vehicle"] = tfc::bench::per_unit(double(m));
-    state.SetComplexityN(m);
-  }, 3);
-  for (const int m : vehicles) b->Arg(m);
-  if (!reg.smoke) b->Complexity(benchmark::oAuto);
+  for (const Engine engine : {Engine::monolithic, Engine::exact}) {
+    auto* b = reg.add(std::string("ch4_scaling/") + to_string(engine), [engine](benchmark::State& state) {
+      const auto m = state.range(0);
+      const auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch4_scaling"),
+                                                   {"formation.vehicles=" + std::to_string(m)});
+      tfc::sim::SimulationStats stats;
+      for (auto _ : state) stats = run_once(scenario, engine);
+      count(state, stats, scenario.simulation.t_end);
+      state.counters["s_per_vehicle"] = tfc::bench::per_unit(double(m));
+      state.SetComplexityN(m);
+    }, 3);
+    for (const int m : vehicles) b->Arg(m);
+    if (!reg.smoke) b->Complexity(benchmark::oAuto);
+  }
 }
 }  // namespace
 

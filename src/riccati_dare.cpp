@@ -4,6 +4,7 @@
 // TFC_PRECOMPILED_RICCATI and do not instantiate the stack (include/tfc/linalg/care.hpp).
 // This unit: the DARE solver.
 #define TFC_INSTANTIATE_RICCATI
+#define TFC_RICCATI_UNIT_DARE
 #include <tfc/linalg/dare_solver.hpp>
 
 template tfc::RiccatiResult<double, Eigen::Dynamic> tfc::detail::dare_solve<double>(

@@ -4,6 +4,7 @@
 // TFC_PRECOMPILED_RICCATI and do not instantiate the stack (include/tfc/linalg/care.hpp).
 // This unit: the fixed-size designs' heap-free doubling, on stack-stored matrices.
 #define TFC_INSTANTIATE_RICCATI
+#define TFC_RICCATI_UNIT_DOUBLING
 #include <tfc/linalg/riccati_doubling.hpp>
 
 template std::optional<tfc::detail::DoublingSolution<double, tfc::detail::bounded_size>>

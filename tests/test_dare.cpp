@@ -71,10 +71,10 @@ TEST_CASE("ordered QZ form: backward stable, a deflating subspace, infinite eige
     CHECK((qz.Z.transpose() * qz.Z - Eigen::MatrixXd::Identity(n, n)).norm() <= 1e-13);
     for (Eigen::Index i = 0; i < n; ++i)
       for (Eigen::Index j = 0; j < i; ++j) CHECK(qz.T(i, j) == 0);
-    const Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges(A, B);
-    int inside = 0;
-    for (Eigen::Index i = 0; i < n; ++i)
-      inside += ges.betas()(i) != 0 && std::abs(ges.alphas()(i) / ges.betas()(i)) < 1;
+    // Independently: lambda = 1 / mu with mu an eigenvalue of A^-1 B (A is regular), so
+    // |lambda| < 1 where |mu| > 1, and mu = 0 is an infinite lambda.
+    const Eigen::VectorXcd mu = Eigen::EigenSolver<Eigen::MatrixXd>(A.lu().solve(B), false).eigenvalues();
+    const int inside = int((mu.cwiseAbs().array() > 1).count());
     CHECK(qz.selected == inside);
     const Eigen::Index k = qz.selected;
     if (k > 0 && k < n)  // A Z1 and B Z1 lie in the span of Q1

@@ -13,6 +13,9 @@
 ///            states for which output(s, x) == u, where the law can: a bumpless start,
 ///            a step of the reference, a vehicle lost or re-joining;
 ///   void   set_limit(double limit);                 the actuator bound +-limit (> 0)
+///   bool   affine() const;                          output and derivatives affine in s and x
+///            between events (no saturation, no sqrt): a loop of linear plants under it is
+///            then linear between events, and propagated exactly (tfc/sim/affine_flow.hpp)
 /// and its events (ContinuousLaw gives the defaults of a law without any):
 ///   bool   switching() const;                       has a relay whose switches are located
 ///   double switching_function(const LoopSignals& s) const;   zero at the next switch

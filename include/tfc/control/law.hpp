@@ -49,6 +49,7 @@ class Law {
   void set_limit(double limit) {
     std::visit([&](auto& l) { l.set_limit(limit); }, kind_);
   }
+  bool affine() const { return visit([](const auto& l) { return l.affine(); }); }
   bool switching() const { return visit([](const auto& l) { return l.switching(); }); }
   double switching_function(const LoopSignals& s) const {
     return visit([&](const auto& l) { return l.switching_function(s); });

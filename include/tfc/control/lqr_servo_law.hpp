@@ -54,6 +54,7 @@ struct LqrServoLaw : ContinuousLaw {
     x[0] = (state_feedback - u) / Ki;
   }
   void set_limit(double bound) { limit = bound; }
+  bool affine() const { return !(limit > 0); }
 };
 
 }  // namespace tfc

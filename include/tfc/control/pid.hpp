@@ -59,6 +59,7 @@ struct Pid : ContinuousLaw {
       x[1] = e - (u - P * e - I * x[0]) / (D * N);
   }
   void set_limit(double bound) { limit = bound; }
+  bool affine() const { return !(limit > 0); }
 };
 
 }  // namespace tfc

@@ -96,6 +96,7 @@ struct RelaySmc {
     if (filter) x[0] = u, x[1] = 0;
   }
   void set_limit(double bound) { relay.amplitude = bound; }
+  bool affine() const { return true; }  ///< the filter is linear, the relay level constant between switches
 
   bool switching() const { return true; }
   double switching_function(const LoopSignals& s) const { return relay.switching_function(surface(s)); }
@@ -119,6 +120,7 @@ struct BoundaryLayerSmc : ContinuousLaw {
   void sample(const LoopSignals&, double*, double) const {}
   void rebase(double, const LoopSignals&, double*) const {}  // no memory: u is a function of S
   void set_limit(double bound) { amplitude = bound; }
+  bool affine() const { return false; }  ///< the saturation
 };
 
 /// Super-twisting (second-order sliding mode; Levant 1993): u = k1 sqrt|S| sign S + w,
@@ -151,6 +153,7 @@ struct SuperTwistingSmc {
     x[0] = u - k1 * std::sqrt(std::abs(S)) * detail::sign_of(S);
   }
   void set_limit(double bound) { limit = bound; }
+  bool affine() const { return false; }  ///< k1 sqrt|S|
 
   bool switching() const { return true; }
   double switching_function(const LoopSignals& s) const { return relay.switching_function(surface(s)); }

@@ -134,7 +134,7 @@ struct StateSpace {
   }
 };
 
-#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_RICCATI)
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_RICCATI_UNIT_CARE)
 // Compiled once with the CARE solver (TFC_PRECOMPILED_RICCATI, tfc/linalg/care.hpp).
 extern template std::vector<UncontrollableMode<double>> detail::uncontrollable_modes<double>(
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&, bool, double);

@@ -134,27 +134,14 @@ class Formation final : public sim::HybridSystem {
   }
 
   void derivatives(double t, const double* x, double* dx) const override {
-    // Virtual vehicle: second-order Nomoto + LQR servo on waypoint guidance.
-    const auto ref = leader_signals(x);
-    const double delta = saturate(leader_.output(ref, x + 5), c_.leader.rudder_limit);
-    c_.leader.ship.derivatives(x, delta, dx);
-    PlanarKinematics{c_.leader.route.speed}.derivatives(x[0], dx + 3);
-    leader_.derivatives(ref, x + 5, dx + 5);
-    const double setpoint = c_.setpoints->value(t);
-    const double w = c_.disturbance ? c_.disturbance->value(t) : 0.0;
+    leader_derivatives(x, dx);
+    const double setpoint = this->setpoint(t), w = disturbance(t);
     for (int i = 2; i <= c_.vehicles; ++i) {
-      const double* l = x + link_offset(i);
       double* dl = dx + link_offset(i);
-      if (!active_[std::size_t(i)]) {
+      if (active_[std::size_t(i)])
+        link_derivatives(i, setpoint, w, x + link_offset(i), dl);
+      else
         std::fill(dl, dl + link_states, 0.0);
-        continue;
-      }
-      dl[2] = (setpoint - l[2]) / c_.setpoint_time_constant;
-      const auto s = link_signals(l, setpoint);
-      const Law& law = law_[std::size_t(i)];
-      c_.link_dynamics.derivatives(l, law.output(s, l + 3), w, c_.rest_at_setpoint ? l[2] : 0.0, dl);
-      dl[3] = dl[4] = 0;
-      law.derivatives(s, l + 3, dl + 3);
     }
   }
 
@@ -162,11 +149,9 @@ class Formation final : public sim::HybridSystem {
   void roots(double t, const double* x, double* g) const override {
     g[0] = guidance_.acceptance_function(x[3], x[4]);
     if (!link_.law.switching()) return;
-    const double setpoint = c_.setpoints->value(t);
+    const double setpoint = this->setpoint(t);
     for (int i = 2; i <= c_.vehicles; ++i)
-      g[i - 1] = active_[std::size_t(i)] ? law_[std::size_t(i)].switching_function(
-                                                 link_signals(x + link_offset(i), setpoint))
-                                           : 1.0;
+      g[i - 1] = active_[std::size_t(i)] ? link_switching_function(i, setpoint, x + link_offset(i)) : 1.0;
   }
   std::vector<int> root_directions() const override {
     std::vector<int> directions(std::size_t(root_count()), 0);  // a relay's function changes with its state
@@ -178,9 +163,45 @@ class Formation final : public sim::HybridSystem {
     int switches = 0;
     if (link_.law.switching())
       for (int i = 2; i <= c_.vehicles; ++i)
-        if (crossed[i - 1]) switches += law_[std::size_t(i)].on_switch();
+        if (crossed[i - 1]) switches += switch_link(i);
     return switches;
   }
+
+  // The parts, for an engine that runs the virtual vehicle and the links apart
+  // (tfc/formation/partitioned_run.hpp): the links depend on t and their own states only.
+
+  /// The setpoint and the disturbance every link sees at t.
+  double setpoint(double t) const { return c_.setpoints->value(t); }
+  double disturbance(double t) const { return c_.disturbance ? c_.disturbance->value(t) : 0.0; }
+  /// The virtual vehicle's six states' derivatives (second-order Nomoto, LQR servo on
+  /// waypoint guidance).
+  void leader_derivatives(const double* x, double* dx) const {
+    const auto ref = leader_signals(x);
+    const double delta = saturate(leader_.output(ref, x + 5), c_.leader.rudder_limit);
+    c_.leader.ship.derivatives(x, delta, dx);
+    PlanarKinematics{c_.leader.route.speed}.derivatives(x[0], dx + 3);
+    leader_.derivatives(ref, x + 5, dx + 5);
+  }
+  /// The waypoint acceptance root of the virtual vehicle's states, and its event.
+  double waypoint_function(const double* x) const { return guidance_.acceptance_function(x[3], x[4]); }
+  void on_waypoint(double t, const double* x) { guidance_.advance(t, x[3], x[4], x[0]); }
+  /// Vehicle i's link (2..m): the derivatives of its link_states states l, active or not.
+  void link_derivatives(int vehicle, double setpoint, double w, const double* l, double* dl) const {
+    dl[2] = (setpoint - l[2]) / c_.setpoint_time_constant;
+    const auto s = link_signals(l, setpoint);
+    const Law& law = law_[std::size_t(vehicle)];
+    c_.link_dynamics.derivatives(l, law.output(s, l + 3), w, c_.rest_at_setpoint ? l[2] : 0.0, dl);
+    dl[3] = dl[4] = 0;
+    law.derivatives(s, l + 3, dl + 3);
+  }
+  /// Zero where the relay of vehicle i's link switches next (a switching law only).
+  double link_switching_function(int vehicle, double setpoint, const double* l) const {
+    return law_[std::size_t(vehicle)].switching_function(link_signals(l, setpoint));
+  }
+  /// The located switch of vehicle i's relay; returns the switches.
+  int switch_link(int vehicle) { return law_[std::size_t(vehicle)].on_switch(); }
+  /// Where vehicle i's link states start in the state vector.
+  static std::size_t link_offset(int vehicle) { return std::size_t(leader_states + link_states * (vehicle - 2)); }
 
   double next_scheduled(double t) const override {
     double next = c_.setpoints->next_change(t);
@@ -262,7 +283,6 @@ class Formation final : public sim::HybridSystem {
       return from == to ? to : to + wrap_angle(from - to) * std::exp(-(t - t0) / tau);
     }
   };
-  static std::size_t link_offset(int vehicle) { return std::size_t(leader_states + link_states * (vehicle - 2)); }
   double designed_theta(int vehicle) const { return c_.theta[std::size_t(vehicle - 2)]; }
 
   static Law leader_law(const VirtualVehicleConfig& v) {

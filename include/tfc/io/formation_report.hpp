@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "tfc/formation/exact_run.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"
 #include "tfc/io/scenario.hpp"
@@ -114,7 +115,12 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     plot_panels(table, {force, {"disturbance [N]", {{"link1_dist_n", "w"}}}}, scenario.name,
                 out.stage("force.png"));
   };
-  return simulate_and_write(scenario, formation, dir, plot, metrics, draw, {{"vehicles", kind.formation.vehicles}});
+  const auto run = [&] {
+    return scenario.simulation.engine == sim::Engine::exact ? simulate_exact(formation, scenario.simulation)
+                                                            : sim::simulate(formation, scenario.simulation);
+  };
+  return run_and_write(scenario, run, dir, plot, metrics, draw,
+                       {{"vehicles", kind.formation.vehicles}, {"engine", to_string(scenario.simulation.engine)}});
 }
 
 }  // namespace tfc::io

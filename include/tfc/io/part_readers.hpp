@@ -33,6 +33,11 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
     o.solver.jacobian = sim::Jacobian::band;
     o.solver.upper_bandwidth = o.solver.lower_bandwidth = bandwidth;
   }
+  // The exact engine: a formation's links by their exact flow (tfc/formation/exact_run.hpp).
+  if (t.string("engine", "monolithic", {"monolithic", "exact"}) == "exact") {
+    if (bandwidth < 0) t.fail("engine", nullptr, "'exact' is only available for formation scenarios");
+    o.engine = sim::Engine::exact;
+  }
   t.finish();
   return o;
 }

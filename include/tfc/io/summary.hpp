@@ -46,14 +46,15 @@ inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
   if (!json) throw Error(ErrorCode::invalid_argument, "cannot write summary.json in " + out.dir().string());
 }
 
-/// Simulates `system` for the scenario and writes DIR/timeseries.csv, DIR/summary.json
-/// and, if `plot`, the figures `draw(table, out)` stages; every file appears together or
-/// none does. `metrics(result)` gives the kind's metrics, `extra` more top-level fields.
-template <typename ScenarioT, typename Metrics, typename Draw>
-nlohmann::json simulate_and_write(const ScenarioT& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
-                                  bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
+/// Runs the scenario (`run()` returns the sim::SimulationResult) and writes
+/// DIR/timeseries.csv, DIR/summary.json and, if `plot`, the figures `draw(table, out)`
+/// stages; every file appears together or none does. `metrics(result)` gives the kind's
+/// metrics, `extra` more top-level fields.
+template <typename ScenarioT, typename Run, typename Metrics, typename Draw>
+nlohmann::json run_and_write(const ScenarioT& scenario, Run run, const std::filesystem::path& dir, bool plot,
+                             Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
   OutputSet out(dir);  // before the run: a failed run removes an earlier run's output
-  const auto result = sim::simulate(system, scenario.simulation);
+  const auto result = run();
   auto summary = summary_of(scenario, metrics(result), result.stats);
   summary.update(extra);
   write_csv(result.table, out.stage("timeseries.csv"));
@@ -61,6 +62,14 @@ nlohmann::json simulate_and_write(const ScenarioT& scenario, sim::HybridSystem& 
   if (plot) draw(result.table, out);
   out.commit();
   return summary;
+}
+
+/// run_and_write with the monolithic engine on `system`.
+template <typename ScenarioT, typename Metrics, typename Draw>
+nlohmann::json simulate_and_write(const ScenarioT& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
+                                  bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
+  return run_and_write(scenario, [&] { return sim::simulate(system, scenario.simulation); }, dir, plot, metrics, draw,
+                       extra);
 }
 
 }  // namespace tfc::io

@@ -19,11 +19,13 @@ RiccatiResult<Scalar, Eigen::Dynamic> care_solve(const DynamicMatrix<Scalar>& A,
                                                  const DynamicMatrix<Scalar>& N, const RiccatiOptions& options);
 }  // namespace detail
 
-// TFC_PRECOMPILED_RICCATI: the solvers are compiled once, in a unit that defines
-// TFC_INSTANTIATE_RICCATI and instantiates them (tfc's own tests and programs link the
-// CMake target tfc_riccati); every other unit only declares them. Without the macro, as
-// for any user of the header-only library, each unit instantiates them where they are used.
-#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_RICCATI)
+// TFC_PRECOMPILED_RICCATI: the solvers are compiled once, in the units of src/ (CMake
+// target tfc_riccati, installed as tfc::riccati): each defines TFC_INSTANTIATE_RICCATI (it
+// sees the solvers' bodies) and the one piece it instantiates (TFC_RICCATI_UNIT_CARE,
+// _DARE, _DOUBLING); every other unit, and every other piece, is only declared. Without
+// the macro, as for a user of the header-only target alone, each unit instantiates them
+// where they are used.
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_RICCATI_UNIT_CARE)
 extern template RiccatiResult<double, Eigen::Dynamic> detail::care_solve<double>(
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,

@@ -19,7 +19,7 @@ RiccatiResult<Scalar, Eigen::Dynamic> dare_solve(const DynamicMatrix<Scalar>& A,
                                                  const DynamicMatrix<Scalar>& N, const RiccatiOptions& options);
 }  // namespace detail
 
-#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_RICCATI)
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_RICCATI_UNIT_DARE)
 extern template RiccatiResult<double, Eigen::Dynamic> detail::dare_solve<double>(
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,
     const detail::DynamicMatrix<double>&, const detail::DynamicMatrix<double>&,

@@ -281,7 +281,7 @@ std::optional<RiccatiResult<typename DA::Scalar, N>> riccati_fixed_size(
 }
 
 // TFC_PRECOMPILED_RICCATI: compiled once (src/riccati_doubling.cpp), as care_solve.
-#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_INSTANTIATE_RICCATI)
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_RICCATI_UNIT_DOUBLING)
 extern template std::optional<DoublingSolution<double, bounded_size>> riccati_by_bounded_doubling<double>(
     bool, const BoundedMatrix<double>&, const BoundedMatrix<double>&, const BoundedMatrix<double>&,
     const BoundedMatrix<double>&, const BoundedMatrix<double>&, const RiccatiOptions&);

@@ -226,4 +226,12 @@ void finish_solution(RiccatiResult<Scalar, Eigen::Dynamic>& result, RiccatiMetho
                             "method 'automatic' then uses the Schur or QZ methods, which give the verdict"));
 }
 
+// Compiled once with the CARE solver (TFC_PRECOMPILED_RICCATI, tfc/linalg/care.hpp); the
+// DARE's unit shares it.
+#if defined(TFC_PRECOMPILED_RICCATI) && !defined(TFC_RICCATI_UNIT_CARE)
+extern template RiccatiResult<double, Eigen::Dynamic> solve_by_pencil<double>(
+    bool, const DynamicMatrix<double>&, const DynamicMatrix<double>&, const DynamicMatrix<double>&,
+    const DynamicMatrix<double>&, const DynamicMatrix<double>&, double);
+#endif
+
 }  // namespace tfc::detail

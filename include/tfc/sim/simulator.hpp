@@ -17,11 +17,17 @@
 
 namespace tfc::sim {
 
+/// How a system is integrated: as one system on one integrator, or (a formation) by its
+/// parts, the links by their exact flow (tfc/formation/exact_run.hpp).
+enum class Engine { monolithic, exact };
+inline const char* to_string(Engine e) { return e == Engine::exact ? "exact" : "monolithic"; }
+
 struct SimulationOptions {
   double t_start = 0;
   double t_end = 100;
   double output_interval = 0.1;
   CvodeOptions solver;
+  Engine engine = Engine::monolithic;  ///< read by the systems that have another engine
   /// Zeno guard: a run whose events come faster than this many per simulated second
   /// (over any `event_window` consecutive events) is stopped with a SolverError.
   double max_event_rate = 1e6;
@@ -81,95 +87,153 @@ class EventGuard {
 };
 }  // namespace detail
 
-inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& options) {
+namespace detail {
+inline bool close_in_time(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(a)); }
+
+inline void require_span(const SimulationOptions& options) {
   if (!(options.t_end > options.t_start) || !(options.output_interval > 0))
     throw InputError(ErrorCode::invalid_argument, "simulate: need t_end > t_start and output_interval > 0");
-  const auto wall_start = std::chrono::steady_clock::now();
-  const int nroots = system.root_count();
-  CvodeOptions solver_options = options.solver;
-  if (solver_options.root_directions.empty()) solver_options.root_directions = system.root_directions();
-  Cvode solver(
-      system.state_size(),
-      [&system](double t, const double* x, double* dx) { system.derivatives(t, x, dx); }, nroots,
-      [&system](double t, const double* x, double* g) { system.roots(t, x, g); }, solver_options);
-  detail::EventGuard guard(options.max_event_rate, options.event_window);
+}
 
-  std::vector<std::string> names{"t"};
-  for (auto& n : system.output_names()) names.push_back(std::move(n));
+/// The sample times t_start + k interval, the last one t_end.
+inline double output_time(const SimulationOptions& options, long k) {
+  return std::min(options.t_end, options.t_start + double(k) * options.output_interval);
+}
+}  // namespace detail
+
+/// One HybridSystem on its own CVODE integrator, advanced from one synchronisation time to
+/// the next: it stops exactly at scheduled events, locates roots, applies the discrete
+/// updates and restarts the integrator after each. simulate() drives one over the output
+/// grid; a partitioned run (tfc/formation/partitioned_run.hpp) drives one per subsystem.
+class Simulation {
+ public:
+  Simulation(HybridSystem& system, const SimulationOptions& options)
+      : system_(system),
+        options_(options),
+        solver_(system.state_size(),
+                [&system](double t, const double* x, double* dx) { system.derivatives(t, x, dx); },
+                system.root_count(), [&system](double t, const double* x, double* g) { system.roots(t, x, g); },
+                with_directions(options.solver, system)),
+        guard_(options.max_event_rate, options.event_window),
+        t_(options.t_start) {
+    detail::require_span(options);
+    system_.initial_state(solver_.state());
+    solver_.reset(t_);
+  }
+
+  double time() const { return t_; }
+  const double* state() const { return solver_.state(); }
+  double* state() { return solver_.state(); }
+
+  /// Integrates to `target` (<= t_end), through every event before it. A scheduled event at
+  /// `target` itself is applied at the start of the next advance, so that a sample taken
+  /// at `target` is its left limit. Stops early, at the root, when a root lands within
+  /// rounding of `target`.
+  void advance_to(double target) {
+    while (true) {
+      if (pending_ && t_ < target && !detail::close_in_time(t_, target)) apply_scheduled();
+      if (t_ >= target || detail::close_in_time(t_, target)) return;
+      const double scheduled = system_.next_scheduled(t_);
+      const double tstop = std::min(scheduled, options_.t_end);
+      const double tout = std::min(target, tstop);
+      const auto status = solver_.advance(tout, tstop);
+      t_ = solver_.time();
+      if (status == Cvode::Status::root) {
+        ++stats_.root_events;
+        const auto& crossed = solver_.root_info();
+        guard_.check(t_, int(std::find_if(crossed.begin(), crossed.end(), [](int c) { return c != 0; }) - crossed.begin()));
+        stats_.switches += system_.on_roots(t_, solver_.state(), crossed.data());
+        // A root on a scheduled time, within the signals' tolerance: the scheduled event
+        // happens there too, as next_scheduled would look past it from here.
+        if (scheduled <= options_.t_end && same_instant(scheduled, t_)) {
+          stats_.switches += system_.on_scheduled(t_, solver_.state());
+          ++stats_.scheduled_events;
+        }
+        solver_.reset(t_);
+        continue;
+      }
+      const bool at_stop = t_ >= tstop || detail::close_in_time(t_, tstop);
+      if (at_stop && scheduled <= options_.t_end && (t_ >= scheduled || detail::close_in_time(t_, scheduled))) {
+        pending_ = true;
+        if (!(t_ >= target || detail::close_in_time(t_, target))) apply_scheduled();
+      }
+    }
+  }
+
+  /// At the end of a run: a scheduled event left pending at the last sample is applied
+  /// (it counts in the statistics, as every event does).
+  void finish() {
+    if (pending_) apply_scheduled();
+  }
+
+  /// The solver's counters and the events so far (wall time is the caller's).
+  SimulationStats stats() const {
+    SimulationStats s = stats_;
+    s.solver = solver_.stats();
+    return s;
+  }
+
+ private:
+  static CvodeOptions with_directions(CvodeOptions o, const HybridSystem& system) {
+    if (o.root_directions.empty()) o.root_directions = system.root_directions();
+    return o;
+  }
+  void apply_scheduled() {
+    pending_ = false;
+    guard_.check(t_, detail::EventGuard::scheduled);
+    stats_.switches += system_.on_scheduled(t_, solver_.state());
+    ++stats_.scheduled_events;
+    solver_.reset(t_);
+  }
+
+  HybridSystem& system_;
+  SimulationOptions options_;
+  Cvode solver_;
+  detail::EventGuard guard_;
+  double t_;
+  bool pending_ = false;  ///< a scheduled event reached at t_, not yet applied
+  SimulationStats stats_;
+};
+
+/// The output table of a run: its columns ("t", then `names`), refused before the run when
+/// it would pass options.max_output_values.
+inline Recorder output_table(const std::vector<std::string>& names, const SimulationOptions& options) {
+  std::vector<std::string> columns{"t"};
+  columns.insert(columns.end(), names.begin(), names.end());
   const double rows = std::floor((options.t_end - options.t_start) / options.output_interval) + 2;
-  if (rows * double(names.size()) > options.max_output_values)
+  if (rows * double(columns.size()) > options.max_output_values)
     throw InputError(ErrorCode::invalid_argument,
-                     tfc::detail::concat("simulate: the output would hold ", rows, " samples x ", names.size(),
-                                         " columns = ", rows * double(names.size()), " values, past the limit of ",
+                     tfc::detail::concat("simulate: the output would hold ", rows, " samples x ", columns.size(),
+                                         " columns = ", rows * double(columns.size()), " values, past the limit of ",
                                          options.max_output_values, "; sample less often (a larger output interval), "
                                          "simulate a shorter span or fewer vehicles, or raise the limit (max_output_values)"));
-  SimulationResult result{Recorder(names), {}};
-  std::vector<double> row(names.size());
+  return Recorder(columns);
+}
+
+/// Runs `system` from t_start to t_end on one integrator (the monolithic engine), sampling
+/// its outputs every output_interval.
+inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& options) {
+  detail::require_span(options);
+  const auto wall_start = std::chrono::steady_clock::now();
+  SimulationResult result{output_table(system.output_names(), options), {}};
+  Simulation run(system, options);
+  std::vector<double> row(result.table.columns().size());
   const auto record = [&](double t) {
     row[0] = t;
-    system.outputs(t, solver.state(), row.data() + 1);
+    system.outputs(t, run.state(), row.data() + 1);
     result.table.append(row);
     if (options.progress) options.progress(t, options.t_end);
   };
-
-  double t = options.t_start;
-  system.initial_state(solver.state());
-  solver.reset(t);
-  long output_index = 0;
-  const auto output_time = [&](long k) {
-    return std::min(options.t_end, options.t_start + double(k) * options.output_interval);
-  };
-  record(t);
-  ++output_index;
-  const auto close = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(a)); };
-  while (t < options.t_end) {
-    // An event may land on (or within rounding of) a sample time: sample it there.
-    while (output_time(output_index) <= t || close(output_time(output_index), t)) {
-      if (output_time(output_index) > result.table.at(result.table.rows() - 1, 0)) record(t);
-      ++output_index;
-    }
-    const double scheduled = system.next_scheduled(t);
-    const double tstop = std::min(scheduled, options.t_end);
-    const double tout = std::min(output_time(output_index), tstop);
-    const auto status = solver.advance(tout, tstop);
-    t = solver.time();
-    if (status == Cvode::Status::root) {
-      ++result.stats.root_events;
-      const auto& crossed = solver.root_info();
-      guard.check(t, int(std::find_if(crossed.begin(), crossed.end(), [](int c) { return c != 0; }) - crossed.begin()));
-      result.stats.switches += system.on_roots(t, solver.state(), crossed.data());
-      // A root on a scheduled time, within the signals' tolerance: the scheduled event
-      // happens there too, as next_scheduled would look past it from here.
-      if (scheduled <= options.t_end && same_instant(scheduled, t)) {
-        result.stats.switches += system.on_scheduled(t, solver.state());
-        ++result.stats.scheduled_events;
-      }
-      solver.reset(t);
-      continue;
-    }
-    // Reached tout (an output time, the stop time, or both).
-    const bool at_output = close(t, output_time(output_index));
-    const bool at_stop = t >= tstop || close(t, tstop);
-    if (at_stop && scheduled <= options.t_end && (t >= scheduled || close(t, scheduled))) {
-      // Sample the left limit first when an output falls on the event.
-      if (at_output) {
-        record(t);
-        ++output_index;
-      }
-      guard.check(t, detail::EventGuard::scheduled);
-      result.stats.switches += system.on_scheduled(t, solver.state());
-      ++result.stats.scheduled_events;
-      solver.reset(t);
-      continue;
-    }
-    if (at_output) {
-      record(t);
-      ++output_index;
-    }
+  record(run.time());
+  for (long k = 1; run.time() < options.t_end; ++k) {
+    const double t_out = detail::output_time(options, k);
+    if (t_out <= result.table.at(result.table.rows() - 1, 0)) continue;  // a root past it was sampled
+    run.advance_to(t_out);
+    record(run.time());
   }
-  result.stats.solver = solver.stats();
-  result.stats.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  run.finish();
+  result.stats = run.stats();
+  result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
 

@@ -1,0 +1,201 @@
+#pragma once
+/// \file
+/// The exact engine for a tfc::Formation: the virtual vehicle on an integrator of its own
+/// (six states, its own steps and waypoint events), every link propagated by the exact
+/// flow of its affine dynamics (tfc/sim/affine_flow.hpp), its relay switches located on
+/// the closed form. Nothing in a link depends on another link or on the virtual vehicle,
+/// so one switch costs one link a root search, not every link a restart. The vehicles
+/// meet only at the scheduled events (setpoint and disturbance steps, a vehicle lost or
+/// re-joining) and at the samples, where the geometry of eq. 4.1 is assembled.
+/// Same output table and statistics as sim::simulate on the whole formation (the
+/// monolithic engine), to the integration tolerance (tests/test_exact_engine.cpp).
+
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "tfc/formation/formation.hpp"
+#include "tfc/sim/affine_flow.hpp"
+#include "tfc/sim/simulator.hpp"
+
+namespace tfc {
+
+namespace detail {
+
+/// The virtual vehicle of a formation as a system of its own: its six states, the
+/// waypoint root. Its initial state is the formation's.
+class FormationLeader final : public sim::HybridSystem {
+ public:
+  FormationLeader(Formation& f, const double* x0) : f_(f), x0_(x0, x0 + Formation::leader_states) {}
+  std::size_t state_size() const override { return Formation::leader_states; }
+  void initial_state(double* x) override { std::copy(x0_.begin(), x0_.end(), x); }
+  void derivatives(double, const double* x, double* dx) const override { f_.leader_derivatives(x, dx); }
+  int root_count() const override { return 1; }
+  void roots(double, const double* x, double* g) const override { g[0] = f_.waypoint_function(x); }
+  std::vector<int> root_directions() const override { return {WaypointGuidance::acceptance_direction}; }
+  int on_roots(double t, double* x, const int*) override {
+    f_.on_waypoint(t, x);
+    return 0;
+  }
+  std::vector<std::string> output_names() const override { return {}; }
+  void outputs(double, const double*, double*) const override {}
+
+ private:
+  Formation& f_;
+  std::vector<double> x0_;
+};
+
+/// One link as x' = A x + b between events, b from the setpoint, the disturbance and the
+/// relay's level; its switching function g(x) = c x + g0. A, c are read off the link's
+/// own functions, which are affine: column j is (f(s e_j) - f(-s e_j)) / 2s with s = 2^20,
+/// so that the constant term's rounding shrinks by s.
+class AffineLink {
+ public:
+  using Vector = sim::AffineFlow::Vector;
+
+  static sim::AffineFlow::Matrix dynamics(const Formation& f, int vehicle) {
+    sim::AffineFlow::Matrix A(Formation::link_states, Formation::link_states);
+    for (int j = 0; j < Formation::link_states; ++j) {
+      Vector up = Vector::Zero(Formation::link_states), down = up, f_up(up.size()), f_down(up.size());
+      up(j) = probe_scale;
+      down(j) = -probe_scale;
+      f.link_derivatives(vehicle, 0.0, 0.0, up.data(), f_up.data());
+      f.link_derivatives(vehicle, 0.0, 0.0, down.data(), f_down.data());
+      A.col(j) = (f_up - f_down) / (2 * probe_scale);
+    }
+    return A;
+  }
+  /// b at the inputs of the moment (the relay's level included).
+  static Vector constant(const Formation& f, int vehicle, double setpoint, double w) {
+    const Vector zero = Vector::Zero(Formation::link_states);
+    Vector b(Formation::link_states);
+    f.link_derivatives(vehicle, setpoint, w, zero.data(), b.data());
+    return b;
+  }
+  static sim::AffineFlow::RowVector switching_row(const Formation& f, int vehicle) {
+    sim::AffineFlow::RowVector c(Formation::link_states);
+    for (int j = 0; j < Formation::link_states; ++j) {
+      Vector up = Vector::Zero(Formation::link_states), down = up;
+      up(j) = probe_scale;
+      down(j) = -probe_scale;
+      c(j) = (f.link_switching_function(vehicle, 0.0, up.data()) - f.link_switching_function(vehicle, 0.0, down.data())) /
+             (2 * probe_scale);
+    }
+    return c;
+  }
+  static double switching_constant(const Formation& f, int vehicle, double setpoint) {
+    const Vector zero = Vector::Zero(Formation::link_states);
+    return f.link_switching_function(vehicle, setpoint, zero.data());
+  }
+
+ private:
+  static constexpr double probe_scale = 1048576;  // 2^20: exact scaling
+};
+
+}  // namespace detail
+
+/// Runs the formation on the exact engine: the same table and statistics as
+/// sim::simulate(formation, options). Needs links whose law is affine between events
+/// (Law::affine: an LQR servo or PID without a limit, the relay SMC with or without its
+/// filter); throws InputError otherwise, naming the engine to use instead.
+inline sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
+  sim::detail::require_span(options);
+  if (!formation.link_law().affine())
+    throw InputError(ErrorCode::invalid_argument,
+                     "simulate: the engine 'exact' needs links that are linear between events (an LQR servo or PID "
+                     "without a force limit, or the relay SMC); this law is not (boundary layer or super-twisting): "
+                     "use the engine 'monolithic'");
+  const auto wall_start = std::chrono::steady_clock::now();
+  sim::SimulationResult result{sim::output_table(formation.output_names(), options), {}};
+  std::vector<double> x(formation.state_size());
+  formation.initial_state(x.data());
+  detail::FormationLeader leader_system(formation, x.data());
+  sim::Simulation leader(leader_system, options);
+
+  const int m = formation.config().vehicles;
+  const bool relay = formation.link_law().switching();
+  // Every link's law is a copy of one design, so its A (and c) is the same; the flow is
+  // built once.
+  const sim::AffineFlow flow(detail::AffineLink::dynamics(formation, 2), options.output_interval);
+  const sim::AffineFlow::RowVector c = relay ? detail::AffineLink::switching_row(formation, 2)
+                                             : sim::AffineFlow::RowVector::Zero(Formation::link_states);
+  using Vector = sim::AffineFlow::Vector;
+  std::vector<Vector> b(std::size_t(m) + 1);
+  std::vector<double> g0(std::size_t(m) + 1, 0.0);
+  long link_roots = 0, link_switches = 0, scheduled_events = 0;
+  double t = options.t_start;
+  const auto refresh = [&] {  // after a change of the inputs or of a relay: b and g0 anew
+    const double setpoint = formation.setpoint(t), w = formation.disturbance(t);
+    for (int i = 2; i <= m; ++i) {
+      b[std::size_t(i)] = detail::AffineLink::constant(formation, i, setpoint, w);
+      if (relay) g0[std::size_t(i)] = detail::AffineLink::switching_constant(formation, i, setpoint);
+    }
+  };
+  refresh();
+
+  std::vector<double> row(result.table.columns().size());
+  const auto record = [&] {
+    std::copy(leader.state(), leader.state() + Formation::leader_states, x.begin());
+    row[0] = t;
+    formation.outputs(t, x.data(), row.data() + 1);
+    result.table.append(row);
+    if (options.progress) options.progress(t, options.t_end);
+  };
+  // Links from t to `target` (no scheduled event between): each on its own, relays
+  // switching where their closed form crosses.
+  const auto propagate_links = [&](double target) {
+    const double setpoint = formation.setpoint(t);
+    for (int i = 2; i <= m; ++i) {
+      if (!formation.active(i)) continue;
+      double* l = x.data() + Formation::link_offset(i);
+      Vector state = Eigen::Map<const Vector>(l, Formation::link_states);
+      Vector& bi = b[std::size_t(i)];
+      if (!relay) {
+        flow.advance(state, bi, target - t);
+      } else {
+        double now = t;
+        while (now < target) {
+          const auto stop = flow.advance_to_root(state, bi, c, g0[std::size_t(i)], std::max(0.0, target - now));
+          if (!stop.root) break;
+          now += stop.elapsed;
+          ++link_roots;
+          link_switches += formation.switch_link(i);
+          bi = detail::AffineLink::constant(formation, i, setpoint, formation.disturbance(t));
+          g0[std::size_t(i)] = detail::AffineLink::switching_constant(formation, i, setpoint);
+        }
+      }
+      Eigen::Map<Vector>(l, Formation::link_states) = state;
+    }
+  };
+
+  record();
+  long k = 1;
+  while (t < options.t_end) {
+    const double t_out = sim::detail::output_time(options, k);
+    const double scheduled = formation.next_scheduled(t);
+    const double target = std::min(t_out, scheduled);
+    leader.advance_to(target);
+    propagate_links(target);
+    t = target;
+    const bool at_output = sim::detail::close_in_time(t, t_out);
+    if (at_output) {
+      record();  // the left limit, before an event at the same time
+      ++k;
+    }
+    if (scheduled <= options.t_end && sim::detail::close_in_time(t, scheduled)) {
+      std::copy(leader.state(), leader.state() + Formation::leader_states, x.begin());
+      link_switches += formation.on_scheduled(t, x.data());
+      ++scheduled_events;
+      refresh();
+    }
+  }
+  leader.finish();
+  result.stats = leader.stats();
+  result.stats.root_events += link_roots;
+  result.stats.switches += link_switches;
+  result.stats.scheduled_events += scheduled_events;
+  result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace tfc

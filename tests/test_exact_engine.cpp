@@ -1,0 +1,124 @@
+// The exact engine (tfc/formation/exact_run.hpp) against the monolithic one, CVODE on
+// the whole formation: the same table, switch times and counts, and metrics, to the
+// integration tolerance; and its refusals.
+#include <algorithm>
+#include <cmath>
+#include <tfc/formation/exact_run.hpp>
+#include <tfc/io/formation_report.hpp>
+
+#include "test_helpers.hpp"
+
+namespace {
+using tfc::sim::SimulationResult;
+
+struct Both {
+  tfc::io::Scenario scenario;
+  SimulationResult monolithic, exact;
+  nlohmann::json monolithic_metrics, exact_metrics;
+};
+/// The scenario on both engines. The tolerances (CVODE's, for the whole formation on the
+/// monolithic engine and for the virtual vehicle alone on the exact one) are set tight, so
+/// that what differs is the monolithic engine's integration error on the links.
+Both run_both(const std::string& name, std::vector<std::string> overrides, const std::string& tolerance = "1e-10") {
+  overrides.insert(overrides.end(), {"simulation.rtol=" + tolerance, "simulation.atol=" + tolerance});
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name), overrides);
+  const auto& config = scenario.as<tfc::io::FormationScenario>().formation;
+  tfc::Formation a(config), b(config);
+  auto mono = tfc::sim::simulate(a, scenario.simulation);
+  auto exact = tfc::simulate_exact(b, scenario.simulation);
+  const double t_end = scenario.simulation.t_end;
+  auto mm = tfc::io::formation_metrics(a, mono, t_end), em = tfc::io::formation_metrics(b, exact, t_end);
+  return {std::move(scenario), std::move(mono), std::move(exact), std::move(mm), std::move(em)};
+}
+/// max |a - b| over a column of two tables with the same rows.
+double max_difference(const tfc::sim::Recorder& a, const tfc::sim::Recorder& b, const std::string& column) {
+  const auto x = a.column(column), y = b.column(column);
+  REQUIRE(x.size() == y.size());
+  double d = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) d = std::max(d, std::abs(x[i] - y[i]));
+  return d;
+}
+void same_grid(const Both& r) {
+  REQUIRE(r.exact.table.columns() == r.monolithic.table.columns());
+  REQUIRE(r.exact.table.rows() == r.monolithic.table.rows());
+  CHECK(max_difference(r.exact.table, r.monolithic.table, "t") < 1e-9);
+  CHECK(r.exact.stats.scheduled_events == r.monolithic.stats.scheduled_events);
+}
+}  // namespace
+
+TEST_CASE("exact engine: the LQR formation as CVODE gives it at tight tolerances") {
+  const auto r = run_both("ch4_formation_lqr", {});
+  same_grid(r);
+  CHECK(r.exact.stats.switches == 0);
+  for (int j = 1; j <= 3; ++j) {
+    const std::string link = "link" + std::to_string(j);
+    INFO(link);
+    CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_d_m") < 1e-6);
+    CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_speed_m_s") < 1e-6);
+    CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_force_n") < 1e-4);
+  }
+  // The geometry: the virtual vehicle integrated on its own, the followers from eq. 4.1.
+  for (const char* c : {"uv1_x_m", "uv1_y_m", "uv4_x_m", "uv4_y_m", "psi_deg"})
+    CHECK(max_difference(r.exact.table, r.monolithic.table, c) < 1e-6);
+  // The metrics the reproduction reports, to the integration tolerance.
+  for (int j = 0; j < 3; ++j) {
+    const auto& e = r.exact_metrics["links"][j], &m = r.monolithic_metrics["links"][j];
+    CHECK(e["disturbance_error_max_m"].get<double>() == Approx(m["disturbance_error_max_m"].get<double>()).epsilon(1e-4));
+    for (std::size_t k = 0; k < e["setpoint_changes"].size(); ++k) {
+      const auto &ce = e["setpoint_changes"][k], &cm = m["setpoint_changes"][k];
+      CHECK(ce["reached_s"] == cm["reached_s"]);  // on the 0.1 s grid
+      CHECK(ce["overshoot_pct"].get<double>() == Approx(cm["overshoot_pct"].get<double>()).margin(1e-4));
+    }
+  }
+}
+
+TEST_CASE("exact engine: the PID formation as CVODE gives it") {
+  // 3e-6 m, whatever CVODE's tolerance: the monolithic engine's last step before a setpoint
+  // or disturbance step sees the new input at its end (the signals are right-continuous),
+  // so its force jumps by 2e-4 N at the left limit; the exact flow keeps the old input to
+  // the instant (docs/engine.md).
+  const auto r = run_both("ch4_formation_pid", {"simulation.t_end_s=250"});
+  same_grid(r);
+  for (int j = 1; j <= 3; ++j)
+    CHECK(max_difference(r.exact.table, r.monolithic.table, "link" + std::to_string(j) + "_d_m") < 1e-5);
+}
+
+TEST_CASE("exact engine: the relay SMC formation switches as CVODE locates it, at the same times", "[long]") {
+  // 110 s: the first two setpoints and a disturbance pulse. CVODE at rtol 1e-8 (at the
+  // scenario's 1e-5 it is itself 2 cm off after the step at 100 s).
+  const auto r = run_both("ch4_formation_smc", {"simulation.t_end_s=110"}, "1e-8");
+  same_grid(r);
+  const double mono = double(r.monolithic.stats.switches), exact = double(r.exact.stats.switches);
+  INFO("switches: monolithic " << mono << ", exact " << exact);
+  REQUIRE(mono > 10000);
+  CHECK(std::abs(exact - mono) <= 0.01 * mono);
+  for (int j = 1; j <= 3; ++j) {
+    const std::string link = "link" + std::to_string(j);
+    INFO(link);
+    CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_d_m") < 5e-4);
+  }
+  for (int j = 0; j < 3; ++j) {
+    const auto &e = r.exact_metrics["links"][j], &m = r.monolithic_metrics["links"][j];
+    CHECK(e["force_total_variation_n"].get<double>() ==
+          Approx(m["force_total_variation_n"].get<double>()).epsilon(0.01));
+  }
+}
+
+TEST_CASE("exact engine: a vehicle lost and re-joining, as CVODE gives it") {
+  const auto r = run_both("ch4_dropout", {});
+  same_grid(r);
+  for (const auto& c : r.exact.table.columns())
+    if (c.find("_d_m") != std::string::npos || (c.rfind("uv", 0) == 0 && c.find("_m") != std::string::npos)) {
+      INFO(c);
+      CHECK(max_difference(r.exact.table, r.monolithic.table, c) < 1e-5);
+    }
+}
+
+TEST_CASE("exact engine: refused for links that are not linear between events, and outside formations", "[errors]") {
+  auto s = tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_smc_bl"), {"simulation.engine=exact"});
+  tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
+  REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
+                    "engine 'exact' needs links that are linear between events");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("ch3_heading_lqr"), {"simulation.engine=exact"}),
+                    tfc::ErrorCode::scenario, "'exact' is only available for formation scenarios");
+}
