@@ -41,19 +41,36 @@ void register_all(tfc::bench::Registry& reg) {
       }, smc && engine == Engine::monolithic ? 3 : 5);
     }
   }
-  const auto vehicles = reg.sizes<int>({10, 100, 1000, 10000}, {10});
-  for (const Engine engine : {Engine::monolithic, Engine::exact}) {
-    auto* b = reg.add(std::string("ch4_scaling/") + to_string(engine), [engine](benchmark::State& state) {
+  // The chain: monolithic, exact on one thread, exact on the automatic count (all cores
+  // from 512 links on); the SMC chain on the exact engine only (the monolithic run costs
+  // O(m^2): every switch restarts every link).
+  struct Chain {
+    std::string label;
+    Engine engine;
+    int threads;
+    std::string scenario;
+    std::vector<int> sizes;
+  };
+  const std::vector<Chain> chains{
+      {"ch4_scaling/monolithic", Engine::monolithic, 0, "ch4_scaling", reg.sizes<int>({10, 100, 1000, 10000}, {10})},
+      {"ch4_scaling/exact/threads:1", Engine::exact, 1, "ch4_scaling", reg.sizes<int>({10, 100, 1000, 10000}, {10})},
+      {"ch4_scaling/exact", Engine::exact, 0, "ch4_scaling", reg.sizes<int>({10, 100, 1000, 10000}, {10})},
+      {"ch4_scaling_smc/exact/threads:1", Engine::exact, 1, "ch4_scaling_smc", reg.sizes<int>({10, 100, 1000}, {4})},
+      {"ch4_scaling_smc/exact", Engine::exact, 0, "ch4_scaling_smc", reg.sizes<int>({10, 100, 1000}, {4})},
+  };
+  for (const auto& chain : chains) {
+    auto* b = reg.add(chain.label, [chain](benchmark::State& state) {
       const auto m = state.range(0);
-      const auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch4_scaling"),
-                                                   {"formation.vehicles=" + std::to_string(m)});
+      std::vector<std::string> overrides{"formation.vehicles=" + std::to_string(m),
+                                         "simulation.threads=" + std::to_string(chain.threads)};
+      const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(chain.scenario), overrides);
       tfc::sim::SimulationStats stats;
-      for (auto _ : state) stats = run_once(scenario, engine);
+      for (auto _ : state) stats = run_once(scenario, chain.engine);
       count(state, stats, scenario.simulation.t_end);
       state.counters["s_per_vehicle"] = tfc::bench::per_unit(double(m));
       state.SetComplexityN(m);
     }, 3);
-    for (const int m : vehicles) b->Arg(m);
+    for (const int m : chain.sizes) b->Arg(m);
     if (!reg.smoke) b->Complexity(benchmark::oAuto);
   }
 }

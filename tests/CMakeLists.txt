@@ -28,14 +28,24 @@ function(tfc_add_test name)
 endfunction()
 
 # Core: Riccati solver, state space, LQR, control laws, models; Eigen alone (tfc::tfc).
-tfc_add_test(test_core test_care.cpp test_dare.cpp test_state_space.cpp test_lqr.cpp test_laws.cpp test_models.cpp)
+# The sanitizer build (CI budget, docs/development.md) leaves out the Riccati solvers'
+# own tests: pure Eigen numerics, each answer checked for its residual and stability in
+# the Release stage, where a memory error shows as a wrong answer; their designs still
+# run under the sanitizers through every other test.
+set(core_tests test_state_space.cpp test_lqr.cpp test_laws.cpp test_models.cpp)
+if(NOT TFC_SANITIZE)
+  list(PREPEND core_tests test_care.cpp test_dare.cpp)
+endif()
+tfc_add_test(test_core ${core_tests})
 # The doubling method and the heap-free fixed-size path; its own program, since it counts
-# every malloc.
-tfc_add_test(test_doubling test_doubling.cpp)
+# every malloc (not under AddressSanitizer, which owns malloc).
+if(NOT TFC_SANITIZE)
+  tfc_add_test(test_doubling test_doubling.cpp)
+endif()
 # The Riccati solvers against SLICOT (Debian's libslicot-dev, installed by
 # scripts/install-deps.sh): the CAREX and DAREX collections from BB01AD and BB02AD, with
 # SB02OD as the baseline. Test-only; the library never links SLICOT.
-# Not in the sanitizer build (CI budget): the same solver paths run there through test_core.
+# Not in the sanitizer build (CI budget), as test_care and test_dare.
 find_library(TFC_SLICOT_LIBRARY slicot)
 if(TFC_SLICOT_LIBRARY AND NOT TFC_SANITIZE)
   tfc_add_test(test_riccati_slicot test_riccati_slicot.cpp LIBS ${TFC_SLICOT_LIBRARY})

@@ -6,26 +6,16 @@
 
 #include "test_helpers.hpp"
 
-using tfc::sim::AffineFlow;
 using Catch::Matchers::Contains;
+using Flow1 = tfc::sim::AffineFlow<1>;
+using Flow2 = tfc::sim::AffineFlow<2>;
 
 namespace {
-AffineFlow::Matrix matrix(std::initializer_list<std::initializer_list<double>> rows) {
-  AffineFlow::Matrix A(Eigen::Index(rows.size()), Eigen::Index(rows.begin()->size()));
-  Eigen::Index i = 0;
-  for (const auto& r : rows) {
-    Eigen::Index j = 0;
-    for (double v : r) A(i, j++) = v;
-    ++i;
-  }
-  return A;
-}
-AffineFlow::Vector vector(std::initializer_list<double> v) {
-  AffineFlow::Vector x(Eigen::Index(v.size()));
-  Eigen::Index i = 0;
-  for (double e : v) x(i++) = e;
-  return x;
-}
+Flow1::Matrix scalar(double a) { return Flow1::Matrix::Constant(a); }
+Flow1::Vector vector(double a) { return Flow1::Vector::Constant(a); }
+Flow2::Matrix matrix(double a, double b, double c, double d) { return (Flow2::Matrix() << a, b, c, d).finished(); }
+Flow2::Vector vector(double a, double b) { return {a, b}; }
+Flow2::RowVector row(double a, double b) { return {a, b}; }
 constexpr double pi = 3.14159265358979323846;
 
 /// x'' + 2 zeta w x' + w^2 x = F: the state [x, x'] at t from [x0, v0] (underdamped).
@@ -39,10 +29,10 @@ std::pair<double, double> oscillator(double w, double zeta, double F, double x0,
 
 TEST_CASE("affine flow: a scalar decay with a constant input, at any span, to rounding", "[affine]") {
   const double a = -2, b = 3, x0 = 1;
-  const AffineFlow flow(matrix({{a}}), 0.5);
+  const Flow1 flow(scalar(a), 0.5);
   for (double s : {0.5, 0.37, 0.125, 1e-6, 0.0}) {
-    AffineFlow::Vector x = vector({x0});
-    flow.advance(x, vector({b}), s);
+    Flow1::Vector x = vector(x0);
+    flow.advance(x, vector(b), s);
     const double exact = std::exp(a * s) * x0 + std::expm1(a * s) / a * b;
     CHECK(x(0) == Approx(exact).epsilon(1e-14));
   }
@@ -52,18 +42,18 @@ TEST_CASE("affine flow: a stiff damped oscillator under a force, over 700 s of s
   // The links' relay filter: w = 300 rad/s, zeta = 0.9, so ||A|| h = 9000 h is far past
   // the series: the ladder squares down to it.
   const double w = 300, zeta = 0.9, F = 1e4, h = 0.1;
-  const AffineFlow flow(matrix({{0, 1}, {-w * w, -2 * zeta * w}}), h);
-  const AffineFlow::Vector b = vector({0, F});
-  AffineFlow::Vector x = vector({0.2, -5});
+  const Flow2 flow(matrix(0, 1, -w * w, -2 * zeta * w), h);
+  const Flow2::Vector b = vector(0, F);
+  Flow2::Vector x = vector(0.2, -5);
   flow.advance(x, b, 0.0123);
   const auto [x1, v1] = oscillator(w, zeta, F, 0.2, -5, 0.0123);
   CHECK(x(0) == Approx(x1).epsilon(1e-13));
   CHECK(x(1) == Approx(v1).epsilon(1e-12));
   // An undamped oscillator for 7000 steps: the phase error stays at rounding.
   const double w2 = 2 * pi / 10;  // a 10 s period
-  const AffineFlow undamped(matrix({{0, 1}, {-w2 * w2, 0}}), h);
-  AffineFlow::Vector y = vector({1, 0});
-  for (int k = 0; k < 7000; ++k) undamped.advance(y, vector({0, 0}), h);
+  const Flow2 undamped(matrix(0, 1, -w2 * w2, 0), h);
+  Flow2::Vector y = vector(1, 0);
+  for (int k = 0; k < 7000; ++k) undamped.advance(y, vector(0, 0), h);
   CHECK(y(0) == Approx(std::cos(w2 * 700)).margin(1e-11));
   CHECK(y(1) == Approx(-w2 * std::sin(w2 * 700)).margin(1e-11));
 }
@@ -71,17 +61,15 @@ TEST_CASE("affine flow: a stiff damped oscillator under a force, over 700 s of s
 TEST_CASE("affine flow: the first root of c x + g0, to the resolution of the time axis", "[affine]") {
   // x = cos(w t): x = 0.5 at w t = pi / 3.
   const double w = 3;
-  const AffineFlow flow(matrix({{0, 1}, {-w * w, 0}}), 1.0);
-  AffineFlow::Vector x = vector({1, 0});
-  AffineFlow::RowVector c(2);
-  c << 1, 0;
-  const auto stop = flow.advance_to_root(x, vector({0, 0}), c, -0.5, 1.0);
+  const Flow2 flow(matrix(0, 1, -w * w, 0), 1.0);
+  Flow2::Vector x = vector(1, 0);
+  const auto stop = flow.advance_to_root(x, vector(0, 0), row(1, 0), -0.5, 1.0);
   REQUIRE(stop.root);
   CHECK(stop.elapsed == Approx(pi / 3 / w).epsilon(1e-14));
   CHECK(x(0) == Approx(0.5).epsilon(1e-13));  // at the root, to rounding
   // No root within the span: the state is advanced to its end.
-  AffineFlow::Vector y = vector({1, 0});
-  const auto none = flow.advance_to_root(y, vector({0, 0}), c, 2.0, 1.0);
+  Flow2::Vector y = vector(1, 0);
+  const auto none = flow.advance_to_root(y, vector(0, 0), row(1, 0), 2.0, 1.0);
   CHECK_FALSE(none.root);
   CHECK(none.elapsed == Approx(1.0));
   CHECK(y(0) == Approx(std::cos(w)).epsilon(1e-13));
@@ -91,21 +79,18 @@ TEST_CASE("affine flow: a grazing double crossing inside one scan step is found"
   // x = cos(theta), theta = w t - 0.1: g = x - cos(0.05) is negative at both ends of the
   // first scan step (theta from -0.1 to about 0.4) and positive for |theta| < 0.05.
   const double w = 1;
-  const AffineFlow flow(matrix({{0, 1}, {-w * w, 0}}), 4.0);
+  const Flow2 flow(matrix(0, 1, -w * w, 0), 4.0);
   REQUIRE(flow.scan_step() * w > 0.2);  // both crossings lie inside the first step
-  AffineFlow::Vector x = vector({std::cos(-0.1), -w * std::sin(-0.1)});
-  AffineFlow::RowVector c(2);
-  c << 1, 0;
-  const auto stop = flow.advance_to_root(x, vector({0, 0}), c, -std::cos(0.05), 4.0);
+  Flow2::Vector x = vector(std::cos(-0.1), -w * std::sin(-0.1));
+  const auto stop = flow.advance_to_root(x, vector(0, 0), row(1, 0), -std::cos(0.05), 4.0);
   REQUIRE(stop.root);
   CHECK(stop.elapsed == Approx(0.05 / w).epsilon(1e-12));
 }
 
 TEST_CASE("affine flow: bad input is refused with the reason", "[affine][errors]") {
-  CHECK_THROWS_WITH(AffineFlow(AffineFlow::Matrix(2, 3), 1.0), Contains("square"));
-  CHECK_THROWS_WITH(AffineFlow(matrix({{std::nan("")}}), 1.0), Contains("non-finite"));
-  CHECK_THROWS_WITH(AffineFlow(matrix({{1}}), 0.0), Contains("span must be > 0"));
-  const AffineFlow flow(matrix({{-1}}), 1.0);
-  AffineFlow::Vector x = vector({1});
-  CHECK_THROWS_WITH(flow.advance(x, vector({0}), 2.0), Contains("outside [0, 1]"));
+  CHECK_THROWS_WITH(Flow1(scalar(std::nan("")), 1.0), Contains("non-finite"));
+  CHECK_THROWS_WITH(Flow1(scalar(1), 0.0), Contains("span must be > 0"));
+  const Flow1 flow(scalar(-1), 1.0);
+  Flow1::Vector x = vector(1);
+  CHECK_THROWS_WITH(flow.advance(x, vector(0), 2.0), Contains("outside [0, 1]"));
 }

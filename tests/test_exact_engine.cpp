@@ -122,3 +122,35 @@ TEST_CASE("exact engine: refused for links that are not linear between events, a
   REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("ch3_heading_lqr"), {"simulation.engine=exact"}),
                     tfc::ErrorCode::scenario, "'exact' is only available for formation scenarios");
 }
+
+TEST_CASE("exact engine: bit-identical for any thread count") {
+  for (const std::string name : {"ch4_formation_smc", "ch4_scaling"}) {
+    INFO(name);
+    std::vector<tfc::sim::SimulationResult> runs;
+    for (const int threads : {1, 2, 3}) {
+      auto s = tfc::io::read_scenario(tfc::paths::scenario(name),
+                                      {"simulation.t_end_s=60", "formation.vehicles=7",
+                                       "simulation.threads=" + std::to_string(threads)});
+      tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
+      runs.push_back(tfc::simulate_exact(f, s.simulation));
+    }
+    for (std::size_t k = 1; k < runs.size(); ++k) {
+      CHECK(runs[k].stats.switches == runs[0].stats.switches);
+      CHECK(runs[k].stats.root_events == runs[0].stats.root_events);
+      REQUIRE(runs[k].table.rows() == runs[0].table.rows());
+      bool identical = true;
+      for (std::size_t r = 0; r < runs[0].table.rows(); ++r)
+        for (std::size_t c = 0; c < runs[0].table.columns().size(); ++c)
+          identical = identical && runs[k].table.at(r, c) == runs[0].table.at(r, c);
+      CHECK(identical);
+    }
+  }
+}
+
+TEST_CASE("exact engine: a relay switching faster than the event guard stops the run", "[errors]") {
+  auto s = tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_smc"), {"simulation.t_end_s=5"});
+  s.simulation.max_event_rate = 1;
+  s.simulation.event_window = 2;
+  tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
+  REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::solver_failure, "a cascade of events (Zeno)");
+}

@@ -16,6 +16,7 @@
 
 #include "tfc/formation/formation.hpp"
 #include "tfc/sim/affine_flow.hpp"
+#include "tfc/sim/parallel_for.hpp"
 #include "tfc/sim/simulator.hpp"
 
 namespace tfc {
@@ -51,12 +52,13 @@ class FormationLeader final : public sim::HybridSystem {
 /// so that the constant term's rounding shrinks by s.
 class AffineLink {
  public:
-  using Vector = sim::AffineFlow::Vector;
+  using Flow = sim::AffineFlow<Formation::link_states>;
+  using Vector = Flow::Vector;
 
-  static sim::AffineFlow::Matrix dynamics(const Formation& f, int vehicle) {
-    sim::AffineFlow::Matrix A(Formation::link_states, Formation::link_states);
+  static Flow::Matrix dynamics(const Formation& f, int vehicle) {
+    Flow::Matrix A;
     for (int j = 0; j < Formation::link_states; ++j) {
-      Vector up = Vector::Zero(Formation::link_states), down = up, f_up(up.size()), f_down(up.size());
+      Vector up = Vector::Zero(), down = up, f_up, f_down;
       up(j) = probe_scale;
       down(j) = -probe_scale;
       f.link_derivatives(vehicle, 0.0, 0.0, up.data(), f_up.data());
@@ -67,15 +69,15 @@ class AffineLink {
   }
   /// b at the inputs of the moment (the relay's level included).
   static Vector constant(const Formation& f, int vehicle, double setpoint, double w) {
-    const Vector zero = Vector::Zero(Formation::link_states);
-    Vector b(Formation::link_states);
+    const Vector zero = Vector::Zero();
+    Vector b;
     f.link_derivatives(vehicle, setpoint, w, zero.data(), b.data());
     return b;
   }
-  static sim::AffineFlow::RowVector switching_row(const Formation& f, int vehicle) {
-    sim::AffineFlow::RowVector c(Formation::link_states);
+  static Flow::RowVector switching_row(const Formation& f, int vehicle) {
+    Flow::RowVector c;
     for (int j = 0; j < Formation::link_states; ++j) {
-      Vector up = Vector::Zero(Formation::link_states), down = up;
+      Vector up = Vector::Zero(), down = up;
       up(j) = probe_scale;
       down(j) = -probe_scale;
       c(j) = (f.link_switching_function(vehicle, 0.0, up.data()) - f.link_switching_function(vehicle, 0.0, down.data())) /
@@ -84,7 +86,7 @@ class AffineLink {
     return c;
   }
   static double switching_constant(const Formation& f, int vehicle, double setpoint) {
-    const Vector zero = Vector::Zero(Formation::link_states);
+    const Vector zero = Vector::Zero();
     return f.link_switching_function(vehicle, setpoint, zero.data());
   }
 
@@ -95,7 +97,9 @@ class AffineLink {
 }  // namespace detail
 
 /// Runs the formation on the exact engine: the same table and statistics as
-/// sim::simulate(formation, options). Needs links whose law is affine between events
+/// sim::simulate(formation, options). The links run on options.threads threads (0: up to one
+/// per hardware thread, where there are links enough), with bit-identical results for any
+/// count. Needs links whose law is affine between events
 /// (Law::affine: an LQR servo or PID without a limit, the relay SMC with or without its
 /// filter); throws InputError otherwise, naming the engine to use instead.
 inline sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
@@ -116,13 +120,21 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
   const bool relay = formation.link_law().switching();
   // Every link's law is a copy of one design, so its A (and c) is the same; the flow is
   // built once.
-  const sim::AffineFlow flow(detail::AffineLink::dynamics(formation, 2), options.output_interval);
-  const sim::AffineFlow::RowVector c = relay ? detail::AffineLink::switching_row(formation, 2)
-                                             : sim::AffineFlow::RowVector::Zero(Formation::link_states);
-  using Vector = sim::AffineFlow::Vector;
+  using Flow = detail::AffineLink::Flow;
+  using Vector = Flow::Vector;
+  const Flow flow(detail::AffineLink::dynamics(formation, 2), options.output_interval);
+  const Flow::RowVector c = relay ? detail::AffineLink::switching_row(formation, 2) : Flow::RowVector::Zero();
   std::vector<Vector> b(std::size_t(m) + 1);
   std::vector<double> g0(std::size_t(m) + 1, 0.0);
-  long link_roots = 0, link_switches = 0, scheduled_events = 0;
+  long scheduled_events = 0, link_switches = 0;
+  // The links in chunks on the pool; each link counts its own roots and switches.
+  // A wake-up of the pool costs some 100 us at every synchronisation: by default threads
+  // only for relay links, eight or more per thread (a relay link costs 20 us per 0.1 s; a
+  // linear one 0.2 us, which no wake-up pays for: the 10 000-link LQR chain ran in 0.30 s
+  // on one thread, 0.41 s on two); an explicit count is taken as it is.
+  const int automatic = relay ? std::clamp((m - 1) / 8, 1, sim::thread_count(0)) : 1;
+  sim::ParallelFor pool(std::min(options.threads > 0 ? options.threads : automatic, std::max(1, m - 1)));
+  std::vector<long> link_roots(std::size_t(m) + 1, 0), switches_of(std::size_t(m) + 1, 0);
   double t = options.t_start;
   const auto refresh = [&] {  // after a change of the inputs or of a relay: b and g0 anew
     const double setpoint = formation.setpoint(t), w = formation.disturbance(t);
@@ -142,30 +154,43 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
     if (options.progress) options.progress(t, options.t_end);
   };
   // Links from t to `target` (no scheduled event between): each on its own, relays
-  // switching where their closed form crosses.
-  const auto propagate_links = [&](double target) {
-    const double setpoint = formation.setpoint(t);
-    for (int i = 2; i <= m; ++i) {
-      if (!formation.active(i)) continue;
-      double* l = x.data() + Formation::link_offset(i);
-      Vector state = Eigen::Map<const Vector>(l, Formation::link_states);
-      Vector& bi = b[std::size_t(i)];
-      if (!relay) {
-        flow.advance(state, bi, target - t);
-      } else {
-        double now = t;
-        while (now < target) {
-          const auto stop = flow.advance_to_root(state, bi, c, g0[std::size_t(i)], std::max(0.0, target - now));
-          if (!stop.root) break;
-          now += stop.elapsed;
-          ++link_roots;
-          link_switches += formation.switch_link(i);
-          bi = detail::AffineLink::constant(formation, i, setpoint, formation.disturbance(t));
-          g0[std::size_t(i)] = detail::AffineLink::switching_constant(formation, i, setpoint);
-        }
+  // switching where their closed form crosses; a relay switching faster than the event
+  // guard allows (a cascade) stops the run, as on the monolithic engine.
+  const auto propagate_link = [&](int i, double target, double setpoint, double w) {
+    double* l = x.data() + Formation::link_offset(i);
+    Vector state = Eigen::Map<const Vector>(l);
+    Vector& bi = b[std::size_t(i)];
+    if (!relay) {
+      flow.advance(state, bi, target - t);
+    } else {
+      double now = t;
+      const double allowed = std::max(double(options.event_window), options.max_event_rate * (target - t));
+      long roots = 0;
+      while (now < target) {
+        const auto stop = flow.advance_to_root(state, bi, c, g0[std::size_t(i)], std::max(0.0, target - now));
+        if (!stop.root) break;
+        now += stop.elapsed;
+        if (++roots > allowed)
+          throw SolverError(ErrorCode::solver_failure,
+                            detail::concat("simulate: link ", i - 1, " switched ", roots, " times between t = ", t,
+                                           " and ", now, " s, faster than ", options.max_event_rate,
+                                           " per second: a cascade of events (Zeno)"));
+        switches_of[std::size_t(i)] += formation.switch_link(i);
+        bi = detail::AffineLink::constant(formation, i, setpoint, w);
+        g0[std::size_t(i)] = detail::AffineLink::switching_constant(formation, i, setpoint);
       }
-      Eigen::Map<Vector>(l, Formation::link_states) = state;
+      link_roots[std::size_t(i)] += roots;
     }
+    Eigen::Map<Vector>{l} = state;
+  };
+  const auto propagate_links = [&](double target) {
+    const double setpoint = formation.setpoint(t), w = formation.disturbance(t);
+    pool.run(std::size_t(m - 1), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
+        const int i = int(k) + 2;
+        if (formation.active(i)) propagate_link(i, target, setpoint, w);
+      }
+    });
   };
 
   record();
@@ -191,7 +216,10 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
   }
   leader.finish();
   result.stats = leader.stats();
-  result.stats.root_events += link_roots;
+  for (int i = 2; i <= m; ++i) {
+    result.stats.root_events += link_roots[std::size_t(i)];
+    link_switches += switches_of[std::size_t(i)];
+  }
   result.stats.switches += link_switches;
   result.stats.scheduled_events += scheduled_events;
   result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

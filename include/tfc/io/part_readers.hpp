@@ -38,6 +38,7 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
     if (bandwidth < 0) t.fail("engine", nullptr, "'exact' is only available for formation scenarios");
     o.engine = sim::Engine::exact;
   }
+  o.threads = int(t.integer("threads", 0, 0, 1024));
   t.finish();
   return o;
 }

@@ -24,12 +24,16 @@
 
 namespace tfc::sim {
 
+/// N states, fixed at compile time: the steps are N x N products in registers (the
+/// engine's hot loop; a runtime size spends 40 % of it in Eigen's general kernel).
+template <int N>
 class AffineFlow {
+  static_assert(N >= 1 && N <= 16, "AffineFlow: 1 to 16 states");
+
  public:
-  static constexpr int max_states = 8;
-  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_states, max_states>;
-  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_states, 1>;
-  using RowVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, max_states>;
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using RowVector = Eigen::Matrix<double, 1, N>;
 
   /// Where a bounded advance stopped: `elapsed` <= the span asked for; `root` when it
   /// stopped at a root of g (the state is the one just past it).
@@ -38,20 +42,16 @@ class AffineFlow {
     bool root = false;
   };
 
-  /// A: n x n, finite, n <= max_states; `span`: the longest single advance (> 0), e.g.
+  /// A: finite; `span`: the longest single advance (> 0), e.g.
   /// the output interval.
   AffineFlow(const Matrix& A, double span) : A_(A) {
-    if (A.rows() != A.cols() || A.rows() < 1 || A.rows() > max_states)
-      throw InputError(ErrorCode::dimension_mismatch,
-                       tfc::detail::concat("AffineFlow: A must be square with 1..", max_states, " rows, got ", A.rows(), "x",
-                                      A.cols()));
     if (!A.allFinite()) throw InputError(ErrorCode::non_finite, "AffineFlow: A has a non-finite entry");
     if (!(span > 0) || !std::isfinite(span))
       throw InputError(ErrorCode::invalid_argument, tfc::detail::concat("AffineFlow: the span must be > 0, got ", span));
     // The ladder is built for D^-1 A D, balanced by powers of two (Parlett-Reinsch): a
     // filter's w^2 beside its 1 would otherwise call for more squarings, each adding
     // rounding, than its time constants do.
-    const Eigen::VectorXd d = balancing(A);
+    const Vector d = balancing(A);
     const Matrix balanced = d.cwiseInverse().asDiagonal() * A * d.asDiagonal();
     const double norm = balanced.cwiseAbs().colwise().sum().maxCoeff();
     spans_.resize(levels);
@@ -181,9 +181,9 @@ class AffineFlow {
   }
   /// Powers of two d with D^-1 A D balanced: off-diagonal row and column sums within a
   /// factor of about two (Parlett-Reinsch, as LAPACK's dgebal without the permutation).
-  static Eigen::VectorXd balancing(const Matrix& A) {
+  static Vector balancing(const Matrix& A) {
     const Eigen::Index n = A.rows();
-    Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
+    Vector d = Vector::Ones();
     Matrix M = A;
     for (int sweep = 0; sweep < 40; ++sweep) {
       bool changed = false;
@@ -206,9 +206,8 @@ class AffineFlow {
   }
   /// Phi(h) and Gamma(h) of A by their Taylor series (||A h||_1 <= 1/2).
   static void series(const Matrix& A, double h, Matrix& Phi, Matrix& Gamma) {
-    const Eigen::Index n = A.rows();
     const Matrix Ah = A * h;
-    Matrix term = Matrix::Identity(n, n);  // (A h)^j / j!
+    Matrix term = Matrix::Identity();  // (A h)^j / j!
     Phi = term;
     Gamma = term;  // h sum (A h)^j / (j + 1)!
     for (int j = 1; j < series_terms; ++j) {

@@ -28,6 +28,7 @@ struct SimulationOptions {
   double output_interval = 0.1;
   CvodeOptions solver;
   Engine engine = Engine::monolithic;  ///< read by the systems that have another engine
+  int threads = 0;  ///< the exact engine's threads for the links (0: automatic)
   /// Zeno guard: a run whose events come faster than this many per simulated second
   /// (over any `event_window` consecutive events) is stopped with a SolverError.
   double max_event_rate = 1e6;
