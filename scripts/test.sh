@@ -3,7 +3,8 @@
 # run them with `ctest --test-dir build -L benchmark`, their smoke run with `-L smoke`).
 # Prints one line per stage with its wall time.
 # Environment: BUILD_DIR (default build); TFC_SANITIZE (e.g. address,undefined) builds
-# at -O1 with the sanitizers, without benchmarks and without the long scenario runs;
+# at -O1 with the sanitizers, without benchmarks, examples, the numerics-only tests and the
+# long scenario runs (tests/CMakeLists.txt);
 # CI=true turns warnings into errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,7 +26,7 @@ if [ -n "${TFC_SANITIZE:-}" ]; then
   # Sanitizers want frame pointers and little inlining; -O1 keeps the tests quick (-O0
   # saved 4 % of the build and cost five times the test time, docs/development.md).
   args+=(-DTFC_SANITIZE="$TFC_SANITIZE" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1
-         -DTFC_BUILD_BENCHMARKS=OFF -DTFC_LONG_TESTS=OFF)
+         -DTFC_BUILD_BENCHMARKS=OFF -DTFC_BUILD_EXAMPLES=OFF -DTFC_LONG_TESTS=OFF)
   exclude='benchmark|smoke|long|packaging'
   label="sanitizer "
 fi
