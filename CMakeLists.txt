@@ -68,6 +68,11 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
   target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
   # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).
   target_compile_options(tfc_riccati PRIVATE $<$<CONFIG:Release>:-O2>)
+  # Under the sanitizers -O0: a fifth less compile time for the largest units of the
+  # sanitizer stage; their own tests run in Release (tests/CMakeLists.txt).
+  if(TFC_SANITIZE)
+    target_compile_options(tfc_riccati PRIVATE -O0)
+  endif()
   # Paths of the checkout, kept out of the compile lines of every other unit (ccache).
   configure_file(src/paths.cpp.in ${PROJECT_BINARY_DIR}/tfc_paths.cpp @ONLY)
   add_library(tfc_paths STATIC ${PROJECT_BINARY_DIR}/tfc_paths.cpp)

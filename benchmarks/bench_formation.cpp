@@ -27,7 +27,7 @@ void register_all(tfc::bench::Registry& reg) {
   const auto names = reg.sizes<std::string>(
       {"ch4_formation_lqr", "ch4_formation_pid", "ch4_formation_smc", "ch4_formation_smc_bl",
        "ch4_formation_smc_st"},
-      {"ch4_formation_lqr", "ch4_formation_smc"});
+      {"ch4_formation_lqr"});  // the smoke run's SMC: ch4_scaling_smc, 4 vehicles, exact
   for (const auto& name : names) {
     const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
     const bool smc = name.find("smc") != std::string::npos;
