@@ -145,9 +145,10 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
   };
   refresh();
 
+  const auto take_leader_state = [&] { std::copy(leader.state(), leader.state() + Formation::leader_states, x.begin()); };
   std::vector<double> row(result.table.columns().size());
   const auto record = [&] {
-    std::copy(leader.state(), leader.state() + Formation::leader_states, x.begin());
+    take_leader_state();
     row[0] = t;
     formation.outputs(t, x.data(), row.data() + 1);
     result.table.append(row);
@@ -208,7 +209,7 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
       ++k;
     }
     if (scheduled <= options.t_end && sim::detail::close_in_time(t, scheduled)) {
-      std::copy(leader.state(), leader.state() + Formation::leader_states, x.begin());
+      take_leader_state();
       link_switches += formation.on_scheduled(t, x.data());
       ++scheduled_events;
       refresh();

@@ -147,7 +147,7 @@ class Formation final : public sim::HybridSystem {
 
   int root_count() const override { return 1 + (link_.law.switching() ? links() : 0); }
   void roots(double t, const double* x, double* g) const override {
-    g[0] = guidance_.acceptance_function(x[3], x[4]);
+    g[0] = waypoint_function(x);
     if (!link_.law.switching()) return;
     const double setpoint = this->setpoint(t);
     for (int i = 2; i <= c_.vehicles; ++i)
@@ -159,7 +159,7 @@ class Formation final : public sim::HybridSystem {
     return directions;
   }
   int on_roots(double t, double* x, const int* crossed) override {
-    if (crossed[0]) guidance_.advance(t, x[3], x[4], x[0]);
+    if (crossed[0]) on_waypoint(t, x);
     int switches = 0;
     if (link_.law.switching())
       for (int i = 2; i <= c_.vehicles; ++i)

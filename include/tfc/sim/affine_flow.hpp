@@ -8,7 +8,7 @@
 /// rounding, and the first root of an affine function g(x) = c x + g0 along the flow is
 /// located by bisection on the ladder to far below the resolution of the time axis. A
 /// formation link under an LQR, PID or filtered relay law is such a system between its
-/// events (tfc/formation/partitioned_run.hpp): no integrator, no step-size control, no
+/// events (tfc/formation/exact_run.hpp): no integrator, no step-size control, no
 /// restart at a switch.
 
 #include <Eigen/Core>
@@ -88,8 +88,6 @@ class AffineFlow {
     while (polish_level_ < levels - 1 && norm * spans_[std::size_t(polish_level_)] > 1e-3) ++polish_level_;
   }
 
-  Eigen::Index states() const { return A_.rows(); }
-  const Matrix& A() const { return A_; }
   /// The longest single advance.
   double span() const { return spans_[0]; }
   /// The step of the root scan (a ladder span).

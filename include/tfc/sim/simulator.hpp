@@ -86,9 +86,7 @@ class EventGuard {
   std::size_t next_ = 0;
   long count_ = 0;
 };
-}  // namespace detail
 
-namespace detail {
 inline bool close_in_time(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(a)); }
 
 inline void require_span(const SimulationOptions& options) {
@@ -105,7 +103,7 @@ inline double output_time(const SimulationOptions& options, long k) {
 /// One HybridSystem on its own CVODE integrator, advanced from one synchronisation time to
 /// the next: it stops exactly at scheduled events, locates roots, applies the discrete
 /// updates and restarts the integrator after each. simulate() drives one over the output
-/// grid; a partitioned run (tfc/formation/partitioned_run.hpp) drives one per subsystem.
+/// grid; a partitioned run (tfc/formation/exact_run.hpp) drives one per subsystem.
 class Simulation {
  public:
   Simulation(HybridSystem& system, const SimulationOptions& options)
