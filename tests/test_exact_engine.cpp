@@ -1,10 +1,12 @@
-// The exact engine (tfc/formation/exact_run.hpp) against the monolithic one, CVODE on
-// the whole formation: the same table, switch times and counts, and metrics, to the
-// integration tolerance; and its refusals.
+// The exact engines (tfc/formation/exact_run.hpp for formations, tfc/sim/exact_simulator.hpp
+// for one system) against the monolithic one, CVODE on the whole system: the same table,
+// switch times and counts, and metrics, to the integration tolerance; and their refusals.
 #include <algorithm>
 #include <cmath>
 #include <tfc/formation/exact_run.hpp>
 #include <tfc/io/formation_report.hpp>
+#include <tfc/io/heading_report.hpp>
+#include <tfc/sim/exact_simulator.hpp>
 
 #include "test_helpers.hpp"
 
@@ -114,13 +116,93 @@ TEST_CASE("exact engine: a vehicle lost and re-joining, as CVODE gives it") {
     }
 }
 
-TEST_CASE("exact engine: refused for links that are not linear between events, and outside formations", "[errors]") {
+TEST_CASE("exact engine: refused for links that are not linear between events", "[errors]") {
   auto s = tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_smc_bl"), {"simulation.engine=exact"});
   tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
   REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
                     "engine 'exact' needs links that are linear between events");
-  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("ch3_heading_lqr"), {"simulation.engine=exact"}),
-                    tfc::ErrorCode::scenario, "'exact' is only available for formation scenarios");
+}
+
+namespace {
+/// A heading scenario on both engines, CVODE at a tolerance tight enough to count every
+/// switch of the chattering relay as the exact engine does (at 1e-10 the second-order ship
+/// already ends two switches and 5e-3 deg off).
+struct HeadingBoth {
+  SimulationResult monolithic, exact;
+  nlohmann::json monolithic_metrics, exact_metrics;
+};
+HeadingBoth heading_both(std::vector<std::string> overrides) {
+  overrides.insert(overrides.end(), {"simulation.rtol=1e-12", "simulation.atol=1e-14"});
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch3_heading_smc"), overrides);
+  const auto& config = scenario.as<tfc::io::HeadingScenario>().autopilot;
+  tfc::HeadingAutopilot a(config), b(config);
+  REQUIRE(b.affine());
+  auto mono = tfc::sim::simulate(a, scenario.simulation);
+  auto exact = tfc::sim::simulate_exact(b, scenario.simulation);
+  const double t_end = scenario.simulation.t_end;
+  auto mm = tfc::io::heading_metrics(a, mono, t_end), em = tfc::io::heading_metrics(b, exact, t_end);
+  return {std::move(mono), std::move(exact), std::move(mm), std::move(em)};
+}
+}  // namespace
+
+TEST_CASE("exact engine: the relay SMC heading autopilot as CVODE gives it, Nomoto 1 and 2") {
+  for (const std::string model : {"nomoto1", "nomoto2"}) {
+    INFO(model);
+    const auto r = heading_both({"ship.model=" + model, "simulation.t_end_s=300"});
+    REQUIRE(r.exact.table.rows() == r.monolithic.table.rows());
+    CHECK(max_difference(r.exact.table, r.monolithic.table, "t") < 1e-9);
+    // Every switch located on both: the same count, thousands of them. CVODE takes a few
+    // of them as roots just before a setpoint step that the exact engine makes at the step
+    // (docs/engine.md).
+    CHECK(r.exact.stats.switches > 5000);
+    CHECK(r.exact.stats.switches == r.monolithic.stats.switches);
+    CHECK(std::abs(r.exact.stats.root_events - r.monolithic.stats.root_events) <= r.exact.stats.scheduled_events);
+    CHECK(r.exact.stats.scheduled_events == r.monolithic.stats.scheduled_events);
+    CHECK(r.exact.stats.solver.steps == 0);
+    CHECK(max_difference(r.exact.table, r.monolithic.table, "psi_deg") < 1e-5);
+    CHECK(max_difference(r.exact.table, r.monolithic.table, "r_deg_s") < 1e-5);
+    CHECK(max_difference(r.exact.table, r.monolithic.table, "s_surface") < 1e-3);
+    const auto &e = r.exact_metrics["steps"], &m = r.monolithic_metrics["steps"];
+    REQUIRE(e.size() == m.size());
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      INFO("step " << k);
+      for (const char* key : {"settling_time_s", "overshoot_pct", "steady_state_error_deg"}) {
+        INFO(key);
+        REQUIRE(e[k][key].is_null() == m[k][key].is_null());
+        if (!e[k][key].is_null()) CHECK(e[k][key].get<double>() == Approx(m[k][key].get<double>()).margin(1e-5));
+      }
+    }
+    CHECK(r.exact_metrics["rudder_total_variation_deg"] == r.monolithic_metrics["rudder_total_variation_deg"]);
+  }
+}
+
+namespace {
+/// x' = -x |x| + u, u stepping at t = 1: claims to be affine and is not.
+class NotAffine final : public tfc::sim::HybridSystem {
+ public:
+  std::size_t state_size() const override { return 1; }
+  void initial_state(double* x) override { x[0] = 1, u_ = 0; }
+  void derivatives(double, const double* x, double* dx) const override { dx[0] = -x[0] * std::abs(x[0]) + u_; }
+  double next_scheduled(double t) const override { return t < 1 ? 1.0 : tfc::sim::never; }
+  int on_scheduled(double, double*) override { return u_ = 1, 0; }
+  bool affine() const override { return true; }
+  std::vector<std::string> output_names() const override { return {"x"}; }
+  void outputs(double, const double* x, double* out) const override { out[0] = x[0]; }
+
+ private:
+  double u_ = 0;
+};
+}  // namespace
+
+TEST_CASE("exact engine: refuses a system that is not linear between events", "[errors]") {
+  auto s = tfc::io::read_scenario(tfc::paths::scenario("ch3_heading_lqr"), {"simulation.engine=exact"});
+  tfc::HeadingAutopilot lqr(s.as<tfc::io::HeadingScenario>().autopilot);
+  CHECK_FALSE(lqr.affine());  // its rudder saturates
+  REQUIRE_TFC_ERROR(tfc::sim::simulate_exact(lqr, s.simulation), tfc::ErrorCode::invalid_argument,
+                    "engine 'exact' needs a system that is linear between its events");
+  NotAffine wrong;  // the claim is checked at the start and at every event
+  REQUIRE_TFC_ERROR(tfc::sim::simulate_exact(wrong, {0, 2, 0.1}), tfc::ErrorCode::solver_failure,
+                    "not affine in its states");
 }
 
 TEST_CASE("exact engine: bit-identical for any thread count") {

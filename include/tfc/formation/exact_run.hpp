@@ -16,6 +16,7 @@
 
 #include "tfc/formation/formation.hpp"
 #include "tfc/sim/affine_flow.hpp"
+#include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/parallel_for.hpp"
 #include "tfc/sim/simulator.hpp"
 
@@ -47,51 +48,27 @@ class FormationLeader final : public sim::HybridSystem {
 };
 
 /// One link as x' = A x + b between events, b from the setpoint, the disturbance and the
-/// relay's level; its switching function g(x) = c x + g0. A, c are read off the link's
-/// own functions, which are affine: column j is (f(s e_j) - f(-s e_j)) / 2s with s = 2^20,
-/// so that the constant term's rounding shrinks by s.
+/// relay's level; its switching function g(x) = c x + g0. All four are read off the link's
+/// own functions, which are affine (tfc/sim/affine_map.hpp).
 class AffineLink {
  public:
   using Flow = sim::AffineFlow<Formation::link_states>;
   using Vector = Flow::Vector;
+  static constexpr int n = Formation::link_states;
 
   static Flow::Matrix dynamics(const Formation& f, int vehicle) {
-    Flow::Matrix A;
-    for (int j = 0; j < Formation::link_states; ++j) {
-      Vector up = Vector::Zero(), down = up, f_up, f_down;
-      up(j) = probe_scale;
-      down(j) = -probe_scale;
-      f.link_derivatives(vehicle, 0.0, 0.0, up.data(), f_up.data());
-      f.link_derivatives(vehicle, 0.0, 0.0, down.data(), f_down.data());
-      A.col(j) = (f_up - f_down) / (2 * probe_scale);
-    }
-    return A;
+    return sim::linear_part<n, n>([&](const double* l, double* dl) { f.link_derivatives(vehicle, 0.0, 0.0, l, dl); });
   }
   /// b at the inputs of the moment (the relay's level included).
   static Vector constant(const Formation& f, int vehicle, double setpoint, double w) {
-    const Vector zero = Vector::Zero();
-    Vector b;
-    f.link_derivatives(vehicle, setpoint, w, zero.data(), b.data());
-    return b;
+    return sim::constant_part<n, n>([&](const double* l, double* dl) { f.link_derivatives(vehicle, setpoint, w, l, dl); });
   }
   static Flow::RowVector switching_row(const Formation& f, int vehicle) {
-    Flow::RowVector c;
-    for (int j = 0; j < Formation::link_states; ++j) {
-      Vector up = Vector::Zero(), down = up;
-      up(j) = probe_scale;
-      down(j) = -probe_scale;
-      c(j) = (f.link_switching_function(vehicle, 0.0, up.data()) - f.link_switching_function(vehicle, 0.0, down.data())) /
-             (2 * probe_scale);
-    }
-    return c;
+    return sim::linear_part<1, n>([&](const double* l, double* g) { *g = f.link_switching_function(vehicle, 0.0, l); });
   }
   static double switching_constant(const Formation& f, int vehicle, double setpoint) {
-    const Vector zero = Vector::Zero();
-    return f.link_switching_function(vehicle, setpoint, zero.data());
+    return sim::constant_part<1, n>([&](const double* l, double* g) { *g = f.link_switching_function(vehicle, setpoint, l); })(0);
   }
-
- private:
-  static constexpr double probe_scale = 1048576;  // 2^20: exact scaling
 };
 
 }  // namespace detail

@@ -120,7 +120,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
                                                             : sim::simulate(formation, scenario.simulation);
   };
   return run_and_write(scenario, run, dir, plot, metrics, draw,
-                       {{"vehicles", kind.formation.vehicles}, {"engine", to_string(scenario.simulation.engine)}});
+                       {{"vehicles", kind.formation.vehicles}});
 }
 
 }  // namespace tfc::io

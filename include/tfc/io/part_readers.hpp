@@ -33,11 +33,10 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
     o.solver.jacobian = sim::Jacobian::band;
     o.solver.upper_bandwidth = o.solver.lower_bandwidth = bandwidth;
   }
-  // The exact engine: a formation's links by their exact flow (tfc/formation/exact_run.hpp).
-  if (t.string("engine", "monolithic", {"monolithic", "exact"}) == "exact") {
-    if (bandwidth < 0) t.fail("engine", nullptr, "'exact' is only available for formation scenarios");
-    o.engine = sim::Engine::exact;
-  }
+  // The exact engine: a formation's links, or a system linear between its events, by
+  // their exact flow (tfc/formation/exact_run.hpp, tfc/sim/exact_simulator.hpp); the
+  // system refuses it at the start of the run when it is not linear.
+  if (t.string("engine", "monolithic", {"monolithic", "exact"}) == "exact") o.engine = sim::Engine::exact;
   o.threads = int(t.integer("threads", 0, 0, 1024));
   t.finish();
   return o;

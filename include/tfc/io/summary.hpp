@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "tfc/io/output.hpp"
+#include "tfc/sim/exact_simulator.hpp"
 #include "tfc/sim/simulator.hpp"
 
 namespace tfc::io {
@@ -36,6 +37,7 @@ template <typename ScenarioT>
 nlohmann::json summary_of(const ScenarioT& scenario, nlohmann::json metrics, const sim::SimulationStats& stats) {
   return {{"scenario", scenario.name},         {"description", scenario.description},
           {"kind", scenario.kind},             {"parameters", scenario.parameters},
+          {"engine", sim::to_string(scenario.simulation.engine)},
           {"metrics", std::move(metrics)},     {"solver", solver_json(stats)}};
 }
 
@@ -64,12 +66,16 @@ nlohmann::json run_and_write(const ScenarioT& scenario, Run run, const std::file
   return summary;
 }
 
-/// run_and_write with the monolithic engine on `system`.
+/// run_and_write on `system` with the scenario's engine (the exact one refuses a system that
+/// is not linear between its events).
 template <typename ScenarioT, typename Metrics, typename Draw>
 nlohmann::json simulate_and_write(const ScenarioT& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
                                   bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
-  return run_and_write(scenario, [&] { return sim::simulate(system, scenario.simulation); }, dir, plot, metrics, draw,
-                       extra);
+  const auto run = [&] {
+    return scenario.simulation.engine == sim::Engine::exact ? sim::simulate_exact(system, scenario.simulation)
+                                                            : sim::simulate(system, scenario.simulation);
+  };
+  return run_and_write(scenario, run, dir, plot, metrics, draw, extra);
 }
 
 }  // namespace tfc::io

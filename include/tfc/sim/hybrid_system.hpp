@@ -37,6 +37,12 @@ class HybridSystem {
   /// A scheduled time was reached; returns the discrete switches it caused.
   virtual int on_scheduled(double /*t*/, double* /*x*/) { return 0; }
 
+  /// True when, between events, x' = A x + b with A the same for the whole run and b
+  /// constant (it changes only at events), and every root function is c x + g0 with c
+  /// the same for the whole run: the exact engine (tfc/sim/exact_simulator.hpp) then
+  /// propagates the system by its closed form.
+  virtual bool affine() const { return false; }
+
   /// Names of the recorded signals, then their values at (t, x).
   virtual std::vector<std::string> output_names() const = 0;
   virtual void outputs(double t, const double* x, double* out) const = 0;

@@ -90,6 +90,16 @@ class HeadingAutopilot final : public sim::HybridSystem {
     law_.law.derivatives(s, x + controller_, dx + controller_);
   }
 
+  /// Linear between events on a Nomoto ship steered to setpoints by the bare relay SMC
+  /// (within the rudder limit, the relay's level is the rudder angle); the other laws
+  /// meet the rudder limit, the routes wrap the heading error and the Mariner is
+  /// nonlinear.
+  bool affine() const override {
+    const auto* relay = law_.law.get<RelaySmc>();
+    return c_.model != ShipModel::mariner && !c_.route && relay && !relay->filter &&
+           relay->relay.amplitude <= c_.rudder_limit;
+  }
+
   int root_count() const override { return 2; }
   void roots(double t, const double* x, double* g) const override {
     g[0] = law_.law.switching() ? law_.law.switching_function(signals(t, x)) : 1.0;

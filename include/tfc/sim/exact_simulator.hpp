@@ -1,0 +1,206 @@
+#pragma once
+/// \file
+/// The exact engine for one HybridSystem that is affine between its events
+/// (HybridSystem::affine): x' = A x + b, root functions g = C x + g0, with b and g0
+/// changing only at events. The system is propagated by its closed form
+/// (tfc/sim/affine_flow.hpp) and its roots are located on it: no integrator, no step-size
+/// control, no restart at an event, so a relay switch costs one root search. A, C, b and
+/// g0 are read off the system's own functions (tfc/sim/affine_map.hpp). At every event A
+/// and C are read again and f and g compared with the model at the state of the moment: a
+/// system that is not affine after all stops the run rather than being answered wrongly. Same table and statistics as simulate()
+/// (the solver's counters stay zero).
+
+#include <chrono>
+#include <vector>
+
+#include "tfc/sim/affine_flow.hpp"
+#include "tfc/sim/affine_map.hpp"
+#include "tfc/sim/simulator.hpp"
+
+namespace tfc::sim {
+
+namespace detail {
+
+/// The exact run of an N-state system.
+template <int N>
+class ExactRun {
+  using Flow = AffineFlow<N>;
+  using Vector = typename Flow::Vector;
+  using RowVector = typename Flow::RowVector;
+  using RootMatrix = Eigen::Matrix<double, Eigen::Dynamic, N>;
+
+ public:
+  ExactRun(HybridSystem& system, const SimulationOptions& options)
+      : system_(system),
+        options_(options),
+        roots_(system.root_count()),
+        t_(options.t_start),
+        A_(linear_part<N, N>(derivatives())),
+        C_(linear_part<Eigen::Dynamic, N>(root_functions(), roots_)),
+        flow_(A_, options.output_interval),
+        directions_(system.root_directions()),
+        crossed_(std::size_t(roots_), 0),
+        guard_(options.max_event_rate, options.event_window) {
+    if (directions_.empty()) directions_.assign(std::size_t(roots_), 0);
+    system_.initial_state(x_.data());
+    refresh();
+  }
+
+  SimulationResult run() {
+    SimulationResult result{output_table(system_.output_names(), options_), {}};
+    std::vector<double> row(result.table.columns().size());
+    const auto record = [&] {
+      row[0] = t_;
+      system_.outputs(t_, x_.data(), row.data() + 1);
+      result.table.append(row);
+      if (options_.progress) options_.progress(t_, options_.t_end);
+    };
+    record();
+    for (long k = 1; t_ < options_.t_end;) {
+      const double t_out = output_time(options_, k);
+      const double scheduled = system_.next_scheduled(t_);
+      const double target = std::min(t_out, scheduled);
+      const bool applied = propagate(target, scheduled);
+      if (close_in_time(t_, t_out) || t_ >= t_out) {
+        record();  // the left limit, before an event at the same time
+        ++k;
+      }
+      if (!applied && scheduled <= options_.t_end && close_in_time(t_, scheduled)) on_scheduled();
+    }
+    result.stats = stats_;
+    return result;
+  }
+
+ private:
+  auto derivatives() const {
+    return [this](const double* x, double* dx) { system_.derivatives(t_, x, dx); };
+  }
+  auto root_functions() const {
+    return [this](const double* x, double* g) { system_.roots(t_, x, g); };
+  }
+
+  /// After an event: b and g0 anew, and the affine model checked: A and C as at the start,
+  /// and f and g at the state of the moment as the model gives them.
+  void refresh() {
+    b_ = constant_part<N, N>(derivatives());
+    g0_ = constant_part<Eigen::Dynamic, N>(root_functions(), roots_);
+    const auto changed = [](const auto& now, const auto& then) {  // beyond the probe's rounding
+      return then.size() > 0 && (now - then).cwiseAbs().maxCoeff() > 1e-9 * then.cwiseAbs().maxCoeff();
+    };
+    const auto off_model = [](const auto& value, const auto& M, const Vector& x, const auto& m) {
+      const double scale = (M.cwiseAbs() * x.cwiseAbs() + m.cwiseAbs()).maxCoeff();
+      return m.size() > 0 && (value - (M * x + m)).cwiseAbs().maxCoeff() > 1e-8 * scale;
+    };
+    Vector f;
+    system_.derivatives(t_, x_.data(), f.data());
+    Eigen::VectorXd g(roots_);
+    system_.roots(t_, x_.data(), g.data());
+    if (changed(linear_part<N, N>(derivatives()), A_) || changed(linear_part<Eigen::Dynamic, N>(root_functions(), roots_), C_) ||
+        off_model(f, A_, x_, b_) || off_model(g, C_, x_, g0_))
+      throw SolverError(ErrorCode::solver_failure,
+                        tfc::detail::concat("simulate: at t = ", t_, " s the system is not affine in its states with "
+                                            "fixed matrices, as HybridSystem::affine claims (its derivatives or root "
+                                            "functions differ from x' = A x + b, g = C x + g0); use the engine "
+                                            "'monolithic'"));
+  }
+
+  /// From t_ to `target` (no scheduled event before it), through the roots on the way.
+  /// Returns true when a root fell on the `scheduled` time and its event was applied there.
+  bool propagate(double target, double scheduled) {
+    while (t_ < target && !close_in_time(t_, target)) {
+      const double span = target - t_;
+      int first = -1;
+      typename Flow::Stop earliest{span, false}, last{0, false};
+      Vector at_first = x_, y = x_;
+      for (int r = 0; r < roots_; ++r) {
+        if (C_.row(r).isZero(0.0)) continue;  // a constant: it never crosses
+        y = x_;
+        last = flow_.advance_to_root(y, b_, C_.row(r), g0_(r), earliest.elapsed);
+        if (last.root) first = r, earliest = last, at_first = y;
+      }
+      if (first < 0) {  // y reached x(t + last.elapsed), the whole span but for rounding
+        flow_.advance(y, b_, std::max(0.0, span - last.elapsed));
+        x_ = y;
+        t_ = target;
+        return false;
+      }
+      // A crossing against its root function's direction is no event: on from there.
+      const double g_start = C_.row(first).dot(x_) + g0_(first);
+      x_ = at_first;
+      t_ += earliest.elapsed;
+      if (!counts(first, g_start)) continue;
+      ++stats_.root_events;
+      guard_.check(t_, first);
+      std::fill(crossed_.begin(), crossed_.end(), 0);
+      crossed_[std::size_t(first)] = 1;
+      stats_.switches += system_.on_roots(t_, x_.data(), crossed_.data());
+      const bool at_scheduled = scheduled <= options_.t_end && same_instant(scheduled, t_);
+      if (at_scheduled) {  // as simulate() does
+        stats_.switches += system_.on_scheduled(t_, x_.data());
+        ++stats_.scheduled_events;
+      }
+      refresh();
+      if (at_scheduled) return true;
+    }
+    return false;
+  }
+
+  /// Whether root function r, at `g_start` before its crossing, crosses in its direction.
+  bool counts(int r, double g_start) const {
+    const int d = directions_[std::size_t(r)];
+    return d == 0 || (d > 0 ? g_start < 0 : g_start > 0);
+  }
+
+  void on_scheduled() {
+    guard_.check(t_, EventGuard::scheduled);
+    stats_.switches += system_.on_scheduled(t_, x_.data());
+    ++stats_.scheduled_events;
+    refresh();
+  }
+
+  HybridSystem& system_;
+  const SimulationOptions& options_;
+  int roots_;
+  double t_;
+  typename Flow::Matrix A_;
+  RootMatrix C_;
+  Flow flow_;
+  std::vector<int> directions_, crossed_;
+  EventGuard guard_;
+  Vector x_, b_;
+  Eigen::VectorXd g0_;
+  SimulationStats stats_;
+};
+
+template <int N>
+SimulationResult run_exact(HybridSystem& system, const SimulationOptions& options) {
+  if constexpr (N > 6) {
+    throw InputError(ErrorCode::invalid_argument,
+                     tfc::detail::concat("simulate: the engine 'exact' takes systems of 1 to 6 states; this one has ",
+                                         system.state_size(), ": use the engine 'monolithic'"));
+  } else {
+    if (system.state_size() != std::size_t(N)) return run_exact<N + 1>(system, options);
+    return ExactRun<N>(system, options).run();
+  }
+}
+
+}  // namespace detail
+
+/// Runs `system`, affine between its events (HybridSystem::affine), by its exact flow: the
+/// same table and statistics as simulate(system, options) to the integration tolerance,
+/// without the integrator. Throws InputError for a system that is not affine or has more
+/// than 6 states, naming the engine to use instead.
+inline SimulationResult simulate_exact(HybridSystem& system, const SimulationOptions& options) {
+  detail::require_span(options);
+  if (!system.affine())
+    throw InputError(ErrorCode::invalid_argument,
+                     "simulate: the engine 'exact' needs a system that is linear between its events, with a "
+                     "constant input (e.g. a Nomoto ship under the bare relay SMC); this one is not: use the "
+                     "engine 'monolithic'");
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto result = detail::run_exact<1>(system, options);
+  result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace tfc::sim
