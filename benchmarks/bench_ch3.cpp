@@ -1,7 +1,8 @@
 // Wall time and solver statistics of each chapter 3 scenario (and of the same designs on
 // the nonlinear Mariner, and the chattering-free SMC variants), and the SMC's cost per
-// located relay switch.
+// located relay switch, on the scenario's engine (and the relay SMC on both).
 #include <tfc/io/scenario.hpp>
+#include <tfc/sim/exact_simulator.hpp>
 
 #include "bench_main.hpp"
 
@@ -12,13 +13,20 @@ void register_all(tfc::bench::Registry& reg) {
        "ch3_waypoint_smc", "ch3_heading_smc_bl", "ch3_heading_smc_st", "mariner_heading_lqr",
        "mariner_heading_smc", "mariner_heading_smc_bl", "mariner_heading_smc_st"},
       {"ch3_heading_smc", "mariner_heading_lqr"});
-  for (const auto& name : names) {
-    const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
-    reg.add(name, [scenario](benchmark::State& state) {
+  std::vector<std::pair<std::string, std::string>> runs;  // (scenario, engine override)
+  for (const auto& name : names) runs.emplace_back(name, "");
+  runs.emplace_back("ch3_heading_smc", "monolithic");
+  for (const auto& [name, engine] : runs) {
+    const auto scenario = tfc::io::read_scenario(
+        tfc::paths::scenario(name), engine.empty() ? std::vector<std::string>{} : std::vector{"simulation.engine=" + engine});
+    const std::string label = name + "/" + tfc::sim::to_string(scenario.simulation.engine);
+    reg.add(label, [scenario](benchmark::State& state) {
       tfc::sim::SimulationStats stats;
       for (auto _ : state) {
         tfc::HeadingAutopilot system(scenario.as<tfc::io::HeadingScenario>().autopilot);
-        stats = tfc::sim::simulate(system, scenario.simulation).stats;
+        stats = (scenario.simulation.engine == tfc::sim::Engine::exact ? tfc::sim::simulate_exact(system, scenario.simulation)
+                                                                       : tfc::sim::simulate(system, scenario.simulation))
+                    .stats;
       }
       state.counters["steps"] = double(stats.solver.steps);
       state.counters["rhs"] = double(stats.solver.rhs_evaluations);

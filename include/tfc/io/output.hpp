@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include <cstdio>
+#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -96,13 +96,18 @@ inline void write_csv(const sim::Recorder& table, const std::filesystem::path& p
   const auto& names = table.columns();
   for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << names[c];
   out << '\n';
+  // std::to_chars writes what printf's %.10g does, several times faster.
+  std::string line;
   char buffer[32];
   for (std::size_t r = 0; r < table.rows(); ++r) {
+    line.clear();
     for (std::size_t c = 0; c < names.size(); ++c) {
-      std::snprintf(buffer, sizeof buffer, "%.10g", table.at(r, c));
-      out << (c ? "," : "") << buffer;
+      if (c) line += ',';
+      const auto end = std::to_chars(buffer, buffer + sizeof buffer, table.at(r, c), std::chars_format::general, 10).ptr;
+      line.append(buffer, end);
     }
-    out << '\n';
+    line += '\n';
+    out.write(line.data(), std::streamsize(line.size()));
   }
   out.flush();
   if (!out) throw Error(ErrorCode::invalid_argument, "error while writing " + path.string());

@@ -3,6 +3,7 @@
 /// Samples named signals at a fixed output interval into a column table.
 
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "tfc/core/error.hpp"
@@ -11,7 +12,10 @@ namespace tfc::sim {
 
 class Recorder {
  public:
-  explicit Recorder(std::vector<std::string> columns) : columns_(std::move(columns)) {}
+  explicit Recorder(std::vector<std::string> columns) : columns_(std::move(columns)) {
+    index_.reserve(columns_.size());
+    for (std::size_t i = 0; i < columns_.size(); ++i) index_.emplace(columns_[i], i);  // the first of a name wins
+  }
 
   const std::vector<std::string>& columns() const { return columns_; }
   std::size_t rows() const { return columns_.empty() ? 0 : data_.size() / columns_.size(); }
@@ -22,10 +26,11 @@ class Recorder {
     data_.insert(data_.end(), values.begin(), values.end());
   }
   double at(std::size_t row, std::size_t column) const { return data_[row * columns_.size() + column]; }
+  /// By name, in constant time: the metrics of 10 000 links look up 50 000 columns.
   std::size_t column_index(const std::string& name) const {
-    for (std::size_t i = 0; i < columns_.size(); ++i)
-      if (columns_[i] == name) return i;
-    throw Error(ErrorCode::invalid_argument, "recorder: no column named '" + name + "'");
+    const auto found = index_.find(name);
+    if (found == index_.end()) throw Error(ErrorCode::invalid_argument, "recorder: no column named '" + name + "'");
+    return found->second;
   }
   std::vector<double> column(const std::string& name) const {
     const std::size_t c = column_index(name);
@@ -36,6 +41,7 @@ class Recorder {
 
  private:
   std::vector<std::string> columns_;
+  std::unordered_map<std::string, std::size_t> index_;
   std::vector<double> data_;
 };
 
