@@ -43,7 +43,7 @@ target_link_libraries(tfc INTERFACE Eigen3::Eigen)
 add_library(tfc_sim INTERFACE)
 add_library(tfc::sim ALIAS tfc_sim)
 set_target_properties(tfc_sim PROPERTIES EXPORT_NAME sim)
-target_link_libraries(tfc_sim INTERFACE tfc ${TFC_CVODE_TARGET})
+target_link_libraries(tfc_sim INTERFACE tfc ${TFC_SUNDIALS_TARGETS})
 
 # Warnings and sanitizers for the project's own programs (never on the INTERFACE target).
 add_library(tfc_build_flags INTERFACE)

@@ -5,9 +5,13 @@ find_package(SUNDIALS REQUIRED)  # 6 (bookworm) or 7 (trixie): tfc/sim/sundials_
 if(SUNDIALS_VERSION VERSION_LESS 6)
   message(FATAL_ERROR "tfc needs SUNDIALS 6 or 7, found ${SUNDIALS_VERSION}")
 endif()
-# SUNDIALS 6 exports cvode_shared; 7 adds the plain name.
-if(TARGET SUNDIALS::cvode)
-  set(TFC_CVODE_TARGET SUNDIALS::cvode)
-else()
-  set(TFC_CVODE_TARGET SUNDIALS::cvode_shared)
-endif()
+# CVODE (BDF, Adams) and ARKODE (explicit Runge-Kutta). SUNDIALS 6 exports <name>_shared;
+# 7 adds the plain name.
+set(TFC_SUNDIALS_TARGETS)
+foreach(component cvode arkode)
+  if(TARGET SUNDIALS::${component})
+    list(APPEND TFC_SUNDIALS_TARGETS SUNDIALS::${component})
+  else()
+    list(APPEND TFC_SUNDIALS_TARGETS SUNDIALS::${component}_shared)
+  endif()
+endforeach()

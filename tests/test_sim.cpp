@@ -1,4 +1,4 @@
-// Engine: CVODE wrapper, exact event location, signal sources, blocks and metrics.
+// Engine: CVODE and ARKODE wrappers, exact event location, signal sources, blocks and metrics.
 #include <tfc/control/filters.hpp>
 #include <tfc/control/limits.hpp>
 #include <tfc/control/pid.hpp>
@@ -30,25 +30,84 @@ class RelayIntegrator final : public tfc::sim::HybridSystem {
 };
 }  // namespace
 
-TEST_CASE("relay switching times are located to the integration tolerance") {
-  RelayIntegrator system;
-  tfc::sim::SimulationOptions options;
-  options.t_end = 10;
-  options.output_interval = 0.01;
+TEST_CASE("relay switching times are located to the integration tolerance, by every method") {
+  using tfc::sim::Method;
+  for (const Method method : {Method::bdf, Method::adams, Method::rk45}) {
+    INFO("method " << int(method));
+    RelayIntegrator system;
+    tfc::sim::SimulationOptions options;
+    options.t_end = 10;
+    options.output_interval = 0.01;
+    options.solver.method = method;
+    options.solver.relative_tolerance = 1e-10;
+    options.solver.absolute_tolerance = 1e-12;
+    const auto result = tfc::sim::simulate(system, options);
+    const double h = 0.05, U = 2.0;
+    const auto expected_count = static_cast<std::size_t>((10 - h / U) / (2 * h / U)) + 1;
+    REQUIRE(system.switch_times.size() == expected_count);
+    CHECK(result.stats.switches == long(expected_count));
+    double worst = 0;
+    for (std::size_t k = 0; k < system.switch_times.size(); ++k)
+      worst = std::max(worst, std::abs(system.switch_times[k] - (h / U + 2.0 * k * h / U)));
+    CHECK(worst < 1e-8);
+    // The state never leaves the hysteresis band (no switch stepped over).
+    for (double x : result.table.column("x")) CHECK(std::abs(x) <= h + 1e-9);
+    CHECK(result.stats.solver.restarts == long(expected_count));
+  }
+}
+
+namespace {
+/// x' = -x + u, u stepping from 0 to 1 at t = 1 (a scheduled event): x = e^-t before,
+/// 1 + (e^-1 - 1) e^-(t - 1) after.
+class StepResponse final : public tfc::sim::HybridSystem {
+ public:
+  std::size_t state_size() const override { return 1; }
+  void initial_state(double* x) override { x[0] = 1, u_ = 0; }
+  void derivatives(double, const double* x, double* dx) const override { dx[0] = -x[0] + u_; }
+  double next_scheduled(double t) const override { return t < 1 ? 1.0 : tfc::sim::never; }
+  int on_scheduled(double, double*) override { return u_ = 1, 1; }
+  std::vector<std::string> output_names() const override { return {"x"}; }
+  void outputs(double, const double* x, double* out) const override { out[0] = x[0]; }
+  static double exact(double t) { return t <= 1 ? std::exp(-t) : 1 + (std::exp(-1.0) - 1) * std::exp(-(t - 1)); }
+
+ private:
+  double u_ = 0;
+};
+}  // namespace
+
+TEST_CASE("rk45 (ARKODE): the closed form across a scheduled step") {
+  StepResponse system;
+  tfc::sim::SimulationOptions options(0, 3, 0.1);
+  options.solver.method = tfc::sim::Method::rk45;
   options.solver.relative_tolerance = 1e-10;
   options.solver.absolute_tolerance = 1e-12;
   const auto result = tfc::sim::simulate(system, options);
-  const double h = 0.05, U = 2.0;
-  const auto expected_count = static_cast<std::size_t>((10 - h / U) / (2 * h / U)) + 1;
-  REQUIRE(system.switch_times.size() == expected_count);
-  CHECK(result.stats.switches == long(expected_count));
+  const auto t = result.table.column("t"), x = result.table.column("x");
   double worst = 0;
-  for (std::size_t k = 0; k < system.switch_times.size(); ++k)
-    worst = std::max(worst, std::abs(system.switch_times[k] - (h / U + 2.0 * k * h / U)));
-  CHECK(worst < 1e-8);
-  // The state never leaves the hysteresis band (no switch stepped over).
-  for (double x : result.table.column("x")) CHECK(std::abs(x) <= h + 1e-9);
-  CHECK(result.stats.solver.restarts == long(expected_count));
+  for (std::size_t k = 0; k < t.size(); ++k) worst = std::max(worst, std::abs(x[k] - StepResponse::exact(t[k])));
+  CHECK(worst < 1e-9);
+  CHECK(result.stats.scheduled_events == 1);
+  CHECK(result.stats.solver.restarts == 1);
+  CHECK(result.stats.solver.rhs_evaluations > 0);
+}
+
+TEST_CASE("ARKODE failures become tfc errors naming the call and the time") {
+  tfc::sim::Arkode solver(
+      1, [](double, const double* x, double* dx) { dx[0] = x[0] * x[0]; }, 0, nullptr);
+  solver.state()[0] = 1;  // x' = x^2 blows up at t = 1
+  solver.reset(0);
+  REQUIRE_TFC_ERROR(solver.advance(2, 2), tfc::ErrorCode::solver_failure, "ARKODE Evolve failed at t = ");
+  tfc::sim::Arkode throwing(
+      1,
+      [](double t, const double*, double* dx) {
+        if (t > 0.5) throw std::runtime_error("model broke");
+        dx[0] = 1;
+      },
+      0, nullptr);
+  throwing.reset(0);
+  CHECK_THROWS_WITH(throwing.advance(1, 1), "model broke");
+  REQUIRE_TFC_ERROR(tfc::sim::Arkode(0, [](double, const double*, double*) {}, 0, nullptr),
+                    tfc::ErrorCode::invalid_argument, "the system has no states");
 }
 
 TEST_CASE("CVODE failures become tfc errors naming the time and the flag") {

@@ -21,7 +21,8 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   sim::SimulationOptions o;
   o.t_end = t.number("t_end_s", std::nullopt, 1e-9, 1e7);
   o.output_interval = t.number("output_interval_s", 0.1, 1e-6, 1e6);
-  o.solver.method = t.string("method", "bdf", {"bdf", "adams"}) == "bdf" ? sim::Method::bdf : sim::Method::adams;
+  const auto method = t.string("method", "bdf", {"bdf", "adams", "rk45"});
+  o.solver.method = method == "bdf" ? sim::Method::bdf : method == "adams" ? sim::Method::adams : sim::Method::rk45;
   o.solver.relative_tolerance = t.number("rtol", 1e-6, 1e-14, 1e-1);
   o.solver.absolute_tolerance = t.number("atol", 1e-8, 1e-16, 1.0);
   o.solver.max_step = t.number("max_step_s", 0.0, 0.0, 1e7);

@@ -2,8 +2,10 @@
 /// \file
 /// RAII wrapper over SUNDIALS 6 or 7 CVODE: owns the SUNContext, the N_Vector over
 /// storage it owns, the solver memory, and the matrix and linear solver. Supports
-/// BDF or Adams, dense or banded Jacobians, root functions, stop times and cheap
-/// restarts (CVodeReInit keeps every allocation) after discontinuities.
+/// BDF or Adams, dense or banded Jacobians, root functions, stop times and restarts
+/// (CVodeReInit keeps every allocation) after discontinuities; a restart begins again
+/// at order 1 with a small step (keeping the last step instead made the NXT runs take
+/// 7 % more steps and twice the error-test failures).
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -22,39 +24,14 @@
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/sim/integrator.hpp"
 #include "tfc/sim/sundials_compat.hpp"
 
 namespace tfc::sim {
 
-enum class Method { bdf, adams };
-enum class Jacobian { dense, band };
-
-struct CvodeOptions {
-  Method method = Method::bdf;
-  Jacobian jacobian = Jacobian::dense;
-  long upper_bandwidth = 0, lower_bandwidth = 0;  ///< for Jacobian::band
-  double relative_tolerance = 1e-8;
-  double absolute_tolerance = 1e-10;
-  double max_step = 0;  ///< 0: unlimited
-  long max_steps = 50000;  ///< between two outputs
-  /// Per root function: +1 only rising crossings count, -1 only falling, 0 both
-  /// (CVodeSetRootDirection). Empty: both, for all.
-  std::vector<int> root_directions;
-};
-
-struct SolverStats {
-  long steps = 0, rhs_evaluations = 0, root_evaluations = 0, jacobian_setups = 0;
-  long error_test_failures = 0, nonlinear_failures = 0;
-  long restarts = 0;
-};
-
-/// x' = f(t, x) with optional root functions g(t, x).
-class Cvode {
+/// x' = f(t, x) with optional root functions g(t, x), by BDF or Adams.
+class Cvode final : public Integrator {
  public:
-  using Rhs = std::function<void(double t, const double* x, double* dx)>;
-  using Roots = std::function<void(double t, const double* x, double* g)>;
-  enum class Status { reached, root };
-
   Cvode(std::size_t size, Rhs rhs, int root_count, Roots roots, const CvodeOptions& options = {})
       : rhs_(std::move(rhs)), roots_(std::move(roots)), state_(size, 0.0), root_count_(root_count) {
     if (size == 0) throw InputError(ErrorCode::invalid_argument, "CVODE: the system has no states");
@@ -105,14 +82,12 @@ class Cvode {
   Cvode(const Cvode&) = delete;
   Cvode& operator=(const Cvode&) = delete;
 
-  std::size_t size() const { return state_.size(); }
-  /// The solver's state vector (valid after reset/advance).
-  double* state() { return state_.data(); }
-  const double* state() const { return state_.data(); }
-  double time() const { return time_; }
+  std::size_t size() const override { return state_.size(); }
+  double* state() override { return state_.data(); }
+  const double* state() const override { return state_.data(); }
+  double time() const override { return time_; }
 
-  /// (Re)starts the integration at (t, state()) — after initialisation or a discontinuity.
-  void reset(double t) {
+  void reset(double t) override {
     if (started_) {
       totals_ = add(totals_, counters());  // CVodeReInit zeroes CVODE's own counters
       ++totals_.restarts;
@@ -123,9 +98,7 @@ class Cvode {
     started_ = true;
   }
 
-  /// Integrates towards tout, never past tstop (a discontinuity or the end).
-  /// Returns Status::root at a located root (time() is the root's time).
-  Status advance(double tout, double tstop) {
+  Status advance(double tout, double tstop) override {
     last_message_.clear();  // a message belongs to the call that failed
     check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime", time_);
     double t = time_;
@@ -144,11 +117,8 @@ class Cvode {
     return Status::reached;
   }
 
-  /// For each root function, +1/-1 if it crossed zero rising/falling at the last root return.
-  const std::vector<int>& root_info() const { return root_info_; }
-
-  /// Totals since construction, across restarts.
-  SolverStats stats() const { return add(totals_, counters()); }
+  const std::vector<int>& root_info() const override { return root_info_; }
+  SolverStats stats() const override { return add(totals_, counters()); }
 
  private:
   static SolverStats add(SolverStats a, const SolverStats& b) {

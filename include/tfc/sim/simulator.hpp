@@ -1,16 +1,18 @@
 #pragma once
 /// \file
-/// Runs a HybridSystem on CVODE: integrates between events, stops exactly at
+/// Runs a HybridSystem on CVODE or ARKODE: integrates between events, stops exactly at
 /// scheduled events, locates roots, applies the discrete updates, restarts the
 /// integrator after each discontinuity and samples the outputs at a fixed interval.
 
 #include <algorithm>
 #include <chrono>
-#include <functional>
 #include <cmath>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "tfc/sim/arkode.hpp"
 #include "tfc/sim/cvode.hpp"
 #include "tfc/sim/hybrid_system.hpp"
 #include "tfc/sim/recorder.hpp"
@@ -100,7 +102,15 @@ inline double output_time(const SimulationOptions& options, long k) {
 }
 }  // namespace detail
 
-/// One HybridSystem on its own CVODE integrator, advanced from one synchronisation time to
+/// The integrator of options.method: CVODE for BDF and Adams, ARKODE for rk45.
+inline std::unique_ptr<Integrator> make_integrator(std::size_t size, Integrator::Rhs rhs, int root_count,
+                                                   Integrator::Roots roots, const CvodeOptions& options) {
+  if (options.method == Method::rk45)
+    return std::make_unique<Arkode>(size, std::move(rhs), root_count, std::move(roots), options);
+  return std::make_unique<Cvode>(size, std::move(rhs), root_count, std::move(roots), options);
+}
+
+/// One HybridSystem on its own integrator (CVODE or ARKODE, by options.solver.method), advanced from one synchronisation time to
 /// the next: it stops exactly at scheduled events, locates roots, applies the discrete
 /// updates and restarts the integrator after each. simulate() drives one over the output
 /// grid; a partitioned run (tfc/formation/exact_run.hpp) drives one per subsystem.
@@ -109,20 +119,20 @@ class Simulation {
   Simulation(HybridSystem& system, const SimulationOptions& options)
       : system_(system),
         options_(options),
-        solver_(system.state_size(),
-                [&system](double t, const double* x, double* dx) { system.derivatives(t, x, dx); },
-                system.root_count(), [&system](double t, const double* x, double* g) { system.roots(t, x, g); },
-                with_directions(options.solver, system)),
+        solver_(make_integrator(
+            system.state_size(), [&system](double t, const double* x, double* dx) { system.derivatives(t, x, dx); },
+            system.root_count(), [&system](double t, const double* x, double* g) { system.roots(t, x, g); },
+            with_directions(options.solver, system))),
         guard_(options.max_event_rate, options.event_window),
         t_(options.t_start) {
     detail::require_span(options);
-    system_.initial_state(solver_.state());
-    solver_.reset(t_);
+    system_.initial_state(solver_->state());
+    solver_->reset(t_);
   }
 
   double time() const { return t_; }
-  const double* state() const { return solver_.state(); }
-  double* state() { return solver_.state(); }
+  const double* state() const { return solver_->state(); }
+  double* state() { return solver_->state(); }
 
   /// Integrates to `target` (<= t_end), through every event before it. A scheduled event at
   /// `target` itself is applied at the start of the next advance, so that a sample taken
@@ -135,20 +145,20 @@ class Simulation {
       const double scheduled = system_.next_scheduled(t_);
       const double tstop = std::min(scheduled, options_.t_end);
       const double tout = std::min(target, tstop);
-      const auto status = solver_.advance(tout, tstop);
-      t_ = solver_.time();
-      if (status == Cvode::Status::root) {
+      const auto status = solver_->advance(tout, tstop);
+      t_ = solver_->time();
+      if (status == Integrator::Status::root) {
         ++stats_.root_events;
-        const auto& crossed = solver_.root_info();
+        const auto& crossed = solver_->root_info();
         guard_.check(t_, int(std::find_if(crossed.begin(), crossed.end(), [](int c) { return c != 0; }) - crossed.begin()));
-        stats_.switches += system_.on_roots(t_, solver_.state(), crossed.data());
+        stats_.switches += system_.on_roots(t_, solver_->state(), crossed.data());
         // A root on a scheduled time, within the signals' tolerance: the scheduled event
         // happens there too, as next_scheduled would look past it from here.
         if (scheduled <= options_.t_end && same_instant(scheduled, t_)) {
-          stats_.switches += system_.on_scheduled(t_, solver_.state());
+          stats_.switches += system_.on_scheduled(t_, solver_->state());
           ++stats_.scheduled_events;
         }
-        solver_.reset(t_);
+        solver_->reset(t_);
         continue;
       }
       const bool at_stop = t_ >= tstop || detail::close_in_time(t_, tstop);
@@ -168,7 +178,7 @@ class Simulation {
   /// The solver's counters and the events so far (wall time is the caller's).
   SimulationStats stats() const {
     SimulationStats s = stats_;
-    s.solver = solver_.stats();
+    s.solver = solver_->stats();
     return s;
   }
 
@@ -180,14 +190,14 @@ class Simulation {
   void apply_scheduled() {
     pending_ = false;
     guard_.check(t_, detail::EventGuard::scheduled);
-    stats_.switches += system_.on_scheduled(t_, solver_.state());
+    stats_.switches += system_.on_scheduled(t_, solver_->state());
     ++stats_.scheduled_events;
-    solver_.reset(t_);
+    solver_->reset(t_);
   }
 
   HybridSystem& system_;
   SimulationOptions options_;
-  Cvode solver_;
+  std::unique_ptr<Integrator> solver_;
   detail::EventGuard guard_;
   double t_;
   bool pending_ = false;  ///< a scheduled event reached at t_, not yet applied

@@ -1,0 +1,61 @@
+#pragma once
+/// \file
+/// What sim::Simulation asks of an integrator: x' = f(t, x) advanced to an output time,
+/// never past a stop time, stopping at located roots, restarted after each
+/// discontinuity. Implemented on SUNDIALS by CVODE (BDF, Adams; tfc/sim/cvode.hpp) and by
+/// ARKODE's explicit Runge-Kutta (tfc/sim/arkode.hpp).
+
+#include <functional>
+#include <vector>
+
+namespace tfc::sim {
+
+/// bdf, adams: CVODE's multistep methods (BDF for stiff systems). rk45: ARKODE's explicit
+/// Dormand-Prince 5(4) pair, a one-step method: it keeps no history, so a restart after an
+/// event costs nothing and keeps its step size; for non-stiff systems with many events.
+enum class Method { bdf, adams, rk45 };
+enum class Jacobian { dense, band };
+
+struct CvodeOptions {
+  Method method = Method::bdf;
+  Jacobian jacobian = Jacobian::dense;
+  long upper_bandwidth = 0, lower_bandwidth = 0;  ///< for Jacobian::band
+  double relative_tolerance = 1e-8;
+  double absolute_tolerance = 1e-10;
+  double max_step = 0;  ///< 0: unlimited
+  long max_steps = 50000;  ///< between two outputs
+  /// Per root function: +1 only rising crossings count, -1 only falling, 0 both
+  /// (CVodeSetRootDirection). Empty: both, for all.
+  std::vector<int> root_directions;
+};
+
+struct SolverStats {
+  long steps = 0, rhs_evaluations = 0, root_evaluations = 0, jacobian_setups = 0;
+  long error_test_failures = 0, nonlinear_failures = 0;
+  long restarts = 0;
+};
+
+class Integrator {
+ public:
+  using Rhs = std::function<void(double t, const double* x, double* dx)>;
+  using Roots = std::function<void(double t, const double* x, double* g)>;
+  enum class Status { reached, root };
+
+  virtual ~Integrator() = default;
+  virtual std::size_t size() const = 0;
+  /// The integrator's state vector (valid after reset/advance).
+  virtual double* state() = 0;
+  virtual const double* state() const = 0;
+  virtual double time() const = 0;
+  /// (Re)starts the integration at (t, state()): after initialisation or a discontinuity.
+  virtual void reset(double t) = 0;
+  /// Integrates towards tout, never past tstop (a discontinuity or the end). Returns
+  /// Status::root at a located root (time() is the root's time).
+  virtual Status advance(double tout, double tstop) = 0;
+  /// For each root function, +1/-1 if it crossed zero rising/falling at the last root return.
+  virtual const std::vector<int>& root_info() const = 0;
+  /// Totals since construction, across restarts.
+  virtual SolverStats stats() const = 0;
+};
+
+}  // namespace tfc::sim
