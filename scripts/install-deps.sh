@@ -12,6 +12,7 @@ packages=(
   libtomlplusplus-dev    # toml++ (scenario files)
   libcli11-dev           # CLI11 (command line)
   nlohmann-json3-dev     # JSON output
+  libhdf5-dev            # HDF5 output (serial)
   libbenchmark-dev       # Google Benchmark (benchmarks/)
   libslicot-dev          # SLICOT: the Riccati test and benchmark baseline (never linked by the library)
   ccache                 # compiler cache (used when present)

@@ -123,13 +123,10 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
   refresh();
 
   const auto take_leader_state = [&] { std::copy(leader.state(), leader.state() + Formation::leader_states, x.begin()); };
-  std::vector<double> row(result.table.columns().size());
+  sim::detail::Sampler sampler(result.table, options);
   const auto record = [&] {
     take_leader_state();
-    row[0] = t;
-    formation.outputs(t, x.data(), row.data() + 1);
-    result.table.append(row);
-    if (options.progress) options.progress(t, options.t_end);
+    sampler.take(t, [&](double* out) { formation.outputs(t, x.data(), out); });
   };
   // Links from t to `target` (no scheduled event between): each on its own, relays
   // switching where their closed form crosses; a relay switching faster than the event

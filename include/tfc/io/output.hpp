@@ -9,13 +9,13 @@
 
 #include <unistd.h>
 
-#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/io/table_writer.hpp"
 #include "tfc/sim/recorder.hpp"
 
 namespace tfc::io {
@@ -91,26 +91,9 @@ inline void write_file_atomically(const std::filesystem::path& path, const std::
 
 /// Writes the table as CSV with a header row; throws on any I/O error.
 inline void write_csv(const sim::Recorder& table, const std::filesystem::path& path) {
-  std::ofstream out(path);
-  if (!out) throw Error(ErrorCode::invalid_argument, "cannot open " + path.string() + " for writing");
-  const auto& names = table.columns();
-  for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << names[c];
-  out << '\n';
-  // std::to_chars writes what printf's %.10g does, several times faster.
-  std::string line;
-  char buffer[32];
-  for (std::size_t r = 0; r < table.rows(); ++r) {
-    line.clear();
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      if (c) line += ',';
-      const auto end = std::to_chars(buffer, buffer + sizeof buffer, table.at(r, c), std::chars_format::general, 10).ptr;
-      line.append(buffer, end);
-    }
-    line += '\n';
-    out.write(line.data(), std::streamsize(line.size()));
-  }
-  out.flush();
-  if (!out) throw Error(ErrorCode::invalid_argument, "error while writing " + path.string());
+  CsvWriter out(path, table.columns());
+  for (std::size_t r = 0; r < table.rows(); ++r) out.write(table.row(r));
+  out.close();
 }
 
 }  // namespace tfc::io

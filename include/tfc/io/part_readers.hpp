@@ -43,6 +43,52 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   return o;
 }
 
+/// The [output] table: what a run writes beside summary.json.
+struct OutputOptions {
+  enum class Format { csv, hdf5 };
+  /// How summary.json reports a formation's links: each link, or the max and RMS over them
+  /// (automatic: each link up to automatic_link_limit links, the aggregate always).
+  enum class LinkMetrics { automatic, per_link, aggregate };
+  static constexpr int automatic_link_limit = 10;
+
+  Format format = Format::csv;
+  /// The links (1-based) whose columns (and their followers') are written; none: all.
+  std::optional<std::vector<int>> links;
+  LinkMetrics link_metrics = LinkMetrics::automatic;
+};
+
+/// `links`: the formation's link count, -1 for a kind without links.
+inline OutputOptions read_output(TableReader t, int links) {
+  OutputOptions o;
+  o.format = t.string("format", "csv", {"csv", "hdf5"}) == "hdf5" ? OutputOptions::Format::hdf5 : OutputOptions::Format::csv;
+  if (const toml::node* node = t.raw("links")) {
+    if (links < 0) t.fail("links", node, "only a formation has links");
+    if (node->is_string()) {
+      const auto v = *node->value<std::string>();
+      if (v != "all" && v != "none") t.fail("links", node, "'" + v + "' is not one of: all, none, or an array of link numbers");
+      if (v == "none") o.links = std::vector<int>{};
+    } else if (const toml::array* list = node->as_array()) {
+      o.links = std::vector<int>{};
+      for (const auto& item : *list) {
+        const auto j = item.value<std::int64_t>();
+        if (!j || !item.is_integer()) t.fail("links", &item, "expected whole link numbers");
+        if (*j < 1 || *j > links)
+          t.fail("links", &item, detail::concat("link ", *j, " is not one of the formation's links 1 to ", links));
+        o.links->push_back(int(*j));
+      }
+    } else {
+      t.fail("links", node, "expected \"all\", \"none\" or an array of link numbers");
+    }
+  }
+  const auto detail = t.string("link_metrics", "automatic", {"automatic", "per_link", "aggregate"});
+  if (detail != "automatic" && links < 0) t.fail("link_metrics", nullptr, "only a formation has links");
+  o.link_metrics = detail == "per_link"    ? OutputOptions::LinkMetrics::per_link
+                   : detail == "aggregate" ? OutputOptions::LinkMetrics::aggregate
+                                           : OutputOptions::LinkMetrics::automatic;
+  t.finish();
+  return o;
+}
+
 inline std::shared_ptr<const sim::StepSequence> read_schedule(TableReader& t, const std::string& times_key,
                                                               const std::string& values_key, double min, double max) {
   const auto times = t.numbers(times_key, std::nullopt, 0.0);

@@ -23,6 +23,7 @@ struct Scenario {
   std::string file, name, description;
   std::string kind;  ///< as written: heading, waypoint, formation, nxt, manoeuvre
   sim::SimulationOptions simulation;
+  OutputOptions output;
   nlohmann::json parameters;  ///< the file as read, overrides applied (for the summary)
   System system;
 
@@ -59,6 +60,8 @@ inline Scenario read_scenario(const std::string& path, const std::vector<std::st
     s.system = read_nxt_scenario(root);
   else
     s.system = read_manoeuvre_scenario(root);
+  const auto* formation = std::get_if<FormationScenario>(&s.system);
+  s.output = read_output(root.table("output"), formation ? formation->formation.vehicles - 1 : -1);
   root.finish();
   return s;
 }

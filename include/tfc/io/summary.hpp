@@ -8,7 +8,10 @@
 #include <optional>
 #include <sstream>
 
+#include "tfc/io/hdf5_writer.hpp"
 #include "tfc/io/output.hpp"
+#include "tfc/io/part_readers.hpp"
+#include "tfc/io/scenario.hpp"
 #include "tfc/sim/exact_simulator.hpp"
 #include "tfc/sim/simulator.hpp"
 
@@ -48,18 +51,43 @@ inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
   if (!json) throw Error(ErrorCode::invalid_argument, "cannot write summary.json in " + out.dir().string());
 }
 
-/// Runs the scenario (`run()` returns the sim::SimulationResult) and writes
-/// DIR/timeseries.csv, DIR/summary.json and, if `plot`, the figures `draw(table, out)`
-/// stages; every file appears together or none does. `metrics(result)` gives the kind's
-/// metrics, `extra` more top-level fields.
-template <typename ScenarioT, typename Run, typename Metrics, typename Draw>
-nlohmann::json run_and_write(const ScenarioT& scenario, Run run, const std::filesystem::path& dir, bool plot,
-                             Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
+/// The writer of a run's samples: DIR/timeseries.csv, or DIR/timeseries.h5 (HDF5).
+inline std::unique_ptr<TableWriter> open_table(const OutputOptions& options, OutputSet& out,
+                                               const std::vector<std::string>& columns, std::vector<std::size_t> kept) {
+  if (options.format == OutputOptions::Format::hdf5)
+    return std::make_unique<Hdf5Writer>(out.stage("timeseries.h5"), columns, std::move(kept));
+  return std::make_unique<CsvWriter>(out.stage("timeseries.csv"), columns, std::move(kept));
+}
+
+/// What run_and_write writes of the samples and keeps of them.
+struct TableOutput {
+  std::vector<std::string> outputs;  ///< the system's output names (after "t")
+  std::vector<std::size_t> kept;     ///< the columns written (empty: all)
+  /// The kind's metrics read the kept table (else they are taken as the run goes, and the
+  /// samples are kept only for the figures).
+  bool metrics_read_table = true;
+};
+
+/// Runs the scenario and writes DIR/timeseries.csv (or .h5), DIR/summary.json and, if
+/// `plot`, the figures `draw(table, out)` stages; every file appears together or none
+/// does. The samples are streamed to the file as the run takes them; `run(options)`
+/// returns the sim::SimulationResult of a run with these options (the scenario's, with
+/// the sample stream). `metrics(result)` gives the kind's metrics, `extra` more top-level
+/// fields.
+template <typename Run, typename Metrics, typename Draw>
+nlohmann::json run_and_write(const Scenario& scenario, const TableOutput& table, Run run, const std::filesystem::path& dir,
+                             bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
   OutputSet out(dir);  // before the run: a failed run removes an earlier run's output
-  const auto result = run();
+  std::vector<std::string> columns{"t"};
+  columns.insert(columns.end(), table.outputs.begin(), table.outputs.end());
+  const auto writer = open_table(scenario.output, out, columns, table.kept);
+  sim::SimulationOptions options = scenario.simulation;
+  options.keep_table = plot || table.metrics_read_table;
+  options.on_sample = [&](const double* row, std::size_t) { writer->write(row); };
+  const auto result = run(options);
+  writer->close();
   auto summary = summary_of(scenario, metrics(result), result.stats);
   summary.update(extra);
-  write_csv(result.table, out.stage("timeseries.csv"));
   write_summary(summary, out);
   if (plot) draw(result.table, out);
   out.commit();
@@ -68,14 +96,13 @@ nlohmann::json run_and_write(const ScenarioT& scenario, Run run, const std::file
 
 /// run_and_write on `system` with the scenario's engine (the exact one refuses a system that
 /// is not linear between its events).
-template <typename ScenarioT, typename Metrics, typename Draw>
-nlohmann::json simulate_and_write(const ScenarioT& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
+template <typename Metrics, typename Draw>
+nlohmann::json simulate_and_write(const Scenario& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
                                   bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
-  const auto run = [&] {
-    return scenario.simulation.engine == sim::Engine::exact ? sim::simulate_exact(system, scenario.simulation)
-                                                            : sim::simulate(system, scenario.simulation);
+  const auto run = [&](const sim::SimulationOptions& options) {
+    return options.engine == sim::Engine::exact ? sim::simulate_exact(system, options) : sim::simulate(system, options);
   };
-  return run_and_write(scenario, run, dir, plot, metrics, draw, extra);
+  return run_and_write(scenario, {system.output_names(), {}, true}, run, dir, plot, metrics, draw, extra);
 }
 
 }  // namespace tfc::io

@@ -48,13 +48,8 @@ class ExactRun {
 
   SimulationResult run() {
     SimulationResult result{output_table(system_.output_names(), options_), {}};
-    std::vector<double> row(result.table.columns().size());
-    const auto record = [&] {
-      row[0] = t_;
-      system_.outputs(t_, x_.data(), row.data() + 1);
-      result.table.append(row);
-      if (options_.progress) options_.progress(t_, options_.t_end);
-    };
+    Sampler sampler(result.table, options_);
+    const auto record = [&] { sampler.take(t_, [&](double* out) { system_.outputs(t_, x_.data(), out); }); };
     record();
     for (long k = 1; t_ < options_.t_end;) {
       const double t_out = output_time(options_, k);

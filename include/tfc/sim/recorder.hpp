@@ -26,6 +26,8 @@ class Recorder {
     data_.insert(data_.end(), values.begin(), values.end());
   }
   double at(std::size_t row, std::size_t column) const { return data_[row * columns_.size() + column]; }
+  /// Row `r`: one value per column.
+  const double* row(std::size_t r) const { return data_.data() + r * columns_.size(); }
   /// By name, in constant time: the metrics of 10 000 links look up 50 000 columns.
   std::size_t column_index(const std::string& name) const {
     const auto found = index_.find(name);

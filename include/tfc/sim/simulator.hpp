@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,6 +41,12 @@ struct SimulationOptions {
   double max_output_values = 1e8;
   /// Called at every sample with (t, t_end), e.g. to show progress (tfc/io/progress.hpp).
   std::function<void(double, double)> progress;
+  /// Called with every sample: the row (t, then the outputs) and its length; e.g. to
+  /// stream it to a file or to feed metrics that are taken as the run goes.
+  std::function<void(const double* row, std::size_t size)> on_sample;
+  /// false: the samples go to on_sample only and the result's table keeps the columns but
+  /// no rows (a run too large to hold; max_output_values then does not apply).
+  bool keep_table = true;
 
   SimulationOptions() = default;
   /// simulate(system, {0, 20, 0.01}): from t_start to t_end, sampled every output_interval.
@@ -205,19 +212,48 @@ class Simulation {
 };
 
 /// The output table of a run: its columns ("t", then `names`), refused before the run when
-/// it would pass options.max_output_values.
+/// it would be kept and would pass options.max_output_values.
 inline Recorder output_table(const std::vector<std::string>& names, const SimulationOptions& options) {
   std::vector<std::string> columns{"t"};
   columns.insert(columns.end(), names.begin(), names.end());
   const double rows = std::floor((options.t_end - options.t_start) / options.output_interval) + 2;
-  if (rows * double(columns.size()) > options.max_output_values)
+  if (options.keep_table && rows * double(columns.size()) > options.max_output_values)
     throw InputError(ErrorCode::invalid_argument,
                      tfc::detail::concat("simulate: the output would hold ", rows, " samples x ", columns.size(),
                                          " columns = ", rows * double(columns.size()), " values, past the limit of ",
                                          options.max_output_values, "; sample less often (a larger output interval), "
-                                         "simulate a shorter span or fewer vehicles, or raise the limit (max_output_values)"));
+                                         "simulate a shorter span or fewer vehicles, stream the samples instead of "
+                                         "keeping them (keep_table), or raise the limit (max_output_values)"));
   return Recorder(columns);
 }
+
+namespace detail {
+/// Takes the samples of a run, for every engine: the row into the table (when it is
+/// kept), to on_sample and to progress.
+class Sampler {
+ public:
+  Sampler(Recorder& table, const SimulationOptions& options)
+      : table_(table), options_(options), row_(table.columns().size()) {}
+  /// outputs(row + 1) writes the outputs at t.
+  template <typename Outputs>
+  void take(double t, Outputs&& outputs) {
+    row_[0] = t;
+    outputs(row_.data() + 1);
+    if (options_.keep_table) table_.append(row_);
+    if (options_.on_sample) options_.on_sample(row_.data(), row_.size());
+    if (options_.progress) options_.progress(t, options_.t_end);
+    last_ = t;
+  }
+  /// The time of the last sample taken.
+  double last() const { return last_; }
+
+ private:
+  Recorder& table_;
+  const SimulationOptions& options_;
+  std::vector<double> row_;
+  double last_ = -std::numeric_limits<double>::infinity();
+};
+}  // namespace detail
 
 /// Runs `system` from t_start to t_end on one integrator (the monolithic engine), sampling
 /// its outputs every output_interval.
@@ -226,17 +262,12 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
   const auto wall_start = std::chrono::steady_clock::now();
   SimulationResult result{output_table(system.output_names(), options), {}};
   Simulation run(system, options);
-  std::vector<double> row(result.table.columns().size());
-  const auto record = [&](double t) {
-    row[0] = t;
-    system.outputs(t, run.state(), row.data() + 1);
-    result.table.append(row);
-    if (options.progress) options.progress(t, options.t_end);
-  };
+  detail::Sampler sampler(result.table, options);
+  const auto record = [&](double t) { sampler.take(t, [&](double* out) { system.outputs(t, run.state(), out); }); };
   record(run.time());
   for (long k = 1; run.time() < options.t_end; ++k) {
     const double t_out = detail::output_time(options, k);
-    if (t_out <= result.table.at(result.table.rows() - 1, 0)) continue;  // a root past it was sampled
+    if (t_out <= sampler.last()) continue;  // a root past it was sampled
     run.advance_to(t_out);
     record(run.time());
   }
