@@ -1,7 +1,7 @@
 // Chapter 4: wall time of the 4-vehicle LQR, PID and SMC runs, and of the LQR formation
-// for m = 10 ... 10 000 vehicles, on both engines in the same run (the monolithic CVODE
-// run and the exact engine, tfc/formation/exact_run.hpp), so that their ratio holds on a
-// noisy machine. Google Benchmark fits the growth in m (linear expected on both).
+// for m = 10 ... 10 000 vehicles, on the engines in the same run (the monolithic CVODE
+// run, the partitioned and the exact engines, tfc/formation/exact_run.hpp), so that their
+// ratios hold on a noisy machine. Google Benchmark fits the growth in m (linear expected).
 #include <tfc/formation/exact_run.hpp>
 #include <tfc/io/scenario.hpp>
 
@@ -12,8 +12,11 @@ using tfc::sim::Engine;
 
 tfc::sim::SimulationStats run_once(const tfc::io::Scenario& s, Engine engine) {
   tfc::Formation formation(s.as<tfc::io::FormationScenario>().formation);
-  return engine == Engine::exact ? tfc::simulate_exact(formation, s.simulation).stats
-                                 : tfc::sim::simulate(formation, s.simulation).stats;
+  switch (engine) {
+    case Engine::exact: return tfc::simulate_exact(formation, s.simulation).stats;
+    case Engine::partitioned: return tfc::simulate_partitioned(formation, s.simulation).stats;
+    default: return tfc::sim::simulate(formation, s.simulation).stats;
+  }
 }
 
 void count(benchmark::State& state, const tfc::sim::SimulationStats& stats, double t_end) {
@@ -32,8 +35,9 @@ void register_all(tfc::bench::Registry& reg) {
     const auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name));
     const bool smc = name.find("smc") != std::string::npos;
     const bool affine = name.find("_bl") == std::string::npos && name.find("_st") == std::string::npos;
-    for (const Engine engine : {Engine::monolithic, Engine::exact}) {
+    for (const Engine engine : {Engine::monolithic, Engine::partitioned, Engine::exact}) {
       if (engine == Engine::exact && !affine) continue;  // not linear between events
+      if (engine == Engine::partitioned && affine && smc) continue;  // the relay: the exact engine
       reg.add(name + "/" + to_string(engine), [scenario, engine](benchmark::State& state) {
         tfc::sim::SimulationStats stats;
         for (auto _ : state) stats = run_once(scenario, engine);
@@ -57,6 +61,7 @@ void register_all(tfc::bench::Registry& reg) {
       {"ch4_scaling/exact", Engine::exact, 0, "ch4_scaling", reg.sizes<int>({10, 100, 1000, 10000}, {10})},
       {"ch4_scaling_smc/exact/threads:1", Engine::exact, 1, "ch4_scaling_smc", reg.sizes<int>({10, 100, 1000}, {4})},
       {"ch4_scaling_smc/exact", Engine::exact, 0, "ch4_scaling_smc", reg.sizes<int>({10, 100, 1000}, {4})},
+      {"ch4_scaling/partitioned", Engine::partitioned, 0, "ch4_scaling", reg.sizes<int>({10, 100, 1000}, {10})},
   };
   for (const auto& chain : chains) {
     auto* b = reg.add(chain.label, [chain](benchmark::State& state) {

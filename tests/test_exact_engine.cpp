@@ -21,13 +21,15 @@ struct Both {
 /// The scenario on both engines. The tolerances (CVODE's, for the whole formation on the
 /// monolithic engine and for the virtual vehicle alone on the exact one) are set tight, so
 /// that what differs is the monolithic engine's integration error on the links.
-Both run_both(const std::string& name, std::vector<std::string> overrides, const std::string& tolerance = "1e-10") {
+/// `partitioned`: that engine in place of the exact one.
+Both run_both(const std::string& name, std::vector<std::string> overrides, const std::string& tolerance = "1e-10",
+              bool partitioned = false) {
   overrides.insert(overrides.end(), {"simulation.rtol=" + tolerance, "simulation.atol=" + tolerance});
   auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name), overrides);
   const auto& config = scenario.as<tfc::io::FormationScenario>().formation;
   tfc::Formation a(config), b(config);
   auto mono = tfc::sim::simulate(a, scenario.simulation);
-  auto exact = tfc::simulate_exact(b, scenario.simulation);
+  auto exact = partitioned ? tfc::simulate_partitioned(b, scenario.simulation) : tfc::simulate_exact(b, scenario.simulation);
   const double t_end = scenario.simulation.t_end;
   auto mm = tfc::io::formation_metrics(a, mono, t_end), em = tfc::io::formation_metrics(b, exact, t_end);
   return {std::move(scenario), std::move(mono), std::move(exact), std::move(mm), std::move(em)};
@@ -121,6 +123,54 @@ TEST_CASE("exact engine: refused for links that are not linear between events", 
   tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
   REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
                     "engine 'exact' needs links that are linear between events");
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("ch3_heading_smc"), {"simulation.engine=partitioned"}),
+                    tfc::ErrorCode::scenario, "'partitioned' runs a formation's links apart");
+}
+
+TEST_CASE("partitioned engine: nonlinear links, each on its own integrator, as CVODE gives the whole") {
+  for (const std::string name : {"ch4_formation_smc_bl", "ch4_formation_smc_st"}) {
+    INFO(name);
+    const auto r = run_both(name, {"simulation.t_end_s=250"}, "1e-9", true);
+    same_grid(r);
+    CHECK(r.exact.stats.switches == r.monolithic.stats.switches);
+    CHECK(r.exact.stats.solver.steps > 0);
+    // Each engine's own integration error: at 1e-9 both are 3e-5 m off the 1e-11 solution
+    // right after the step at 200 s on the super-twisting law (its sqrt|S|); 1e-6 m elsewhere.
+    const double tolerance = name == "ch4_formation_smc_st" ? 1e-4 : 1e-5;
+    for (int j = 1; j <= 3; ++j) {
+      const std::string link = "link" + std::to_string(j);
+      INFO(link);
+      CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_d_m") < tolerance);
+      CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_speed_m_s") < 10 * tolerance);
+    }
+    const auto &e = r.exact_metrics["links"][0]["setpoint_changes"], &m = r.monolithic_metrics["links"][0]["setpoint_changes"];
+    for (std::size_t k = 0; k < e.size(); ++k)
+      if (!m[k]["settling_time_s"].is_null())
+        CHECK(e[k]["settling_time_s"].get<double>() == Approx(m[k]["settling_time_s"].get<double>()).margin(0.101));
+  }
+}
+
+TEST_CASE("partitioned engine: a vehicle lost and re-joining, and the LQR links as the exact flow gives them") {
+  const auto dropout = run_both("ch4_dropout", {}, "1e-10", true);
+  same_grid(dropout);
+  for (const auto& c : dropout.exact.table.columns())
+    if (c.find("_d_m") != std::string::npos || (c.rfind("uv", 0) == 0 && c.find("_m") != std::string::npos)) {
+      INFO(c);
+      CHECK(max_difference(dropout.exact.table, dropout.monolithic.table, c) < 1e-5);
+    }
+  // Threads: bit-identical for any count, as on the exact engine.
+  std::vector<tfc::sim::SimulationResult> runs;
+  for (const int threads : {1, 2}) {
+    auto s = tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_smc_st"),
+                                    {"simulation.t_end_s=60", "formation.vehicles=7",
+                                     "simulation.threads=" + std::to_string(threads)});
+    tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
+    runs.push_back(tfc::simulate_partitioned(f, s.simulation));
+  }
+  CHECK(runs[1].stats.switches == runs[0].stats.switches);
+  REQUIRE(runs[1].table.rows() == runs[0].table.rows());
+  for (std::size_t r = 0; r < runs[0].table.rows(); ++r)
+    for (std::size_t c = 0; c < runs[0].table.columns().size(); ++c) REQUIRE(runs[1].table.at(r, c) == runs[0].table.at(r, c));
 }
 
 namespace {

@@ -1,17 +1,20 @@
 #pragma once
 /// \file
-/// The exact engine for a tfc::Formation: the virtual vehicle on an integrator of its own
-/// (six states, its own steps and waypoint events), every link propagated by the exact
-/// flow of its affine dynamics (tfc/sim/affine_flow.hpp), its relay switches located on
-/// the closed form. Nothing in a link depends on another link or on the virtual vehicle,
-/// so one switch costs one link a root search, not every link a restart. The vehicles
-/// meet only at the scheduled events (setpoint and disturbance steps, a vehicle lost or
-/// re-joining) and at the samples, where the geometry of eq. 4.1 is assembled.
-/// Same output table and statistics as sim::simulate on the whole formation (the
-/// monolithic engine), to the integration tolerance (tests/test_exact_engine.cpp).
+/// A tfc::Formation by its parts: the virtual vehicle on an integrator of its own (six
+/// states, its own steps and waypoint events), and every link either by the exact flow of
+/// its affine dynamics (tfc/sim/affine_flow.hpp), its relay switches located on the closed
+/// form (the exact engine), or on an integrator of its own (the partitioned engine, any
+/// law). Nothing in a link depends on another link or on the virtual vehicle, so one switch
+/// costs one link a root search or a restart, not every link a restart. The vehicles meet
+/// only at the scheduled events (setpoint and disturbance steps, a vehicle lost or
+/// re-joining) and at the samples, where the geometry of eq. 4.1 is assembled. Same output
+/// table and statistics as sim::simulate on the whole formation (the monolithic engine),
+/// to the integration tolerance (tests/test_exact_engine.cpp).
 
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "tfc/formation/formation.hpp"
@@ -71,56 +74,198 @@ class AffineLink {
   }
 };
 
-}  // namespace detail
+/// The links by the exact flow of their affine dynamics (the exact engine).
+class ExactLinks {
+ public:
+  using Flow = AffineLink::Flow;
+  using Vector = Flow::Vector;
 
-/// Runs the formation on the exact engine: the same table and statistics as
-/// sim::simulate(formation, options). The links run on options.threads threads (0: up to one
-/// per hardware thread, where there are links enough), with bit-identical results for any
-/// count. Needs links whose law is affine between events
-/// (Law::affine: an LQR servo or PID without a limit, the relay SMC with or without its
-/// filter); throws InputError otherwise, naming the engine to use instead.
-inline sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
+  // Every link's law is a copy of one design, so its A (and c) is the same; the flow is
+  // built once.
+  ExactLinks(Formation& f, const sim::SimulationOptions& options, const std::vector<double>&)
+      : f_(f),
+        options_(options),
+        m_(f.config().vehicles),
+        relay_(f.link_law().switching()),
+        flow_(AffineLink::dynamics(f, 2), options.output_interval),
+        c_(relay_ ? AffineLink::switching_row(f, 2) : Flow::RowVector::Zero()),
+        b_(std::size_t(m_) + 1),
+        g0_(std::size_t(m_) + 1, 0.0),
+        roots_(std::size_t(m_) + 1, 0),
+        switches_(std::size_t(m_) + 1, 0) {
+    if (!f.link_law().affine())
+      throw InputError(ErrorCode::invalid_argument,
+                       "simulate: the engine 'exact' needs links that are linear between events (an LQR servo or PID "
+                       "without a force limit, or the relay SMC); this law is not (boundary layer or super-twisting): "
+                       "use the engine 'partitioned' or 'monolithic'");
+  }
+  /// A relay link costs 20 us per 0.1 s, worth a thread's wake-up (some 100 us at every
+  /// synchronisation); a linear one 0.2 us, which no wake-up pays for (the 10 000-link LQR
+  /// chain ran in 0.30 s on one thread, 0.41 s on two).
+  bool worth_threads() const { return relay_; }
+
+  /// At the start and after a scheduled event at t (the inputs or a relay changed): every
+  /// link's b and g0 anew.
+  void resume(double t, const std::vector<double>&) {
+    const double setpoint = f_.setpoint(t), w = f_.disturbance(t);
+    for (int i = 2; i <= m_; ++i) {
+      b_[std::size_t(i)] = AffineLink::constant(f_, i, setpoint, w);
+      if (relay_) g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint);
+    }
+  }
+
+  /// Link i from t to `target` (no scheduled event between), l its states: on its own,
+  /// the relay switching where its closed form crosses; a relay switching faster than
+  /// the event guard allows (a cascade) stops the run, as on the monolithic engine.
+  void propagate(int i, double t, double target, double* l) {
+    Vector state = Eigen::Map<const Vector>(l);
+    Vector& bi = b_[std::size_t(i)];
+    if (!relay_) {
+      flow_.advance(state, bi, target - t);
+    } else {
+      const double setpoint = f_.setpoint(t), w = f_.disturbance(t);
+      double now = t;
+      const double allowed = std::max(double(options_.event_window), options_.max_event_rate * (target - t));
+      long roots = 0;
+      while (now < target) {
+        const auto stop = flow_.advance_to_root(state, bi, c_, g0_[std::size_t(i)], std::max(0.0, target - now));
+        if (!stop.root) break;
+        now += stop.elapsed;
+        if (++roots > allowed)
+          throw SolverError(ErrorCode::solver_failure,
+                            detail::concat("simulate: link ", i - 1, " switched ", roots, " times between t = ", t,
+                                           " and ", now, " s, faster than ", options_.max_event_rate,
+                                           " per second: a cascade of events (Zeno)"));
+        switches_[std::size_t(i)] += f_.switch_link(i);
+        bi = AffineLink::constant(f_, i, setpoint, w);
+        g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint);
+      }
+      roots_[std::size_t(i)] += roots;
+    }
+    Eigen::Map<Vector>{l} = state;
+  }
+
+  /// The links' roots and switches into `s`.
+  void add_stats(sim::SimulationStats& s) const {
+    for (int i = 2; i <= m_; ++i) {
+      s.root_events += roots_[std::size_t(i)];
+      s.switches += switches_[std::size_t(i)];
+    }
+  }
+
+ private:
+  Formation& f_;
+  const sim::SimulationOptions& options_;
+  int m_;
+  bool relay_;
+  Flow flow_;
+  Flow::RowVector c_;
+  std::vector<Vector> b_;
+  std::vector<double> g0_;
+  std::vector<long> roots_, switches_;  // each link counts its own
+};
+
+/// One link as a system of its own, on an integrator of its own (the partitioned engine):
+/// its states, its relay's root; it stops at the formation's scheduled times, whose
+/// events the formation applies to every link at once (run_by_parts).
+class FormationLink final : public sim::HybridSystem {
+ public:
+  FormationLink(Formation& f, int vehicle, const double* l0) : f_(f), vehicle_(vehicle), l0_(l0, l0 + n) {}
+  std::size_t state_size() const override { return n; }
+  void initial_state(double* l) override { std::copy(l0_.begin(), l0_.end(), l); }
+  void derivatives(double t, const double* l, double* dl) const override {
+    f_.link_derivatives(vehicle_, f_.setpoint(t), f_.disturbance(t), l, dl);
+  }
+  int root_count() const override { return f_.link_law().switching() ? 1 : 0; }
+  void roots(double t, const double* l, double* g) const override {
+    g[0] = f_.link_switching_function(vehicle_, f_.setpoint(t), l);
+  }
+  int on_roots(double, double*, const int*) override { return f_.switch_link(vehicle_); }
+  double next_scheduled(double t) const override { return f_.next_scheduled(t); }
+  std::vector<std::string> output_names() const override { return {}; }
+  void outputs(double, const double*, double*) const override {}
+
+ private:
+  static constexpr int n = Formation::link_states;
+  Formation& f_;
+  int vehicle_;
+  std::vector<double> l0_;
+};
+
+/// The links each on an integrator of its own (the partitioned engine): any law.
+class IntegratedLinks {
+ public:
+  IntegratedLinks(Formation& f, const sim::SimulationOptions& options, const std::vector<double>& x) : m_(f.config().vehicles) {
+    for (int i = 2; i <= m_; ++i) {
+      systems_.push_back(std::make_unique<FormationLink>(f, i, x.data() + Formation::link_offset(i)));
+      runs_.push_back(std::make_unique<sim::Simulation>(*systems_.back(), options));
+    }
+  }
+  /// An integrator per link costs microseconds per synchronisation: worth threads.
+  bool worth_threads() const { return true; }
+  /// After a scheduled event at t, which may have changed any link's states (a re-join)
+  /// or its relay: every link goes on from there (at the start, nothing to do).
+  void resume(double t, const std::vector<double>& x) {
+    if (!started_) {  // the integrators began at the initial state
+      started_ = true;
+      return;
+    }
+    for (int i = 2; i <= m_; ++i) {
+      auto& run = *runs_[std::size_t(i - 2)];
+      std::copy_n(x.data() + Formation::link_offset(i), Formation::link_states, run.state());
+      run.restart(t);
+    }
+  }
+  void propagate(int i, double, double target, double* l) {
+    auto& run = *runs_[std::size_t(i - 2)];
+    run.advance_to(target);
+    std::copy_n(run.state(), Formation::link_states, l);
+  }
+  void add_stats(sim::SimulationStats& s) const {
+    for (const auto& run : runs_) {
+      const auto r = run->stats();
+      s.root_events += r.root_events;
+      s.switches += r.switches;
+      s.solver.steps += r.solver.steps;
+      s.solver.rhs_evaluations += r.solver.rhs_evaluations;
+      s.solver.root_evaluations += r.solver.root_evaluations;
+      s.solver.jacobian_setups += r.solver.jacobian_setups;
+      s.solver.error_test_failures += r.solver.error_test_failures;
+      s.solver.nonlinear_failures += r.solver.nonlinear_failures;
+      s.solver.restarts += r.solver.restarts;
+    }
+  }
+
+ private:
+  int m_;
+  bool started_ = false;
+  std::vector<std::unique_ptr<FormationLink>> systems_;
+  std::vector<std::unique_ptr<sim::Simulation>> runs_;
+};
+
+/// The formation by its parts: the virtual vehicle on an integrator of its own, the links
+/// by `Links` (ExactLinks, IntegratedLinks), each on its own between the synchronisations:
+/// the samples, where the geometry is assembled, and the scheduled events.
+template <typename Links>
+sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOptions& options) {
   sim::detail::require_span(options);
-  if (!formation.link_law().affine())
-    throw InputError(ErrorCode::invalid_argument,
-                     "simulate: the engine 'exact' needs links that are linear between events (an LQR servo or PID "
-                     "without a force limit, or the relay SMC); this law is not (boundary layer or super-twisting): "
-                     "use the engine 'monolithic'");
   const auto wall_start = std::chrono::steady_clock::now();
   sim::SimulationResult result{sim::output_table(formation.output_names(), options), {}};
   std::vector<double> x(formation.state_size());
   formation.initial_state(x.data());
-  detail::FormationLeader leader_system(formation, x.data());
+  FormationLeader leader_system(formation, x.data());
   sim::Simulation leader(leader_system, options);
+  Links links(formation, options, x);
 
   const int m = formation.config().vehicles;
-  const bool relay = formation.link_law().switching();
-  // Every link's law is a copy of one design, so its A (and c) is the same; the flow is
-  // built once.
-  using Flow = detail::AffineLink::Flow;
-  using Vector = Flow::Vector;
-  const Flow flow(detail::AffineLink::dynamics(formation, 2), options.output_interval);
-  const Flow::RowVector c = relay ? detail::AffineLink::switching_row(formation, 2) : Flow::RowVector::Zero();
-  std::vector<Vector> b(std::size_t(m) + 1);
-  std::vector<double> g0(std::size_t(m) + 1, 0.0);
-  long scheduled_events = 0, link_switches = 0;
-  // The links in chunks on the pool; each link counts its own roots and switches.
-  // A wake-up of the pool costs some 100 us at every synchronisation: by default threads
-  // only for relay links, eight or more per thread (a relay link costs 20 us per 0.1 s; a
-  // linear one 0.2 us, which no wake-up pays for: the 10 000-link LQR chain ran in 0.30 s
-  // on one thread, 0.41 s on two); an explicit count is taken as it is.
-  const int automatic = relay ? std::clamp((m - 1) / 8, 1, sim::thread_count(0)) : 1;
+  long scheduled_events = 0, scheduled_switches = 0;
+  // The links in contiguous chunks on the pool, results bit-identical for any count. By
+  // default eight links or more per thread, and only where Links says a thread's wake-up
+  // pays; an explicit count is taken as it is.
+  const int automatic = links.worth_threads() ? std::clamp((m - 1) / 8, 1, sim::thread_count(0)) : 1;
   sim::ParallelFor pool(std::min(options.threads > 0 ? options.threads : automatic, std::max(1, m - 1)));
-  std::vector<long> link_roots(std::size_t(m) + 1, 0), switches_of(std::size_t(m) + 1, 0);
   double t = options.t_start;
-  const auto refresh = [&] {  // after a change of the inputs or of a relay: b and g0 anew
-    const double setpoint = formation.setpoint(t), w = formation.disturbance(t);
-    for (int i = 2; i <= m; ++i) {
-      b[std::size_t(i)] = detail::AffineLink::constant(formation, i, setpoint, w);
-      if (relay) g0[std::size_t(i)] = detail::AffineLink::switching_constant(formation, i, setpoint);
-    }
-  };
-  refresh();
+  links.resume(t, x);
 
   const auto take_leader_state = [&] { std::copy(leader.state(), leader.state() + Formation::leader_states, x.begin()); };
   sim::detail::Sampler sampler(result.table, options);
@@ -128,42 +273,11 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
     take_leader_state();
     sampler.take(t, [&](double* out) { formation.outputs(t, x.data(), out); });
   };
-  // Links from t to `target` (no scheduled event between): each on its own, relays
-  // switching where their closed form crosses; a relay switching faster than the event
-  // guard allows (a cascade) stops the run, as on the monolithic engine.
-  const auto propagate_link = [&](int i, double target, double setpoint, double w) {
-    double* l = x.data() + Formation::link_offset(i);
-    Vector state = Eigen::Map<const Vector>(l);
-    Vector& bi = b[std::size_t(i)];
-    if (!relay) {
-      flow.advance(state, bi, target - t);
-    } else {
-      double now = t;
-      const double allowed = std::max(double(options.event_window), options.max_event_rate * (target - t));
-      long roots = 0;
-      while (now < target) {
-        const auto stop = flow.advance_to_root(state, bi, c, g0[std::size_t(i)], std::max(0.0, target - now));
-        if (!stop.root) break;
-        now += stop.elapsed;
-        if (++roots > allowed)
-          throw SolverError(ErrorCode::solver_failure,
-                            detail::concat("simulate: link ", i - 1, " switched ", roots, " times between t = ", t,
-                                           " and ", now, " s, faster than ", options.max_event_rate,
-                                           " per second: a cascade of events (Zeno)"));
-        switches_of[std::size_t(i)] += formation.switch_link(i);
-        bi = detail::AffineLink::constant(formation, i, setpoint, w);
-        g0[std::size_t(i)] = detail::AffineLink::switching_constant(formation, i, setpoint);
-      }
-      link_roots[std::size_t(i)] += roots;
-    }
-    Eigen::Map<Vector>{l} = state;
-  };
   const auto propagate_links = [&](double target) {
-    const double setpoint = formation.setpoint(t), w = formation.disturbance(t);
     pool.run(std::size_t(m - 1), [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
         const int i = int(k) + 2;
-        if (formation.active(i)) propagate_link(i, target, setpoint, w);
+        if (formation.active(i)) links.propagate(i, t, target, x.data() + Formation::link_offset(i));
       }
     });
   };
@@ -177,28 +291,43 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
     leader.advance_to(target);
     propagate_links(target);
     t = target;
-    const bool at_output = sim::detail::close_in_time(t, t_out);
-    if (at_output) {
+    if (sim::detail::close_in_time(t, t_out)) {
       record();  // the left limit, before an event at the same time
       ++k;
     }
     if (scheduled <= options.t_end && sim::detail::close_in_time(t, scheduled)) {
       take_leader_state();
-      link_switches += formation.on_scheduled(t, x.data());
+      scheduled_switches += formation.on_scheduled(t, x.data());
       ++scheduled_events;
-      refresh();
+      links.resume(t, x);
     }
   }
   leader.finish();
   result.stats = leader.stats();
-  for (int i = 2; i <= m; ++i) {
-    result.stats.root_events += link_roots[std::size_t(i)];
-    link_switches += switches_of[std::size_t(i)];
-  }
-  result.stats.switches += link_switches;
+  links.add_stats(result.stats);
+  result.stats.switches += scheduled_switches;
   result.stats.scheduled_events += scheduled_events;
   result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
+}
+
+}  // namespace detail
+
+/// Runs the formation on the exact engine: the same table and statistics as
+/// sim::simulate(formation, options), to the integration tolerance. The links run on
+/// options.threads threads (0: up to one per hardware thread, where there are links
+/// enough), with bit-identical results for any count. Needs links whose law is affine
+/// between events (Law::affine: an LQR servo or PID without a limit, the relay SMC with or
+/// without its filter); throws InputError otherwise, naming the engines to use instead.
+inline sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
+  return detail::run_by_parts<detail::ExactLinks>(formation, options);
+}
+
+/// Runs the formation on the partitioned engine: the virtual vehicle and every link each
+/// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
+/// A switch or a step of one link's integrator is that link's alone.
+inline sim::SimulationResult simulate_partitioned(Formation& formation, const sim::SimulationOptions& options) {
+  return detail::run_by_parts<detail::IntegratedLinks>(formation, options);
 }
 
 }  // namespace tfc

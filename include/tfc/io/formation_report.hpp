@@ -77,7 +77,11 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       tracker.add(row);
       write(row, size);
     };
-    return options.engine == sim::Engine::exact ? simulate_exact(formation, options) : sim::simulate(formation, options);
+    switch (options.engine) {
+      case sim::Engine::exact: return simulate_exact(formation, options);
+      case sim::Engine::partitioned: return simulate_partitioned(formation, options);
+      default: return sim::simulate(formation, options);
+    }
   };
   return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot, metrics,
                        draw, {{"vehicles", kind.formation.vehicles}});

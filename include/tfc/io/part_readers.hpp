@@ -37,7 +37,10 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   // The exact engine: a formation's links, or a system linear between its events, by
   // their exact flow (tfc/formation/exact_run.hpp, tfc/sim/exact_simulator.hpp); the
   // system refuses it at the start of the run when it is not linear.
-  if (t.string("engine", "monolithic", {"monolithic", "exact"}) == "exact") o.engine = sim::Engine::exact;
+  const auto engine = t.string("engine", "monolithic", {"monolithic", "exact", "partitioned"});
+  if (engine == "partitioned" && bandwidth < 0)
+    t.fail("engine", nullptr, "'partitioned' runs a formation's links apart: only for formation scenarios");
+  o.engine = engine == "exact" ? sim::Engine::exact : engine == "partitioned" ? sim::Engine::partitioned : sim::Engine::monolithic;
   o.threads = int(t.integer("threads", 0, 0, 1024));
   t.finish();
   return o;

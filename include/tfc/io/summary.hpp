@@ -80,6 +80,7 @@ nlohmann::json run_and_write(const Scenario& scenario, const TableOutput& table,
   OutputSet out(dir);  // before the run: a failed run removes an earlier run's output
   std::vector<std::string> columns{"t"};
   columns.insert(columns.end(), table.outputs.begin(), table.outputs.end());
+  sim::require_output_size(table.kept.empty() ? columns.size() : table.kept.size(), scenario.simulation);
   const auto writer = open_table(scenario.output, out, columns, table.kept);
   sim::SimulationOptions options = scenario.simulation;
   options.keep_table = plot || table.metrics_read_table;

@@ -11,6 +11,7 @@
 /// (the solver's counters stay zero).
 
 #include <chrono>
+#include <limits>
 #include <vector>
 
 #include "tfc/sim/affine_flow.hpp"
@@ -53,7 +54,8 @@ class ExactRun {
     record();
     for (long k = 1; t_ < options_.t_end;) {
       const double t_out = output_time(options_, k);
-      const double scheduled = system_.next_scheduled(t_);
+      double scheduled = system_.next_scheduled(t_);
+      if (scheduled == applied_) scheduled = system_.next_scheduled(scheduled);  // applied early, at a root
       const double target = std::min(t_out, scheduled);
       const bool applied = propagate(target, scheduled);
       if (close_in_time(t_, t_out) || t_ >= t_out) {
@@ -133,6 +135,7 @@ class ExactRun {
       if (at_scheduled) {  // as simulate() does
         stats_.switches += system_.on_scheduled(t_, x_.data());
         ++stats_.scheduled_events;
+        applied_ = scheduled;
       }
       refresh();
       if (at_scheduled) return true;
@@ -165,6 +168,7 @@ class ExactRun {
   Vector x_, b_;
   Eigen::VectorXd g0_;
   SimulationStats stats_;
+  double applied_ = -std::numeric_limits<double>::infinity();  ///< a scheduled time applied at a root
 };
 
 template <int N>

@@ -20,10 +20,14 @@
 
 namespace tfc::sim {
 
-/// How a system is integrated: as one system on one integrator, or (a formation) by its
-/// parts, the links by their exact flow (tfc/formation/exact_run.hpp).
-enum class Engine { monolithic, exact };
-inline const char* to_string(Engine e) { return e == Engine::exact ? "exact" : "monolithic"; }
+/// How a system is integrated: as one system on one integrator; a formation by its parts,
+/// the links each on an integrator of its own (partitioned) or by their exact flow; or a
+/// system linear between events by its exact flow (tfc/formation/exact_run.hpp,
+/// tfc/sim/exact_simulator.hpp).
+enum class Engine { monolithic, exact, partitioned };
+inline const char* to_string(Engine e) {
+  return e == Engine::exact ? "exact" : e == Engine::partitioned ? "partitioned" : "monolithic";
+}
 
 struct SimulationOptions {
   double t_start = 0;
@@ -149,7 +153,7 @@ class Simulation {
     while (true) {
       if (pending_ && t_ < target && !detail::close_in_time(t_, target)) apply_scheduled();
       if (t_ >= target || detail::close_in_time(t_, target)) return;
-      const double scheduled = system_.next_scheduled(t_);
+      const double scheduled = next_scheduled();
       const double tstop = std::min(scheduled, options_.t_end);
       const double tout = std::min(target, tstop);
       const auto status = solver_->advance(tout, tstop);
@@ -164,6 +168,7 @@ class Simulation {
         if (scheduled <= options_.t_end && same_instant(scheduled, t_)) {
           stats_.switches += system_.on_scheduled(t_, solver_->state());
           ++stats_.scheduled_events;
+          applied_ = scheduled;
         }
         solver_->reset(t_);
         continue;
@@ -174,6 +179,15 @@ class Simulation {
         if (!(t_ >= target || detail::close_in_time(t_, target))) apply_scheduled();
       }
     }
+  }
+
+  /// Goes on from (t, state()) after the state was changed from outside, at a
+  /// synchronisation with other subsystems that applied the event there: a scheduled
+  /// event pending at t is taken as applied.
+  void restart(double t) {
+    pending_ = false;
+    t_ = t;
+    solver_->reset(t);
   }
 
   /// At the end of a run: a scheduled event left pending at the last sample is applied
@@ -190,6 +204,12 @@ class Simulation {
   }
 
  private:
+  /// The next scheduled time, past one already applied early at a root within the signals'
+  /// tolerance of it (from just before it, next_scheduled may still name it).
+  double next_scheduled() const {
+    const double next = system_.next_scheduled(t_);
+    return next == applied_ ? system_.next_scheduled(next) : next;
+  }
   static CvodeOptions with_directions(CvodeOptions o, const HybridSystem& system) {
     if (o.root_directions.empty()) o.root_directions = system.root_directions();
     return o;
@@ -208,22 +228,29 @@ class Simulation {
   detail::EventGuard guard_;
   double t_;
   bool pending_ = false;  ///< a scheduled event reached at t_, not yet applied
+  double applied_ = -std::numeric_limits<double>::infinity();  ///< a scheduled time applied at a root
   SimulationStats stats_;
 };
 
+/// Refuses, before the run, samples of `columns` values each that would pass
+/// options.max_output_values (rows x columns), whether they are kept or written.
+inline void require_output_size(std::size_t columns, const SimulationOptions& options) {
+  const double rows = std::floor((options.t_end - options.t_start) / options.output_interval) + 2;
+  if (rows * double(columns) > options.max_output_values)
+    throw InputError(ErrorCode::invalid_argument,
+                     tfc::detail::concat("simulate: the output would hold ", rows, " samples x ", columns,
+                                         " columns = ", rows * double(columns), " values, past the limit of ",
+                                         options.max_output_values, "; sample less often (a larger output interval), "
+                                         "simulate a shorter span or fewer vehicles, record fewer links, or raise the "
+                                         "limit (max_output_values)"));
+}
+
 /// The output table of a run: its columns ("t", then `names`), refused before the run when
-/// it would be kept and would pass options.max_output_values.
+/// it is kept and would pass options.max_output_values.
 inline Recorder output_table(const std::vector<std::string>& names, const SimulationOptions& options) {
   std::vector<std::string> columns{"t"};
   columns.insert(columns.end(), names.begin(), names.end());
-  const double rows = std::floor((options.t_end - options.t_start) / options.output_interval) + 2;
-  if (options.keep_table && rows * double(columns.size()) > options.max_output_values)
-    throw InputError(ErrorCode::invalid_argument,
-                     tfc::detail::concat("simulate: the output would hold ", rows, " samples x ", columns.size(),
-                                         " columns = ", rows * double(columns.size()), " values, past the limit of ",
-                                         options.max_output_values, "; sample less often (a larger output interval), "
-                                         "simulate a shorter span or fewer vehicles, stream the samples instead of "
-                                         "keeping them (keep_table), or raise the limit (max_output_values)"));
+  if (options.keep_table) require_output_size(columns.size(), options);
   return Recorder(columns);
 }
 
