@@ -150,10 +150,14 @@ TEST_CASE("formation refuses bad configurations") {
                     tfc::ErrorCode::scenario, "key 'controller.Q': needs 3 diagonal weights");
 }
 
-TEST_CASE("scaling: any number of vehicles, banded Jacobian") {
+TEST_CASE("scaling: any number of vehicles, block-diagonal or banded Jacobian, the same answer") {
   const auto r = run("ch4_scaling", {"formation.vehicles=40", "simulation.t_end_s=99"});
   CHECK(r.formation->links() == 39);
   CHECK(r.result.table.column("link39_d_m").back() == Approx(26).margin(0.05));
+  const auto band = run("ch4_scaling", {"formation.vehicles=40", "simulation.t_end_s=99", "simulation.jacobian=band"});
+  const auto a = r.result.table.column("link39_d_m"), b = band.result.table.column("link39_d_m");
+  REQUIRE(a.size() == b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) CHECK(a[k] == Approx(b[k]).margin(1e-4));  // rtol 1e-6 of 26 m, twice
 }
 
 TEST_CASE("ch4 chattering-free links: boundary layer and super-twisting reach as fast as the relay with 10x less force variation", "[long]") {

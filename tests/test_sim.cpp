@@ -333,3 +333,46 @@ TEST_CASE("CVODE wrapper: a system without states is an input error, not a solve
     SUCCEED("an InputError");
   }
 }
+
+namespace {
+/// Two independent blocks: a damped rotation (2 states) and a stiff diagonal (3 states).
+class TwoBlocks final : public tfc::sim::HybridSystem {
+ public:
+  std::size_t state_size() const override { return 5; }
+  void initial_state(double* x) override { std::fill(x, x + 5, 1.0); }
+  void derivatives(double, const double* x, double* dx) const override {
+    dx[0] = -x[0] + 2 * x[1];
+    dx[1] = -2 * x[0] - x[1];
+    dx[2] = -1000 * x[2];
+    dx[3] = -x[3];
+    dx[4] = -0.1 * x[4];
+  }
+  std::vector<int> jacobian_blocks() const override { return {2, 3}; }
+  std::vector<std::string> output_names() const override { return {"a", "b", "c", "d", "e"}; }
+  void outputs(double, const double* x, double* out) const override { std::copy(x, x + 5, out); }
+};
+}  // namespace
+
+TEST_CASE("block-diagonal Jacobian: each block factored on its own, the closed form to tolerance") {
+  TwoBlocks system;
+  tfc::sim::SimulationOptions options(0, 5, 0.5);
+  options.solver.jacobian = tfc::sim::Jacobian::block;
+  options.solver.relative_tolerance = 1e-10;
+  options.solver.absolute_tolerance = 1e-12;
+  const auto r = tfc::sim::simulate(system, options);
+  for (std::size_t k = 0; k < r.table.rows(); ++k) {
+    const double t = r.table.at(k, 0), decay = std::exp(-t);
+    CHECK(r.table.at(k, 1) == Approx(decay * (std::cos(2 * t) + std::sin(2 * t))).margin(1e-8));
+    CHECK(r.table.at(k, 2) == Approx(decay * (std::cos(2 * t) - std::sin(2 * t))).margin(1e-8));
+    CHECK(r.table.at(k, 3) == Approx(std::exp(-1000 * t)).margin(1e-8));
+    CHECK(r.table.at(k, 4) == Approx(decay).margin(1e-8));
+    CHECK(r.table.at(k, 5) == Approx(std::exp(-0.1 * t)).margin(1e-8));
+  }
+  CHECK(r.stats.solver.jacobian_setups > 0);
+  options.solver.blocks = {2, 2};
+  REQUIRE_TFC_ERROR(tfc::sim::simulate(system, options), tfc::ErrorCode::dimension_mismatch,
+                    "Jacobian blocks of 4 states for a system of 5");
+  options.solver.blocks.clear();
+  RelayIntegrator unnamed;
+  REQUIRE_TFC_ERROR(tfc::sim::simulate(unnamed, options), tfc::ErrorCode::invalid_argument, "names no blocks");
+}

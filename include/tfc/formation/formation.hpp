@@ -145,6 +145,13 @@ class Formation final : public sim::HybridSystem {
     }
   }
 
+  /// The virtual vehicle, then every link: none depends on another's states.
+  std::vector<int> jacobian_blocks() const override {
+    std::vector<int> blocks{leader_states};
+    blocks.insert(blocks.end(), std::size_t(links()), link_states);
+    return blocks;
+  }
+
   int root_count() const override { return 1 + (link_.law.switching() ? links() : 0); }
   void roots(double t, const double* x, double* g) const override {
     g[0] = waypoint_function(x);

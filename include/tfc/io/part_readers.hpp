@@ -27,13 +27,15 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   o.solver.absolute_tolerance = t.number("atol", 1e-8, 1e-16, 1.0);
   o.solver.max_step = t.number("max_step_s", 0.0, 0.0, 1e7);
   o.max_output_values = t.number("max_output_values", o.max_output_values, 1.0, 1e12);
-  // Banded Jacobians where the system offers a bandwidth (the formation's links).
-  const bool band = t.string("jacobian", bandwidth >= 0 ? "band" : "dense", {"dense", "band"}) == "band";
-  if (band && bandwidth < 0) t.fail("jacobian", nullptr, "'band' is only available for formation scenarios");
-  if (band) {
+  // Banded or block-diagonal Jacobians where the system has them (the formation).
+  const auto jacobian = t.string("jacobian", bandwidth >= 0 ? "block" : "dense", {"dense", "band", "block"});
+  if (jacobian != "dense" && bandwidth < 0)
+    t.fail("jacobian", nullptr, "'" + jacobian + "' is only available for formation scenarios");
+  if (jacobian == "band") {
     o.solver.jacobian = sim::Jacobian::band;
     o.solver.upper_bandwidth = o.solver.lower_bandwidth = bandwidth;
   }
+  if (jacobian == "block") o.solver.jacobian = sim::Jacobian::block;
   // The exact engine: a formation's links, or a system linear between its events, by
   // their exact flow (tfc/formation/exact_run.hpp, tfc/sim/exact_simulator.hpp); the
   // system refuses it at the start of the run when it is not linear.

@@ -15,6 +15,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <exception>
 #include <functional>
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/sim/block_solver.hpp"
 #include "tfc/sim/integrator.hpp"
 #include "tfc/sim/sundials_compat.hpp"
 
@@ -67,7 +69,19 @@ class Cvode final : public Integrator {
       check(CVodeSetNonlinearSolver(mem, nonlinear_.get()), "CVodeSetNonlinearSolver", 0.0);
     } else {
       const auto n = static_cast<sunindextype>(size);
-      if (options.jacobian == Jacobian::band) {
+      if (options.jacobian == Jacobian::block) {
+        long largest = 0, total = 0;
+        for (int b : options.blocks) {
+          if (b < 1) throw InputError(ErrorCode::invalid_argument, "CVODE: a Jacobian block of size < 1");
+          largest = std::max<long>(largest, b);
+          total += b;
+        }
+        if (total != long(size))
+          throw InputError(ErrorCode::dimension_mismatch,
+                           tfc::detail::concat("CVODE: Jacobian blocks of ", total, " states for a system of ", size));
+        matrix_.reset(SUNBandMatrix(n, largest - 1, largest - 1, ctx));
+        linear_.reset(block_diagonal_solver(options.blocks, ctx));
+      } else if (options.jacobian == Jacobian::band) {
         matrix_.reset(SUNBandMatrix(n, options.upper_bandwidth, options.lower_bandwidth, ctx));
         linear_.reset(SUNLinSol_Band(vector_.get(), matrix_.get(), ctx));
       } else {

@@ -37,6 +37,10 @@ class HybridSystem {
   /// A scheduled time was reached; returns the discrete switches it caused.
   virtual int on_scheduled(double /*t*/, double* /*x*/) { return 0; }
 
+  /// Sizes of diagonal blocks of the Jacobian, if it is block diagonal (independent
+  /// subsystems), for CvodeOptions::jacobian = block; empty: not known.
+  virtual std::vector<int> jacobian_blocks() const { return {}; }
+
   /// True when, between events, x' = A x + b with A the same for the whole run and b
   /// constant (it changes only at events), and every root function is c x + g0 with c
   /// the same for the whole run: the exact engine (tfc/sim/exact_simulator.hpp) then

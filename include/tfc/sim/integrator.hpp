@@ -14,12 +14,15 @@ namespace tfc::sim {
 /// Dormand-Prince 5(4) pair, a one-step method: it keeps no history, so a restart after an
 /// event costs nothing and keeps its step size; for non-stiff systems with many events.
 enum class Method { bdf, adams, rk45 };
-enum class Jacobian { dense, band };
+/// The Newton matrix of BDF: dense, banded, or block diagonal (blocks named by the system,
+/// HybridSystem::jacobian_blocks; each factored on its own, tfc/sim/block_solver.hpp).
+enum class Jacobian { dense, band, block };
 
 struct CvodeOptions {
   Method method = Method::bdf;
   Jacobian jacobian = Jacobian::dense;
   long upper_bandwidth = 0, lower_bandwidth = 0;  ///< for Jacobian::band
+  std::vector<int> blocks;  ///< for Jacobian::block: the blocks' sizes along the diagonal
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;
   double max_step = 0;  ///< 0: unlimited

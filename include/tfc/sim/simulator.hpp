@@ -210,8 +210,13 @@ class Simulation {
     const double next = system_.next_scheduled(t_);
     return next == applied_ ? system_.next_scheduled(next) : next;
   }
+  /// The options completed by the system: its root directions, its Jacobian's blocks.
   static CvodeOptions with_directions(CvodeOptions o, const HybridSystem& system) {
     if (o.root_directions.empty()) o.root_directions = system.root_directions();
+    if (o.jacobian == Jacobian::block && o.blocks.empty()) o.blocks = system.jacobian_blocks();
+    if (o.jacobian == Jacobian::block && o.blocks.empty())
+      throw InputError(ErrorCode::invalid_argument,
+                       "simulate: a block-diagonal Jacobian for a system that names no blocks (jacobian_blocks)");
     return o;
   }
   void apply_scheduled() {
