@@ -1,8 +1,8 @@
 // Chapter 4: wall time of the 4-vehicle LQR, PID and SMC runs, and of the LQR formation
 // for m = 10 ... 10 000 vehicles, on the engines in the same run (the monolithic CVODE
-// run, the partitioned and the exact engines, tfc/formation/exact_run.hpp), so that their
+// run, the partitioned and the exact engines, tfc/formation/run_by_parts.hpp), so that their
 // ratios hold on a noisy machine. Google Benchmark fits the growth in m (linear expected).
-#include <tfc/formation/exact_run.hpp>
+#include <tfc/formation/run_by_parts.hpp>
 #include <tfc/io/scenario.hpp>
 
 #include "bench_main.hpp"

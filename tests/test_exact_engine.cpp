@@ -1,9 +1,9 @@
-// The exact engines (tfc/formation/exact_run.hpp for formations, tfc/sim/exact_simulator.hpp
+// The exact engines (tfc/formation/run_by_parts.hpp for formations, tfc/sim/exact_simulator.hpp
 // for one system) against the monolithic one, CVODE on the whole system: the same table,
 // switch times and counts, and metrics, to the integration tolerance; and their refusals.
 #include <algorithm>
 #include <cmath>
-#include <tfc/formation/exact_run.hpp>
+#include <tfc/formation/run_by_parts.hpp>
 #include <tfc/io/formation_report.hpp>
 #include <tfc/io/heading_report.hpp>
 #include <tfc/sim/exact_simulator.hpp>
@@ -127,7 +127,7 @@ TEST_CASE("exact engine: refused for links that are not linear between events", 
                     tfc::ErrorCode::scenario, "'partitioned' runs a formation's links apart");
 }
 
-TEST_CASE("partitioned engine: nonlinear links, each on its own integrator, as CVODE gives the whole") {
+TEST_CASE("partitioned engine: nonlinear links, each on its own integrator, as CVODE gives the whole", "[long]") {
   for (const std::string name : {"ch4_formation_smc_bl", "ch4_formation_smc_st"}) {
     INFO(name);
     const auto r = run_both(name, {"simulation.t_end_s=250"}, "1e-9", true);

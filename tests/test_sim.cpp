@@ -91,13 +91,17 @@ TEST_CASE("rk45 (ARKODE): the closed form across a scheduled step") {
   CHECK(result.stats.solver.rhs_evaluations > 0);
 }
 
-TEST_CASE("ARKODE failures become tfc errors naming the call and the time") {
-  tfc::sim::Arkode solver(
+namespace {
+/// A blow-up and a model that throws, on either integrator: tfc errors, and the model's own
+/// exception rethrown once the C library has returned.
+template <typename Integrator>
+void check_failures(const std::string& blow_up) {
+  Integrator solver(
       1, [](double, const double* x, double* dx) { dx[0] = x[0] * x[0]; }, 0, nullptr);
   solver.state()[0] = 1;  // x' = x^2 blows up at t = 1
   solver.reset(0);
-  REQUIRE_TFC_ERROR(solver.advance(2, 2), tfc::ErrorCode::solver_failure, "ARKODE Evolve failed at t = ");
-  tfc::sim::Arkode throwing(
+  REQUIRE_TFC_ERROR(solver.advance(2, 2), tfc::ErrorCode::solver_failure, blow_up);
+  Integrator throwing(
       1,
       [](double t, const double*, double* dx) {
         if (t > 0.5) throw std::runtime_error("model broke");
@@ -106,25 +110,14 @@ TEST_CASE("ARKODE failures become tfc errors naming the call and the time") {
       0, nullptr);
   throwing.reset(0);
   CHECK_THROWS_WITH(throwing.advance(1, 1), "model broke");
-  REQUIRE_TFC_ERROR(tfc::sim::Arkode(0, [](double, const double*, double*) {}, 0, nullptr),
-                    tfc::ErrorCode::invalid_argument, "the system has no states");
+  REQUIRE_TFC_ERROR(Integrator(0, [](double, const double*, double*) {}, 0, nullptr), tfc::ErrorCode::invalid_argument,
+                    "the system has no states");
 }
+}  // namespace
 
-TEST_CASE("CVODE failures become tfc errors naming the time and the flag") {
-  tfc::sim::Cvode solver(
-      1, [](double, const double* x, double* dx) { dx[0] = x[0] * x[0]; }, 0, nullptr);
-  solver.state()[0] = 1;  // x' = x^2 blows up at t = 1
-  solver.reset(0);
-  REQUIRE_TFC_ERROR(solver.advance(2, 2), tfc::ErrorCode::solver_failure, "CV_");
-  tfc::sim::Cvode throwing(
-      1,
-      [](double t, const double*, double* dx) {
-        if (t > 0.5) throw std::runtime_error("model broke");
-        dx[0] = 1;
-      },
-      0, nullptr);
-  throwing.reset(0);
-  CHECK_THROWS_WITH(throwing.advance(1, 1), "model broke");  // rethrown after CVode returns
+TEST_CASE("CVODE and ARKODE failures become tfc errors naming the call, the time and the flag") {
+  check_failures<tfc::sim::Cvode>("CV_");
+  check_failures<tfc::sim::Arkode>("ARKODE Evolve failed at t = ");
 }
 
 TEST_CASE("signal sources: steps, pulses, stairs and their sum") {

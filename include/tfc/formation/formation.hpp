@@ -175,7 +175,7 @@ class Formation final : public sim::HybridSystem {
   }
 
   // The parts, for an engine that runs the virtual vehicle and the links apart
-  // (tfc/formation/exact_run.hpp): the links depend on t and their own states only.
+  // (tfc/formation/run_by_parts.hpp): the links depend on t and their own states only.
 
   /// The setpoint and the disturbance every link sees at t.
   double setpoint(double t) const { return c_.setpoints->value(t); }

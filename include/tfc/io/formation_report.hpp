@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "tfc/formation/exact_run.hpp"
+#include "tfc/formation/run_by_parts.hpp"
 #include "tfc/io/formation_metrics.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"

@@ -37,7 +37,7 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   }
   if (jacobian == "block") o.solver.jacobian = sim::Jacobian::block;
   // The exact engine: a formation's links, or a system linear between its events, by
-  // their exact flow (tfc/formation/exact_run.hpp, tfc/sim/exact_simulator.hpp); the
+  // their exact flow (tfc/formation/run_by_parts.hpp, tfc/sim/exact_simulator.hpp); the
   // system refuses it at the start of the run when it is not linear.
   const auto engine = t.string("engine", "monolithic", {"monolithic", "exact", "partitioned"});
   if (engine == "partitioned" && bandwidth < 0)

@@ -8,7 +8,7 @@
 /// rounding, and the first root of an affine function g(x) = c x + g0 along the flow is
 /// located by bisection on the ladder to far below the resolution of the time axis. A
 /// formation link under an LQR, PID or filtered relay law is such a system between its
-/// events (tfc/formation/exact_run.hpp): no integrator, no step-size control, no
+/// events (tfc/formation/run_by_parts.hpp): no integrator, no step-size control, no
 /// restart at a switch.
 
 #include <Eigen/Core>

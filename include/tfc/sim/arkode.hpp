@@ -18,6 +18,7 @@
 
 #include "tfc/core/error.hpp"
 #include "tfc/sim/integrator.hpp"
+#include "tfc/sim/sundials_callbacks.hpp"
 #include "tfc/sim/sundials_compat.hpp"
 
 // SUNDIALS 7.1 renamed the functions every ARKODE stepper shares from ERKStep* to ARKode*.
@@ -32,29 +33,29 @@ namespace tfc::sim {
 class Arkode final : public Integrator {
  public:
   Arkode(std::size_t size, Rhs rhs, int root_count, Roots roots, const CvodeOptions& options = {})
-      : rhs_(std::move(rhs)), roots_(std::move(roots)), state_(size, 0.0), root_count_(root_count) {
+      : callbacks_{std::move(rhs), std::move(roots), nullptr, {}, 0, 0}, state_(size, 0.0), root_count_(root_count) {
     if (size == 0) throw InputError(ErrorCode::invalid_argument, "ARKODE: the system has no states");
     SUNContext ctx = nullptr;
     if (sundials::create_context(&ctx) != 0) throw SolverError(ErrorCode::solver_failure, "SUNContext_Create failed");
     context_.reset(ctx);
     vector_.reset(N_VMake_Serial(static_cast<sunindextype>(size), state_.data(), ctx));
     if (!vector_) throw SolverError(ErrorCode::solver_failure, "ARKODE: allocation failed");
-    memory_.reset(ERKStepCreate(&Arkode::rhs_trampoline, 0.0, vector_.get(), ctx));
+    memory_.reset(ERKStepCreate(&detail::SundialsCallbacks::rhs_trampoline, 0.0, vector_.get(), ctx));
     if (!memory_) throw SolverError(ErrorCode::solver_failure, "ARKODE: allocation failed");
     void* mem = memory_.get();
 #if SUNDIALS_VERSION_MAJOR >= 7
-    sundials::set_error_sink(ctx, mem, &Arkode::error_handler, this, sink_);
+    sundials::set_error_sink(ctx, mem, &detail::SundialsCallbacks::error_handler, &callbacks_, sink_);
 #else
-    sink_ = {&Arkode::error_handler, this};
+    sink_ = {&detail::SundialsCallbacks::error_handler, &callbacks_};
     check(ERKStepSetErrHandlerFn(mem, &sundials::detail::forward, &sink_), "ERKStepSetErrHandlerFn", 0.0);
 #endif
-    check(TFC_ARKODE(SetUserData)(mem, this), "SetUserData", 0.0);
+    check(TFC_ARKODE(SetUserData)(mem, &callbacks_), "SetUserData", 0.0);
     check(ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum", 0.0);
     check(TFC_ARKODE(SStolerances)(mem, options.relative_tolerance, options.absolute_tolerance), "SStolerances", 0.0);
     check(TFC_ARKODE(SetMaxNumSteps)(mem, options.max_steps), "SetMaxNumSteps", 0.0);
     if (options.max_step > 0) check(TFC_ARKODE(SetMaxStep)(mem, options.max_step), "SetMaxStep", 0.0);
     if (root_count_ > 0) {
-      check(TFC_ARKODE(RootInit)(mem, root_count_, &Arkode::root_trampoline), "RootInit", 0.0);
+      check(TFC_ARKODE(RootInit)(mem, root_count_, &detail::SundialsCallbacks::root_trampoline), "RootInit", 0.0);
       TFC_ARKODE(SetNoInactiveRootWarn)(mem);
       root_info_.assign(static_cast<std::size_t>(root_count_), 0);
       if (!options.root_directions.empty()) {
@@ -79,23 +80,19 @@ class Arkode final : public Integrator {
   /// At a discontinuity: the stepper goes on from (t, state()) with the step size it had.
   void reset(double t) override {
     if (started_) ++restarts_;
-    last_message_.clear();
+    callbacks_.last_message.clear();
     check(TFC_ARKODE(Reset)(memory_.get(), t, vector_.get()), "Reset", t);
     time_ = t;
     started_ = true;
   }
 
   Status advance(double tout, double tstop) override {
-    last_message_.clear();
+    callbacks_.last_message.clear();
     check(TFC_ARKODE(SetStopTime)(memory_.get(), tstop), "SetStopTime", time_);
     double t = time_;
     const int flag = TFC_ARKODE(Evolve)(memory_.get(), tout, vector_.get(), &t, ARK_NORMAL);
     time_ = t;
-    if (pending_) {
-      auto e = pending_;
-      pending_ = nullptr;
-      std::rethrow_exception(e);
-    }
+    callbacks_.rethrow_pending();
     check(flag, "Evolve", t);
     if (flag == ARK_ROOT_RETURN) {
       check(TFC_ARKODE(GetRootInfo)(memory_.get(), root_info_.data()), "GetRootInfo", t);
@@ -110,8 +107,8 @@ class Arkode final : public Integrator {
   /// (their counters' names differ between SUNDIALS versions).
   SolverStats stats() const override {
     SolverStats s;
-    s.rhs_evaluations = rhs_evaluations_;
-    s.root_evaluations = root_evaluations_;
+    s.rhs_evaluations = callbacks_.rhs_evaluations;
+    s.root_evaluations = callbacks_.root_evaluations;
     s.restarts = restarts_;
     if (!started_) return s;
     TFC_ARKODE(GetNumSteps)(memory_.get(), &s.steps);
@@ -120,61 +117,26 @@ class Arkode final : public Integrator {
   }
 
  private:
-  static int rhs_trampoline(sunrealtype t, N_Vector x, N_Vector dx, void* data) {
-    auto* self = static_cast<Arkode*>(data);
-    ++self->rhs_evaluations_;
-    try {
-      self->rhs_(t, N_VGetArrayPointer(x), N_VGetArrayPointer(dx));
-      return 0;
-    } catch (...) {  // exceptions must not cross the C library
-      self->pending_ = std::current_exception();
-      return -1;
-    }
-  }
-  static int root_trampoline(sunrealtype t, N_Vector x, sunrealtype* g, void* data) {
-    auto* self = static_cast<Arkode*>(data);
-    ++self->root_evaluations_;
-    try {
-      self->roots_(t, N_VGetArrayPointer(x), g);
-      return 0;
-    } catch (...) {
-      self->pending_ = std::current_exception();
-      return -1;
-    }
-  }
-  static void error_handler(const char* function, const char* message, void* data) noexcept {
-    auto* self = static_cast<Arkode*>(data);
-    try {
-      self->last_message_ = std::string(function ? function : "ARKODE") + ": " + (message ? message : "");
-    } catch (...) {
-      self->last_message_.clear();
-    }
-  }
   void check(int flag, const char* call, double t) const {
     if (flag >= 0) return;
     throw SolverError(ErrorCode::solver_failure,
                       tfc::detail::concat("ARKODE ", call, " failed at t = ", t, " s with flag ", flag,
-                                          last_message_.empty() ? "" : ": ", last_message_));
+                                          callbacks_.last_message.empty() ? "" : ": ", callbacks_.last_message));
   }
 
-  struct ContextFree { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
-  struct VectorFree { void operator()(N_Vector v) const { N_VDestroy(v); } };
   struct MemoryFree { void operator()(void* m) const { TFC_ARKODE(Free)(&m); } };
 
-  Rhs rhs_;
-  Roots roots_;
+  detail::SundialsCallbacks callbacks_;
   std::vector<double> state_;
   int root_count_;
   std::vector<int> root_info_;
   double time_ = 0;
   bool started_ = false;
-  long restarts_ = 0, rhs_evaluations_ = 0, root_evaluations_ = 0;
-  std::exception_ptr pending_;
-  std::string last_message_;
+  long restarts_ = 0;
   sundials::detail::SinkData sink_{};
   // Declaration order = reverse destruction order: the context goes last.
-  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree> context_;
-  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> vector_;
+  detail::ContextOwner context_;
+  detail::VectorOwner vector_;
   std::unique_ptr<void, MemoryFree> memory_;
 };
 

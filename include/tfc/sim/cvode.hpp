@@ -27,6 +27,7 @@
 #include "tfc/core/error.hpp"
 #include "tfc/sim/block_solver.hpp"
 #include "tfc/sim/integrator.hpp"
+#include "tfc/sim/sundials_callbacks.hpp"
 #include "tfc/sim/sundials_compat.hpp"
 
 namespace tfc::sim {
@@ -35,7 +36,7 @@ namespace tfc::sim {
 class Cvode final : public Integrator {
  public:
   Cvode(std::size_t size, Rhs rhs, int root_count, Roots roots, const CvodeOptions& options = {})
-      : rhs_(std::move(rhs)), roots_(std::move(roots)), state_(size, 0.0), root_count_(root_count) {
+      : callbacks_{std::move(rhs), std::move(roots), nullptr, {}, 0, 0}, state_(size, 0.0), root_count_(root_count) {
     if (size == 0) throw InputError(ErrorCode::invalid_argument, "CVODE: the system has no states");
     SUNContext ctx = nullptr;
     if (sundials::create_context(&ctx) != 0) throw SolverError(ErrorCode::solver_failure, "SUNContext_Create failed");
@@ -44,15 +45,15 @@ class Cvode final : public Integrator {
     memory_.reset(CVodeCreate(options.method == Method::bdf ? CV_BDF : CV_ADAMS, ctx));
     if (!vector_ || !memory_) throw SolverError(ErrorCode::solver_failure, "CVODE: allocation failed");
     void* mem = memory_.get();
-    sundials::set_error_sink(ctx, mem, &Cvode::error_handler, this, sink_);
-    check(CVodeInit(mem, &Cvode::rhs_trampoline, 0.0, vector_.get()), "CVodeInit", 0.0);
-    check(CVodeSetUserData(mem, this), "CVodeSetUserData", 0.0);
+    sundials::set_error_sink(ctx, mem, &detail::SundialsCallbacks::error_handler, &callbacks_, sink_);
+    check(CVodeInit(mem, &detail::SundialsCallbacks::rhs_trampoline, 0.0, vector_.get()), "CVodeInit", 0.0);
+    check(CVodeSetUserData(mem, &callbacks_), "CVodeSetUserData", 0.0);
     check(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
           "CVodeSStolerances", 0.0);
     check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps", 0.0);
     if (options.max_step > 0) check(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep", 0.0);
     if (root_count_ > 0) {
-      check(CVodeRootInit(mem, root_count_, &Cvode::root_trampoline), "CVodeRootInit", 0.0);
+      check(CVodeRootInit(mem, root_count_, &detail::SundialsCallbacks::root_trampoline), "CVodeRootInit", 0.0);
       CVodeSetNoInactiveRootWarn(mem);
       root_info_.assign(static_cast<std::size_t>(root_count_), 0);
       if (!options.root_directions.empty()) {
@@ -106,23 +107,19 @@ class Cvode final : public Integrator {
       totals_ = add(totals_, counters());  // CVodeReInit zeroes CVODE's own counters
       ++totals_.restarts;
     }
-    last_message_.clear();
+    callbacks_.last_message.clear();
     check(CVodeReInit(memory_.get(), t, vector_.get()), "CVodeReInit", t);
     time_ = t;
     started_ = true;
   }
 
   Status advance(double tout, double tstop) override {
-    last_message_.clear();  // a message belongs to the call that failed
+    callbacks_.last_message.clear();  // a message belongs to the call that failed
     check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime", time_);
     double t = time_;
     const int flag = CVode(memory_.get(), tout, vector_.get(), &t, CV_NORMAL);
     time_ = t;
-    if (pending_) {
-      auto e = pending_;
-      pending_ = nullptr;
-      std::rethrow_exception(e);
-    }
+    callbacks_.rethrow_pending();
     check(flag, "CVode", t);
     if (flag == CV_ROOT_RETURN) {
       check(CVodeGetRootInfo(memory_.get(), root_info_.data()), "CVodeGetRootInfo", t);
@@ -158,35 +155,6 @@ class Cvode final : public Integrator {
     return s;
   }
 
-  static int rhs_trampoline(sunrealtype t, N_Vector x, N_Vector dx, void* data) {
-    auto* self = static_cast<Cvode*>(data);
-    try {
-      self->rhs_(t, N_VGetArrayPointer(x), N_VGetArrayPointer(dx));
-      return 0;
-    } catch (...) {  // exceptions must not cross the C library
-      self->pending_ = std::current_exception();
-      return -1;
-    }
-  }
-  static int root_trampoline(sunrealtype t, N_Vector x, sunrealtype* g, void* data) {
-    auto* self = static_cast<Cvode*>(data);
-    try {
-      self->roots_(t, N_VGetArrayPointer(x), g);
-      return 0;
-    } catch (...) {
-      self->pending_ = std::current_exception();
-      return -1;
-    }
-  }
-  /// Called inside CVODE: stores the message for check(), never throws across C.
-  static void error_handler(const char* function, const char* message, void* data) noexcept {
-    auto* self = static_cast<Cvode*>(data);
-    try {
-      self->last_message_ = std::string(function ? function : "CVODE") + ": " + (message ? message : "");
-    } catch (...) {
-      self->last_message_.clear();  // out of memory: the flag alone is reported
-    }
-  }
 
   void check(int flag, const char* call, double t) const {
     if (flag >= 0) return;
@@ -195,30 +163,25 @@ class Cvode final : public Integrator {
     std::free(name);
     throw SolverError(ErrorCode::solver_failure,
                       tfc::detail::concat(call, " failed at t = ", t, " s with ", flag_name, " (", flag,
-                                     ")", last_message_.empty() ? "" : ": ", last_message_));
+                                     ")", callbacks_.last_message.empty() ? "" : ": ", callbacks_.last_message));
   }
 
-  struct ContextFree { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
-  struct VectorFree { void operator()(N_Vector v) const { N_VDestroy(v); } };
   struct MemoryFree { void operator()(void* m) const { CVodeFree(&m); } };
   struct MatrixFree { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
   struct LinearFree { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
   struct NonlinearFree { void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); } };
 
-  Rhs rhs_;
-  Roots roots_;
+  detail::SundialsCallbacks callbacks_;
   std::vector<double> state_;
   int root_count_;
   std::vector<int> root_info_;
   double time_ = 0;
   bool started_ = false;
   SolverStats totals_;
-  std::exception_ptr pending_;
-  std::string last_message_;
   sundials::detail::SinkData sink_{};
   // Declaration order = reverse destruction order: the context goes last.
-  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree> context_;
-  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> vector_;
+  detail::ContextOwner context_;
+  detail::VectorOwner vector_;
   std::unique_ptr<void, MemoryFree> memory_;
   std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree> matrix_;
   std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearFree> linear_;

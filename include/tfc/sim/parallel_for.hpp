@@ -4,7 +4,7 @@
 /// object: f(begin, end) on contiguous chunks of [0, n), the calling thread taking the
 /// first. The chunks depend only on n and the thread count, and each item is computed by
 /// one thread alone, so a loop whose items share nothing gives bit-identical results for
-/// any thread count. For the exact engine's links (tfc/formation/exact_run.hpp), whose
+/// any thread count. For the exact engine's links (tfc/formation/run_by_parts.hpp), whose
 /// loop runs once per synchronisation time: a persistent pool costs a wake-up there, not
 /// a thread start.
 

@@ -22,7 +22,7 @@ namespace tfc::sim {
 
 /// How a system is integrated: as one system on one integrator; a formation by its parts,
 /// the links each on an integrator of its own (partitioned) or by their exact flow; or a
-/// system linear between events by its exact flow (tfc/formation/exact_run.hpp,
+/// system linear between events by its exact flow (tfc/formation/run_by_parts.hpp,
 /// tfc/sim/exact_simulator.hpp).
 enum class Engine { monolithic, exact, partitioned };
 inline const char* to_string(Engine e) {
@@ -124,7 +124,7 @@ inline std::unique_ptr<Integrator> make_integrator(std::size_t size, Integrator:
 /// One HybridSystem on its own integrator (CVODE or ARKODE, by options.solver.method), advanced from one synchronisation time to
 /// the next: it stops exactly at scheduled events, locates roots, applies the discrete
 /// updates and restarts the integrator after each. simulate() drives one over the output
-/// grid; a partitioned run (tfc/formation/exact_run.hpp) drives one per subsystem.
+/// grid; a partitioned run (tfc/formation/run_by_parts.hpp) drives one per subsystem.
 class Simulation {
  public:
   Simulation(HybridSystem& system, const SimulationOptions& options)

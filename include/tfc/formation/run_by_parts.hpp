@@ -253,9 +253,13 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
   sim::SimulationResult result{sim::output_table(formation.output_names(), options), {}};
   std::vector<double> x(formation.state_size());
   formation.initial_state(x.data());
+  // The parts are small (6 and 5 states): a dense Newton matrix each, whatever the whole's.
+  sim::SimulationOptions parts = options;
+  parts.solver.jacobian = sim::Jacobian::dense;
+  parts.solver.blocks.clear();
   FormationLeader leader_system(formation, x.data());
-  sim::Simulation leader(leader_system, options);
-  Links links(formation, options, x);
+  sim::Simulation leader(leader_system, parts);
+  Links links(formation, parts, x);
 
   const int m = formation.config().vehicles;
   long scheduled_events = 0, scheduled_switches = 0;
