@@ -10,6 +10,7 @@
 /// system that is not affine after all stops the run rather than being answered wrongly. Same table and statistics as simulate()
 /// (the solver's counters stay zero).
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <vector>
@@ -43,6 +44,7 @@ class ExactRun {
         crossed_(std::size_t(roots_), 0),
         guard_(options.max_event_rate, options.event_window) {
     if (directions_.empty()) directions_.assign(std::size_t(roots_), 0);
+    x_.setZero();
     system_.initial_state(x_.data());
     refresh();
   }
@@ -69,8 +71,13 @@ class ExactRun {
   }
 
  private:
+  // A system of fewer states than N runs padded: its functions see the first states, the
+  // padding's derivatives are zero, so those states stay at zero.
   auto derivatives() const {
-    return [this](const double* x, double* dx) { system_.derivatives(t_, x, dx); };
+    return [this](const double* x, double* dx) {
+      std::fill(dx, dx + N, 0.0);
+      system_.derivatives(t_, x, dx);
+    };
   }
   auto root_functions() const {
     return [this](const double* x, double* g) { system_.roots(t_, x, g); };
@@ -89,7 +96,7 @@ class ExactRun {
       return m.size() > 0 && (value - (M * x + m)).cwiseAbs().maxCoeff() > 1e-8 * scale;
     };
     Vector f;
-    system_.derivatives(t_, x_.data(), f.data());
+    derivatives()(x_.data(), f.data());
     Eigen::VectorXd g(roots_);
     system_.roots(t_, x_.data(), g.data());
     if (changed(linear_part<N, N>(derivatives()), A_) || changed(linear_part<Eigen::Dynamic, N>(root_functions(), roots_), C_) ||
@@ -171,24 +178,18 @@ class ExactRun {
   double applied_ = -std::numeric_limits<double>::infinity();  ///< a scheduled time applied at a root
 };
 
-template <int N>
-SimulationResult run_exact(HybridSystem& system, const SimulationOptions& options) {
-  if constexpr (N > 6) {
-    throw InputError(ErrorCode::invalid_argument,
-                     tfc::detail::concat("simulate: the engine 'exact' takes systems of 1 to 6 states; this one has ",
-                                         system.state_size(), ": use the engine 'monolithic'"));
-  } else {
-    if (system.state_size() != std::size_t(N)) return run_exact<N + 1>(system, options);
-    return ExactRun<N>(system, options).run();
-  }
-}
+/// The exact engine's size: every system of up to this many states runs padded to it, so
+/// that the flow's code is compiled once (each size costs a unit some 6 s of compile
+/// time), and it is a formation link's size, whose flow the formation's engine compiles
+/// anyway.
+constexpr int exact_states = 5;
 
 }  // namespace detail
 
 /// Runs `system`, affine between its events (HybridSystem::affine), by its exact flow: the
 /// same table and statistics as simulate(system, options) to the integration tolerance,
 /// without the integrator. Throws InputError for a system that is not affine or has more
-/// than 6 states, naming the engine to use instead.
+/// than 5 states, naming the engine to use instead.
 inline SimulationResult simulate_exact(HybridSystem& system, const SimulationOptions& options) {
   detail::require_span(options);
   if (!system.affine())
@@ -196,8 +197,12 @@ inline SimulationResult simulate_exact(HybridSystem& system, const SimulationOpt
                      "simulate: the engine 'exact' needs a system that is linear between its events, with a "
                      "constant input (e.g. a Nomoto ship under the bare relay SMC); this one is not: use the "
                      "engine 'monolithic'");
+  if (system.state_size() > std::size_t(detail::exact_states))
+    throw InputError(ErrorCode::invalid_argument,
+                     tfc::detail::concat("simulate: the engine 'exact' takes systems of 1 to ", detail::exact_states,
+                                         " states; this one has ", system.state_size(), ": use the engine 'monolithic'"));
   const auto wall_start = std::chrono::steady_clock::now();
-  auto result = detail::run_exact<1>(system, options);
+  auto result = detail::ExactRun<detail::exact_states>(system, options).run();
   result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
