@@ -94,3 +94,32 @@ TEST_CASE("affine flow: bad input is refused with the reason", "[affine][errors]
   Flow1::Vector x = vector(1);
   CHECK_THROWS_WITH(flow.advance(x, vector(0), 2.0), Contains("outside [0, 1]"));
 }
+
+TEST_CASE("affine flow: a batch of oscillators, each its own force, as each on its own", "[affine]") {
+  // The exact engine advances identical LQR links as the columns of one matrix.
+  const double w = 300, zeta = 0.9, h = 0.1;
+  const Flow2 flow(matrix(0, 1, -w * w, -2 * zeta * w), h);
+  Flow2::Batch batch(flow);
+  const int k = 7;
+  auto& B = batch.inputs();
+  B.resize(2, k);
+  Flow2::Batch::Columns X(2, k);
+  for (int j = 0; j < k; ++j) {
+    B.col(j) = vector(0, 1e3 * (j - 3));
+    X.col(j) = vector(0.1 * j, -j);
+  }
+  const Flow2::Batch::Columns X0 = X;
+  for (double s : {0.1, 0.0371, 0.05})
+    batch.advance(X, s);
+  for (int j = 0; j < k; ++j) {
+    Flow2::Vector x = X0.col(j);
+    for (double s : {0.1, 0.0371, 0.05}) flow.advance(x, B.col(j), s);
+    const auto [x1, v1] = oscillator(w, zeta, B(1, j), X0(0, j), X0(1, j), 0.1871);
+    CHECK(X(0, j) == Approx(x(0)).epsilon(1e-14).margin(1e-15));
+    CHECK(X(1, j) == Approx(x(1)).epsilon(1e-14).margin(1e-13));
+    CHECK(X(0, j) == Approx(x1).epsilon(1e-12).margin(1e-14));
+  }
+  Flow2::Batch::Columns wrong(2, k + 1);
+  CHECK_THROWS_WITH(batch.advance(wrong, 0.1), Contains("8 states for 7 inputs"));
+  CHECK_THROWS_WITH(batch.advance(X, 0.2), Contains("outside [0, 0.1]"));
+}

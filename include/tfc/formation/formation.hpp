@@ -23,6 +23,7 @@
 #include "tfc/models/kinematics.hpp"
 #include "tfc/models/nomoto.hpp"
 #include "tfc/models/spring_mass_damper.hpp"
+#include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/hybrid_system.hpp"
 
 namespace tfc {
@@ -128,6 +129,9 @@ class Formation final : public sim::HybridSystem {
       law_[std::size_t(i)].rebase(0.0, link_signals(l, setpoint), l + 3);
       law_[std::size_t(i)].settle(link_signals(l, setpoint));
     }
+    if (link_.law.affine())  // every link's law is a copy of one design: one A for all
+      link_jacobian_ = sim::linear_part<link_states, link_states>(
+          [&](const double* l, double* dl) { link_derivatives(2, 0.0, 0.0, l, dl); });
     // Events at the start act before the first step (the engine schedules only t > t0).
     for (const auto& e : c_.events)
       if (sim::same_instant(e.t, 0.0)) e.rejoin ? rejoin(e.vehicle, 0.0, x, setpoint) : fail(e.vehicle, 0.0, x, setpoint);
@@ -150,6 +154,28 @@ class Formation final : public sim::HybridSystem {
     std::vector<int> blocks{leader_states};
     blocks.insert(blocks.end(), std::size_t(links()), link_states);
     return blocks;
+  }
+
+  /// The links' blocks: their A where the law is affine (read once, exact), else by
+  /// differences of the link alone; the virtual vehicle's by differences of its six
+  /// states alone. Never the whole right-hand side per column.
+  bool knows_jacobian_blocks() const override { return true; }
+  void jacobian_block(double t, const double* x, std::size_t block, double* J) const override {
+    if (block == 0) {
+      sim::difference_jacobian([&](const double* l, double* dl) { leader_derivatives(l, dl); }, x, leader_states, J);
+      return;
+    }
+    const int i = int(block) + 1;
+    Eigen::Map<Eigen::Matrix<double, link_states, link_states>> out(J);
+    if (!active_[std::size_t(i)]) {
+      out.setZero();
+    } else if (link_.law.affine()) {
+      out = link_jacobian_;
+    } else {
+      const double setpoint = this->setpoint(t), w = disturbance(t);
+      sim::difference_jacobian([&](const double* l, double* dl) { link_derivatives(i, setpoint, w, l, dl); },
+                               x + link_offset(i), link_states, J);
+    }
   }
 
   int root_count() const override { return 1 + (link_.law.switching() ? links() : 0); }
@@ -364,6 +390,7 @@ class Formation final : public sim::HybridSystem {
   Law leader_;
   DesignedLaw link_;      ///< the links' law as designed
   std::vector<Law> law_;  ///< each link's own copy (its relay state), index 2..m
+  Eigen::Matrix<double, link_states, link_states> link_jacobian_;  ///< an affine law's A
   WaypointGuidance guidance_;
   std::vector<int> parent_;
   std::vector<bool> active_;

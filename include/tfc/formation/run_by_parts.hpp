@@ -88,6 +88,7 @@ class ExactLinks {
         m_(f.config().vehicles),
         relay_(f.link_law().switching()),
         flow_(AffineLink::dynamics(f, 2), options.output_interval),
+        batch_(flow_),
         c_(relay_ ? AffineLink::switching_row(f, 2) : Flow::RowVector::Zero()),
         b_(std::size_t(m_) + 1),
         g0_(std::size_t(m_) + 1, 0.0),
@@ -107,41 +108,56 @@ class ExactLinks {
   /// At the start and after a scheduled event at t (the inputs or a relay changed): every
   /// link's b and g0 anew.
   void resume(double t, const std::vector<double>&) {
-    const double setpoint = f_.setpoint(t), w = f_.disturbance(t);
+    setpoint_ = f_.setpoint(t);
+    w_ = f_.disturbance(t);
     for (int i = 2; i <= m_; ++i) {
-      b_[std::size_t(i)] = AffineLink::constant(f_, i, setpoint, w);
-      if (relay_) g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint);
+      b_[std::size_t(i)] = AffineLink::constant(f_, i, setpoint_, w_);
+      if (relay_) g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint_);
+    }
+    if (!relay_) {
+      auto& B = batch_.inputs();
+      B.resize(Formation::link_states, m_ - 1);
+      for (int i = 2; i <= m_; ++i) B.col(i - 2) = b_[std::size_t(i)];
     }
   }
 
-  /// Link i from t to `target` (no scheduled event between), l its states: on its own,
-  /// the relay switching where its closed form crosses; a relay switching faster than
-  /// the event guard allows (a cascade) stops the run, as on the monolithic engine.
+  /// Every link from t to `target` at once, where none switches (no relay): the links'
+  /// states are the columns of one 5 x (m - 1) matrix in x, advanced by one matrix product
+  /// per ladder step; a lost link keeps its states. False: link by link (propagate).
+  bool propagate_all(double t, double target, double* x) {
+    if (relay_) return false;
+    Eigen::Map<Flow::Batch::Columns> links(x + Formation::link_offset(2), Formation::link_states, m_ - 1);
+    lost_.clear();
+    for (int i = 2; i <= m_; ++i)
+      if (!f_.active(i)) lost_.emplace_back(i, links.col(i - 2));
+    batch_.advance(links, target - t);
+    for (const auto& [i, l] : lost_) links.col(i - 2) = l;
+    return true;
+  }
+
+  /// Relay link i from t to `target` (no scheduled event between), l its states: on its
+  /// own, switching where its closed form crosses; a relay switching faster than the event
+  /// guard allows (a cascade) stops the run, as on the monolithic engine.
   void propagate(int i, double t, double target, double* l) {
     Vector state = Eigen::Map<const Vector>(l);
     Vector& bi = b_[std::size_t(i)];
-    if (!relay_) {
-      flow_.advance(state, bi, target - t);
-    } else {
-      const double setpoint = f_.setpoint(t), w = f_.disturbance(t);
-      double now = t;
-      const double allowed = std::max(double(options_.event_window), options_.max_event_rate * (target - t));
-      long roots = 0;
-      while (now < target) {
-        const auto stop = flow_.advance_to_root(state, bi, c_, g0_[std::size_t(i)], std::max(0.0, target - now));
-        if (!stop.root) break;
-        now += stop.elapsed;
-        if (++roots > allowed)
-          throw SolverError(ErrorCode::solver_failure,
-                            detail::concat("simulate: link ", i - 1, " switched ", roots, " times between t = ", t,
-                                           " and ", now, " s, faster than ", options_.max_event_rate,
-                                           " per second: a cascade of events (Zeno)"));
-        switches_[std::size_t(i)] += f_.switch_link(i);
-        bi = AffineLink::constant(f_, i, setpoint, w);
-        g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint);
-      }
-      roots_[std::size_t(i)] += roots;
+    double now = t;
+    const double allowed = std::max(double(options_.event_window), options_.max_event_rate * (target - t));
+    long roots = 0;
+    while (now < target) {
+      const auto stop = flow_.advance_to_root(state, bi, c_, g0_[std::size_t(i)], std::max(0.0, target - now));
+      if (!stop.root) break;
+      now += stop.elapsed;
+      if (++roots > allowed)
+        throw SolverError(ErrorCode::solver_failure,
+                          detail::concat("simulate: link ", i - 1, " switched ", roots, " times between t = ", t, " and ",
+                                         now, " s, faster than ", options_.max_event_rate,
+                                         " per second: a cascade of events (Zeno)"));
+      switches_[std::size_t(i)] += f_.switch_link(i);
+      bi = AffineLink::constant(f_, i, setpoint_, w_);
+      g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint_);
     }
+    roots_[std::size_t(i)] += roots;
     Eigen::Map<Vector>{l} = state;
   }
 
@@ -159,8 +175,11 @@ class ExactLinks {
   int m_;
   bool relay_;
   Flow flow_;
+  Flow::Batch batch_;  ///< the links' b as its inputs
   Flow::RowVector c_;
+  double setpoint_ = 0, w_ = 0;  ///< the inputs since the last event
   std::vector<Vector> b_;
+  std::vector<std::pair<int, Vector>> lost_;
   std::vector<double> g0_;
   std::vector<long> roots_, switches_;  // each link counts its own
 };
@@ -216,6 +235,7 @@ class IntegratedLinks {
       run.restart(t);
     }
   }
+  bool propagate_all(double, double, double*) { return false; }
   void propagate(int i, double, double target, double* l) {
     auto& run = *runs_[std::size_t(i - 2)];
     run.advance_to(target);
@@ -278,6 +298,7 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
     sampler.take(t, [&](double* out) { formation.outputs(t, x.data(), out); });
   };
   const auto propagate_links = [&](double target) {
+    if (links.propagate_all(t, target, x.data())) return;
     pool.run(std::size_t(m - 1), [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
         const int i = int(k) + 2;

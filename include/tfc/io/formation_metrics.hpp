@@ -83,18 +83,18 @@ class FormationMetrics {
 
   nlohmann::json json(const sim::SimulationStats& stats, double t_end,
                       OutputOptions::LinkMetrics detail = OutputOptions::LinkMetrics::automatic) const {
-    nlohmann::json links = nlohmann::json::array();
-    double worst_rms = 0;
-    for (std::size_t j = 0; j < links_.size(); ++j) {
-      links.push_back(link_json(j));
-      worst_rms = std::max(worst_rms, rms(links_[j]));
-    }
     nlohmann::json m;
     const bool each = detail == OutputOptions::LinkMetrics::per_link ||
                       (detail == OutputOptions::LinkMetrics::automatic &&
                        int(links_.size()) <= OutputOptions::automatic_link_limit);
-    if (each) m["links"] = links;
-    m["links_aggregate"] = aggregate(links);
+    if (each) {
+      nlohmann::json links = nlohmann::json::array();
+      for (std::size_t j = 0; j < links_.size(); ++j) links.push_back(link_json(j));
+      m["links"] = std::move(links);
+    }
+    m["links_aggregate"] = aggregate();
+    double worst_rms = 0;
+    for (const auto& l : links_) worst_rms = std::max(worst_rms, rms(l));
     m["disturbance_error_rms_worst_m"] = worst_rms;
     m["relay_switches"] = stats.switches;  // only a relay switches
     m["waypoints_reached"] = formation_.waypoint_times().size();
@@ -141,20 +141,21 @@ class FormationMetrics {
             {"force_energy_n2_s", l.energy}};
   }
 
-  /// The largest value and the RMS over the links of every number of a link's metrics;
-  /// `missing` counts the links without one (a step not settled in its window).
-  static nlohmann::json over_links(const nlohmann::json& links, const std::function<const nlohmann::json&(const nlohmann::json&)>& at) {
+  /// The largest value and the RMS over the links of value(link j); `missing` counts the
+  /// links without one (a step not settled in its window). From the records, not from
+  /// each link's JSON: 10 000 links cost no document of their own.
+  template <typename Value>
+  nlohmann::json over_links(const Value& value) const {
     double largest = 0, sum2 = 0;
     long count = 0, missing = 0;
-    for (const auto& link : links) {
-      const auto& v = at(link);
-      if (v.is_null()) {
+    for (std::size_t j = 0; j < links_.size(); ++j) {
+      const std::optional<double> v = value(j);
+      if (!v) {
         ++missing;
         continue;
       }
-      const double x = v.get<double>();
-      largest = count ? std::max(largest, x) : x;
-      sum2 += x * x;
+      largest = count ? std::max(largest, *v) : *v;
+      sum2 += *v * *v;
       ++count;
     }
     nlohmann::json out{{"max", count ? nlohmann::json(largest) : nlohmann::json(nullptr)},
@@ -162,15 +163,22 @@ class FormationMetrics {
     if (missing) out["missing"] = missing;
     return out;
   }
-  nlohmann::json aggregate(const nlohmann::json& links) const {
-    nlohmann::json a{{"count", links.size()}};
-    for (const char* key : {"disturbance_error_rms_m", "disturbance_error_max_m", "force_total_variation_n", "force_energy_n2_s"})
-      a[key] = over_links(links, [&](const nlohmann::json& l) -> const nlohmann::json& { return l[key]; });
+  nlohmann::json aggregate() const {
+    nlohmann::json a{{"count", links_.size()}};
+    const auto each = [&](auto field) { return over_links([&](std::size_t j) { return std::optional<double>(field(links_[j])); }); };
+    a["disturbance_error_rms_m"] = each([](const Link& l) { return rms(l); });
+    a["disturbance_error_max_m"] = each([](const Link& l) { return l.max_error; });
+    a["force_total_variation_n"] = each([](const Link& l) { return l.variation; });
+    a["force_energy_n2_s"] = each([](const Link& l) { return l.energy; });
     nlohmann::json changes = nlohmann::json::array();
+    std::vector<sim::StepMetrics> step(links_.size());
     for (std::size_t k = 0; k < windows_.size(); ++k) {
+      for (std::size_t j = 0; j < links_.size(); ++j) step[j] = links_[j].steps[k].result();
       nlohmann::json c{{"t_s", windows_[k].t0}, {"from_m", windows_[k].from}, {"to_m", windows_[k].to}};
-      for (const char* key : {"reached_s", "settling_time_s", "overshoot_pct", "peak_speed_m_s"})
-        c[key] = over_links(links, [&](const nlohmann::json& l) -> const nlohmann::json& { return l["setpoint_changes"][k][key]; });
+      c["reached_s"] = over_links([&](std::size_t j) { return step[j].first_entry; });
+      c["settling_time_s"] = over_links([&](std::size_t j) { return step[j].settling_time; });
+      c["overshoot_pct"] = over_links([&](std::size_t j) { return std::optional<double>(step[j].overshoot_pct); });
+      c["peak_speed_m_s"] = over_links([&](std::size_t j) { return std::optional<double>(links_[j].peak[k]); });
       changes.push_back(c);
     }
     a["setpoint_changes"] = changes;

@@ -29,6 +29,9 @@ namespace tfc::sim {
 template <int N>
 class AffineFlow {
   static_assert(N >= 1 && N <= 16, "AffineFlow: 1 to 16 states");
+  static constexpr int levels = 53;  ///< spans down to span 2^-52
+  static constexpr int series_terms = 20;
+  static constexpr int polish_terms = 8;  ///< the series of x(t + r) where ||A r|| <= 1e-3
 
  public:
   using Matrix = Eigen::Matrix<double, N, N>;
@@ -105,6 +108,43 @@ class AffineFlow {
       }
   }
 
+  /// Systems that share A, each with its own b: the columns of X and of B. A batch of
+  /// identical links advances by one N x N by N x k product per ladder step, Gamma_k B
+  /// taken once per level and set of inputs.
+  class Batch {
+   public:
+    using Columns = Eigen::Matrix<double, N, Eigen::Dynamic>;
+    explicit Batch(const AffineFlow& flow) : flow_(flow), Gb_(levels) {}
+    /// The inputs' columns, one per system, until the next call.
+    Columns& inputs() {
+      known_.reset();
+      return B_;
+    }
+    /// X <- X(t + s), 0 <= s <= span(): the columns of X with those of inputs().
+    void advance(Eigen::Ref<Columns> X, double s) {
+      flow_.check_span(s);
+      if (X.cols() != B_.cols())
+        throw InputError(ErrorCode::dimension_mismatch,
+                         tfc::detail::concat("AffineFlow::Batch: ", X.cols(), " states for ", B_.cols(), " inputs"));
+      for (int k = 0; k < levels && s > 0; ++k)
+        if (s >= flow_.spans_[std::size_t(k)]) {
+          const auto i = std::size_t(k);
+          if (!known_[i]) {
+            Gb_[i].noalias() = flow_.Gamma_[i] * B_;
+            known_[i] = true;
+          }
+          X = flow_.Phi_[i] * X + Gb_[i];  // Eigen evaluates the product into a temporary
+          s -= flow_.spans_[std::size_t(k)];
+        }
+    }
+
+   private:
+    const AffineFlow& flow_;
+    Columns B_;
+    std::vector<Columns> Gb_;
+    std::bitset<levels> known_;
+  };
+
   /// x <- x(t + r) for the first r in (0, s] where g(x) = c x + g0 changes sign, or r = s
   /// if it keeps it. A root is bracketed on steps of scan_step() (and the ladder pieces of
   /// what is left of s), also where g turns back within one step (its slope c x' changes
@@ -143,9 +183,6 @@ class AffineFlow {
   }
 
  private:
-  static constexpr int levels = 53;  ///< spans down to span 2^-52
-  static constexpr int series_terms = 20;
-  static constexpr int polish_terms = 8;  ///< the series of x(t + r) where ||A r|| <= 1e-3
 
   /// Ladder steps under one b, Gamma_k b computed the first time level k is taken.
   class Forced {

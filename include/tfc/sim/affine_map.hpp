@@ -1,10 +1,14 @@
 #pragma once
 /// \file
 /// The matrix and the constant of an affine map f(x) = M x + m, read off f itself, for
-/// the exact engines: no system writes its matrices by hand, so they cannot disagree with
-/// its equations.
+/// the exact engines and the Jacobians of linear subsystems: no system writes its matrices
+/// by hand, so they cannot disagree with its equations. For a smooth f that is not affine,
+/// its Jacobian at a point by differences.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace tfc::sim {
 
@@ -28,6 +32,23 @@ Eigen::Matrix<double, Rows, N> linear_part(const F& f, Eigen::Index rows = Rows)
     M.col(j) = (up - down) / (2 * s);
   }
   return M;
+}
+
+/// The Jacobian of a smooth f: R^n -> R^n (n <= 16) at x by forward differences,
+/// column-major into J: increments sqrt(eps) max(|x_j|, 1), as CVODE's own.
+template <typename F>
+void difference_jacobian(const F& f, const double* x, int n, double* J) {
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;  // on the stack
+  Vector at = Eigen::Map<const Vector>(x, n), base(n), moved(n);
+  f(at.data(), base.data());
+  const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+  for (int j = 0; j < n; ++j) {
+    const double saved = at(j), inc = root_eps * std::max(std::abs(saved), 1.0);
+    at(j) = saved + inc;
+    f(at.data(), moved.data());
+    at(j) = saved;
+    Eigen::Map<Vector>(J + std::size_t(j) * std::size_t(n), n) = (moved - base) / inc;
+  }
 }
 
 /// m = f(0) of an affine f: R^N -> R^rows.

@@ -33,14 +33,9 @@ namespace tfc::sim {
 class Arkode final : public Integrator {
  public:
   Arkode(std::size_t size, Rhs rhs, int root_count, Roots roots, const CvodeOptions& options = {})
-      : callbacks_{std::move(rhs), std::move(roots), nullptr, {}, 0, 0}, state_(size, 0.0), root_count_(root_count) {
-    if (size == 0) throw InputError(ErrorCode::invalid_argument, "ARKODE: the system has no states");
-    SUNContext ctx = nullptr;
-    if (sundials::create_context(&ctx) != 0) throw SolverError(ErrorCode::solver_failure, "SUNContext_Create failed");
-    context_.reset(ctx);
-    vector_.reset(N_VMake_Serial(static_cast<sunindextype>(size), state_.data(), ctx));
-    if (!vector_) throw SolverError(ErrorCode::solver_failure, "ARKODE: allocation failed");
-    memory_.reset(ERKStepCreate(&detail::SundialsCallbacks::rhs_trampoline, 0.0, vector_.get(), ctx));
+      : callbacks_(std::move(rhs), std::move(roots)), state_(size, "ARKODE"), root_count_(root_count) {
+    SUNContext ctx = state_.context();
+    memory_.reset(ERKStepCreate(&detail::SundialsCallbacks::rhs_trampoline, 0.0, state_.vector(), ctx));
     if (!memory_) throw SolverError(ErrorCode::solver_failure, "ARKODE: allocation failed");
     void* mem = memory_.get();
 #if SUNDIALS_VERSION_MAJOR >= 7
@@ -81,7 +76,7 @@ class Arkode final : public Integrator {
   void reset(double t) override {
     if (started_) ++restarts_;
     callbacks_.last_message.clear();
-    check(TFC_ARKODE(Reset)(memory_.get(), t, vector_.get()), "Reset", t);
+    check(TFC_ARKODE(Reset)(memory_.get(), t, state_.vector()), "Reset", t);
     time_ = t;
     started_ = true;
   }
@@ -90,7 +85,7 @@ class Arkode final : public Integrator {
     callbacks_.last_message.clear();
     check(TFC_ARKODE(SetStopTime)(memory_.get(), tstop), "SetStopTime", time_);
     double t = time_;
-    const int flag = TFC_ARKODE(Evolve)(memory_.get(), tout, vector_.get(), &t, ARK_NORMAL);
+    const int flag = TFC_ARKODE(Evolve)(memory_.get(), tout, state_.vector(), &t, ARK_NORMAL);
     time_ = t;
     callbacks_.rethrow_pending();
     check(flag, "Evolve", t);
@@ -127,16 +122,13 @@ class Arkode final : public Integrator {
   struct MemoryFree { void operator()(void* m) const { TFC_ARKODE(Free)(&m); } };
 
   detail::SundialsCallbacks callbacks_;
-  std::vector<double> state_;
+  detail::SerialState state_;  // before the memory: it goes after it
   int root_count_;
   std::vector<int> root_info_;
   double time_ = 0;
   bool started_ = false;
   long restarts_ = 0;
   sundials::detail::SinkData sink_{};
-  // Declaration order = reverse destruction order: the context goes last.
-  detail::ContextOwner context_;
-  detail::VectorOwner vector_;
   std::unique_ptr<void, MemoryFree> memory_;
 };
 

@@ -36,17 +36,13 @@ namespace tfc::sim {
 class Cvode final : public Integrator {
  public:
   Cvode(std::size_t size, Rhs rhs, int root_count, Roots roots, const CvodeOptions& options = {})
-      : callbacks_{std::move(rhs), std::move(roots), nullptr, {}, 0, 0}, state_(size, 0.0), root_count_(root_count) {
-    if (size == 0) throw InputError(ErrorCode::invalid_argument, "CVODE: the system has no states");
-    SUNContext ctx = nullptr;
-    if (sundials::create_context(&ctx) != 0) throw SolverError(ErrorCode::solver_failure, "SUNContext_Create failed");
-    context_.reset(ctx);
-    vector_.reset(N_VMake_Serial(static_cast<sunindextype>(size), state_.data(), ctx));
+      : callbacks_(std::move(rhs), std::move(roots)), state_(size, "CVODE"), root_count_(root_count) {
+    SUNContext ctx = state_.context();
     memory_.reset(CVodeCreate(options.method == Method::bdf ? CV_BDF : CV_ADAMS, ctx));
-    if (!vector_ || !memory_) throw SolverError(ErrorCode::solver_failure, "CVODE: allocation failed");
+    if (!memory_) throw SolverError(ErrorCode::solver_failure, "CVODE: allocation failed");
     void* mem = memory_.get();
     sundials::set_error_sink(ctx, mem, &detail::SundialsCallbacks::error_handler, &callbacks_, sink_);
-    check(CVodeInit(mem, &detail::SundialsCallbacks::rhs_trampoline, 0.0, vector_.get()), "CVodeInit", 0.0);
+    check(CVodeInit(mem, &detail::SundialsCallbacks::rhs_trampoline, 0.0, state_.vector()), "CVodeInit", 0.0);
     check(CVodeSetUserData(mem, &callbacks_), "CVodeSetUserData", 0.0);
     check(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
           "CVodeSStolerances", 0.0);
@@ -66,7 +62,7 @@ class Cvode final : public Integrator {
       }
     }
     if (options.method == Method::adams) {
-      nonlinear_.reset(SUNNonlinSol_FixedPoint(vector_.get(), 0, ctx));
+      nonlinear_.reset(SUNNonlinSol_FixedPoint(state_.vector(), 0, ctx));
       check(CVodeSetNonlinearSolver(mem, nonlinear_.get()), "CVodeSetNonlinearSolver", 0.0);
     } else {
       const auto n = static_cast<sunindextype>(size);
@@ -84,13 +80,18 @@ class Cvode final : public Integrator {
         linear_.reset(block_diagonal_solver(options.blocks, ctx));
       } else if (options.jacobian == Jacobian::band) {
         matrix_.reset(SUNBandMatrix(n, options.upper_bandwidth, options.lower_bandwidth, ctx));
-        linear_.reset(SUNLinSol_Band(vector_.get(), matrix_.get(), ctx));
+        linear_.reset(SUNLinSol_Band(state_.vector(), matrix_.get(), ctx));
       } else {
         matrix_.reset(SUNDenseMatrix(n, n, ctx));
-        linear_.reset(SUNLinSol_Dense(vector_.get(), matrix_.get(), ctx));
+        linear_.reset(SUNLinSol_Dense(state_.vector(), matrix_.get(), ctx));
       }
       if (!matrix_ || !linear_) throw SolverError(ErrorCode::solver_failure, "CVODE: linear solver allocation failed");
       check(CVodeSetLinearSolver(mem, linear_.get(), matrix_.get()), "CVodeSetLinearSolver", 0.0);
+      if (options.jacobian == Jacobian::block && options.block_jacobian) {
+        callbacks_.block_jacobian = options.block_jacobian;
+        callbacks_.block_sizes = options.blocks;
+        check(CVodeSetJacFn(mem, &detail::SundialsCallbacks::block_jacobian_trampoline), "CVodeSetJacFn", 0.0);
+      }
     }
   }
 
@@ -108,7 +109,7 @@ class Cvode final : public Integrator {
       ++totals_.restarts;
     }
     callbacks_.last_message.clear();
-    check(CVodeReInit(memory_.get(), t, vector_.get()), "CVodeReInit", t);
+    check(CVodeReInit(memory_.get(), t, state_.vector()), "CVodeReInit", t);
     time_ = t;
     started_ = true;
   }
@@ -117,7 +118,7 @@ class Cvode final : public Integrator {
     callbacks_.last_message.clear();  // a message belongs to the call that failed
     check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime", time_);
     double t = time_;
-    const int flag = CVode(memory_.get(), tout, vector_.get(), &t, CV_NORMAL);
+    const int flag = CVode(memory_.get(), tout, state_.vector(), &t, CV_NORMAL);
     time_ = t;
     callbacks_.rethrow_pending();
     check(flag, "CVode", t);
@@ -172,16 +173,13 @@ class Cvode final : public Integrator {
   struct NonlinearFree { void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); } };
 
   detail::SundialsCallbacks callbacks_;
-  std::vector<double> state_;
+  detail::SerialState state_;  // before the memory and the solvers: it goes after them
   int root_count_;
   std::vector<int> root_info_;
   double time_ = 0;
   bool started_ = false;
   SolverStats totals_;
   sundials::detail::SinkData sink_{};
-  // Declaration order = reverse destruction order: the context goes last.
-  detail::ContextOwner context_;
-  detail::VectorOwner vector_;
   std::unique_ptr<void, MemoryFree> memory_;
   std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree> matrix_;
   std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearFree> linear_;

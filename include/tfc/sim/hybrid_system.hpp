@@ -40,6 +40,11 @@ class HybridSystem {
   /// Sizes of diagonal blocks of the Jacobian, if it is block diagonal (independent
   /// subsystems), for CvodeOptions::jacobian = block; empty: not known.
   virtual std::vector<int> jacobian_blocks() const { return {}; }
+  /// True when the system gives those blocks itself (jacobian_block): exact where they
+  /// are known, else by differences of the subsystem alone, not of the whole system.
+  virtual bool knows_jacobian_blocks() const { return false; }
+  /// Block k of the Jacobian (jacobian_blocks()[k] square) at (t, x), column-major into J.
+  virtual void jacobian_block(double /*t*/, const double* /*x*/, std::size_t /*block*/, double* /*J*/) const {}
 
   /// True when, between events, x' = A x + b with A the same for the whole run and b
   /// constant (it changes only at events), and every root function is c x + g0 with c

@@ -18,11 +18,18 @@ enum class Method { bdf, adams, rk45 };
 /// HybridSystem::jacobian_blocks; each factored on its own, tfc/sim/block_solver.hpp).
 enum class Jacobian { dense, band, block };
 
+/// Block k of a block-diagonal Jacobian at (t, x), column-major into J.
+using BlockJacobian = std::function<void(double t, const double* x, std::size_t block, double* J)>;
+
 struct CvodeOptions {
   Method method = Method::bdf;
   Jacobian jacobian = Jacobian::dense;
   long upper_bandwidth = 0, lower_bandwidth = 0;  ///< for Jacobian::band
   std::vector<int> blocks;  ///< for Jacobian::block: the blocks' sizes along the diagonal
+  /// For Jacobian::block: the blocks' values, where the system gives them
+  /// (HybridSystem::jacobian_block); empty: CVODE's difference quotients of the whole
+  /// right-hand side (one evaluation per column of the band).
+  BlockJacobian block_jacobian;
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;
   double max_step = 0;  ///< 0: unlimited

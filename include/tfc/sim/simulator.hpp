@@ -217,6 +217,10 @@ class Simulation {
     if (o.jacobian == Jacobian::block && o.blocks.empty())
       throw InputError(ErrorCode::invalid_argument,
                        "simulate: a block-diagonal Jacobian for a system that names no blocks (jacobian_blocks)");
+    if (o.jacobian == Jacobian::block && !o.block_jacobian && system.knows_jacobian_blocks())
+      o.block_jacobian = [&system](double t, const double* x, std::size_t k, double* J) {
+        system.jacobian_block(t, x, k, J);
+      };
     return o;
   }
   void apply_scheduled() {
