@@ -102,7 +102,7 @@ class AffineFlow {
     check_span(s);
     Forced forced(*this, b);
     for (int k = 0; k < levels && s > 0; ++k)
-      if (s >= spans_[std::size_t(k)]) {
+      if (takes(s, k)) {
         forced.step(k, x);
         s -= spans_[std::size_t(k)];
       }
@@ -127,20 +127,21 @@ class AffineFlow {
         throw InputError(ErrorCode::dimension_mismatch,
                          tfc::detail::concat("AffineFlow::Batch: ", X.cols(), " states for ", B_.cols(), " inputs"));
       for (int k = 0; k < levels && s > 0; ++k)
-        if (s >= flow_.spans_[std::size_t(k)]) {
+        if (flow_.takes(s, k)) {
           const auto i = std::size_t(k);
           if (!known_[i]) {
             Gb_[i].noalias() = flow_.Gamma_[i] * B_;
             known_[i] = true;
           }
-          X = flow_.Phi_[i] * X + Gb_[i];  // Eigen evaluates the product into a temporary
+          next_.noalias() = flow_.Phi_[i] * X;  // into storage kept from step to step
+          X = next_ + Gb_[i];
           s -= flow_.spans_[std::size_t(k)];
         }
     }
 
    private:
     const AffineFlow& flow_;
-    Columns B_;
+    Columns B_, next_;
     std::vector<Columns> Gb_;
     std::bitset<levels> known_;
   };
@@ -208,6 +209,11 @@ class AffineFlow {
   /// g heads for zero and its slope changes sign within the step: it may touch zero and return.
   static bool turns_back(double g0, double slope0, double g1, double slope1) {
     return opposite(slope0, slope1) && opposite(g0, slope0) && !opposite(g0, g1);
+  }
+  /// Whether s takes ladder step k: s >= its span, give or take the rounding of s (an
+  /// output interval t_out - t one unit short of h would otherwise cost 52 steps).
+  bool takes(double s, int k) const {
+    return s >= spans_[std::size_t(k)] * (1 - 8 * std::numeric_limits<double>::epsilon());
   }
   void check_span(double s) const {
     if (!(s >= 0) || s > spans_[0] * (1 + 1e-6))  // the rounding of t_out - t at large t

@@ -28,7 +28,6 @@ template <int N>
 class ExactRun {
   using Flow = AffineFlow<N>;
   using Vector = typename Flow::Vector;
-  using RowVector = typename Flow::RowVector;
   using RootMatrix = Eigen::Matrix<double, Eigen::Dynamic, N>;
 
  public:
@@ -56,8 +55,7 @@ class ExactRun {
     record();
     for (long k = 1; t_ < options_.t_end;) {
       const double t_out = output_time(options_, k);
-      double scheduled = system_.next_scheduled(t_);
-      if (scheduled == applied_) scheduled = system_.next_scheduled(scheduled);  // applied early, at a root
+      const double scheduled = next_unapplied(system_, t_, applied_);
       const double target = std::min(t_out, scheduled);
       const bool applied = propagate(target, scheduled);
       if (close_in_time(t_, t_out) || t_ >= t_out) {

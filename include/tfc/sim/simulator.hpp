@@ -121,6 +121,16 @@ inline std::unique_ptr<Integrator> make_integrator(std::size_t size, Integrator:
   return std::make_unique<Cvode>(size, std::move(rhs), root_count, std::move(roots), options);
 }
 
+namespace detail {
+/// The system's next scheduled time after t, past `applied`, one already applied early at a
+/// root within the signals' tolerance of it (from just before it, next_scheduled may still
+/// name it).
+inline double next_unapplied(const HybridSystem& system, double t, double applied) {
+  const double next = system.next_scheduled(t);
+  return next == applied ? system.next_scheduled(next) : next;
+}
+}  // namespace detail
+
 /// One HybridSystem on its own integrator (CVODE or ARKODE, by options.solver.method), advanced from one synchronisation time to
 /// the next: it stops exactly at scheduled events, locates roots, applies the discrete
 /// updates and restarts the integrator after each. simulate() drives one over the output
@@ -204,12 +214,7 @@ class Simulation {
   }
 
  private:
-  /// The next scheduled time, past one already applied early at a root within the signals'
-  /// tolerance of it (from just before it, next_scheduled may still name it).
-  double next_scheduled() const {
-    const double next = system_.next_scheduled(t_);
-    return next == applied_ ? system_.next_scheduled(next) : next;
-  }
+  double next_scheduled() const { return detail::next_unapplied(system_, t_, applied_); }
   /// The options completed by the system: its root directions, its Jacobian's blocks.
   static CvodeOptions with_directions(CvodeOptions o, const HybridSystem& system) {
     if (o.root_directions.empty()) o.root_directions = system.root_directions();
