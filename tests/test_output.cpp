@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <tfc/io/hdf5_writer.hpp>
 #include <tfc/io/run.hpp>
 
 #include "test_helpers.hpp"

@@ -1,16 +1,36 @@
 #pragma once
 /// \file
 /// Runs any scenario kind and writes its outputs (formation_sim's one entry point).
+///
+/// Header-only by default. tfc's own programs compile it once (CMake target tfc_scenarios,
+/// src/scenarios.cpp, which defines TFC_PRECOMPILED_SCENARIOS for its users): their units
+/// see only the declaration, instead of instantiating every kind's run, engine and writers
+/// again (each such unit took 45-65 s to compile, 100-130 s under the sanitizers).
 
+#if defined(TFC_PRECOMPILED_SCENARIOS) && !defined(TFC_INSTANTIATE_SCENARIOS)
+#include <filesystem>
+
+#include "tfc/io/scenario.hpp"
+#else
 #include "tfc/io/formation_report.hpp"
 #include "tfc/io/heading_report.hpp"
 #include "tfc/io/manoeuvre_report.hpp"
 #include "tfc/io/nxt_report.hpp"
+#endif
 
 namespace tfc::io {
 
-inline nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
+/// Runs `scenario` into `dir` (its CSV or HDF5 table, summary.json, figures if `plot`) and
+/// returns its summary.
+#if defined(TFC_PRECOMPILED_SCENARIOS) && !defined(TFC_INSTANTIATE_SCENARIOS)
+nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot);
+#else
+#ifndef TFC_INSTANTIATE_SCENARIOS
+inline
+#endif
+nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
   return std::visit([&](const auto& system) { return run_kind(scenario, system, dir, plot); }, scenario.system);
 }
+#endif
 
 }  // namespace tfc::io
