@@ -37,6 +37,51 @@ bool nonsingular_lu(const Lu& lu) {
   return pivots.minCoeff() > Scalar(lu.rows()) * std::numeric_limits<Scalar>::epsilon() * pivots.maxCoeff();
 }
 
+/// Twice a compile-time bound (Eigen::Dynamic stays unbounded).
+constexpr int twice(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : 2 * n; }
+
+/// V <- W^-1 [E G] (V: n x 2n) by Gaussian elimination with partial pivoting, in plain
+/// loops, for the stack-stored sizes: at n <= 16 Eigen's blocked LU and triangular solves
+/// cost more than their arithmetic (the link servo's doubling step, n = 3, went from
+/// 0.3 us). False where a pivot is below n eps times the largest (as nonsingular_lu).
+template <typename Mat, typename Wide>
+bool solve_small(Mat W, const Mat& E, const Mat& G, Wide& V) {
+  using Scalar = typename Mat::Scalar;
+  const Eigen::Index n = W.rows();
+  V.resize(n, 2 * n);
+  V.leftCols(n) = E;
+  V.rightCols(n) = G;
+  Scalar largest = 0, smallest = std::numeric_limits<Scalar>::infinity();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      if (std::abs(W(i, k)) > std::abs(W(p, k))) p = i;
+    if (p != k) {
+      W.row(k).swap(W.row(p));
+      V.row(k).swap(V.row(p));
+    }
+    const Scalar pivot = W(k, k);
+    largest = std::max(largest, std::abs(pivot));
+    smallest = std::min(smallest, std::abs(pivot));
+    if (!(pivot != 0)) return false;
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      const Scalar l = W(i, k) / pivot;
+      if (l == 0) continue;
+      for (Eigen::Index j = k + 1; j < n; ++j) W(i, j) -= l * W(k, j);
+      for (Eigen::Index j = 0; j < 2 * n; ++j) V(i, j) -= l * V(k, j);
+    }
+  }
+  if (!(smallest > Scalar(n) * std::numeric_limits<Scalar>::epsilon() * largest)) return false;
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    for (Eigen::Index j = 0; j < 2 * n; ++j) {
+      Scalar v = V(k, j);
+      for (Eigen::Index i = k + 1; i < n; ++i) v -= W(k, i) * V(i, j);
+      V(k, j) = v / W(k, k);
+    }
+  }
+  return true;
+}
+
 /// The doubling on a symplectic pencil in standard form, [E 0; -H I] - z [I G; 0 E^T]:
 ///   E <- E (I + G H)^-1 E,  G <- G + E (I + G H)^-1 G E^T,  H <- H + E^T H (I + G H)^-1 E.
 /// H converges to the stabilising solution X (E to 0). False if I + G H becomes singular
@@ -50,10 +95,20 @@ bool structured_doubling(Mat E, Mat G, Mat& H) {
   for (int k = 0; k < doubling_max_iterations; ++k) {
     Mat W = Mat::Identity(n, n);
     W.noalias() += G * H;
-    const Eigen::PartialPivLU<Mat> lu(W);
-    if (!nonsingular_lu(lu)) return false;
-    const Mat W_inv = lu.inverse();
-    const Mat V1 = W_inv * E, V2 = W_inv * G;
+    // V = W^-1 [E G], one solve with 2n right-hand sides (no inverse, no two products).
+    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, Mat::MaxRowsAtCompileTime,
+                  twice(Mat::MaxRowsAtCompileTime)>
+        V;
+    if constexpr (Mat::MaxRowsAtCompileTime != Eigen::Dynamic) {
+      if (!solve_small(W, E, G, V)) return false;
+    } else {
+      const Eigen::PartialPivLU<Mat> lu(W);
+      if (!nonsingular_lu(lu)) return false;
+      Mat EG(n, 2 * n);
+      EG << E, G;
+      V.noalias() = lu.solve(EG);
+    }
+    const auto V1 = V.leftCols(n), V2 = V.rightCols(n);
     const Mat dH = E.transpose() * (H * V1);
     G.noalias() += E * V2 * E.transpose();
     E = E * V1;
@@ -83,8 +138,6 @@ Scalar riccati_rounding_level(Eigen::Index n) {
   return Scalar(10) * Scalar(std::max<Eigen::Index>(n, 1)) * std::numeric_limits<Scalar>::epsilon();
 }
 
-/// Twice a compile-time bound (Eigen::Dynamic stays unbounded).
-constexpr int twice(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : 2 * n; }
 
 /// The Cayley parameter gamma for the CARE's doubling: the geometric mean of the moduli of
 /// the Hamiltonian's eigenvalues, |det H|^(1/2n), the value that best contracts a spectrum
