@@ -1,4 +1,5 @@
 // Linear plant models against the dissertation's equations.
+#include <tfc/models/fixed_wing.hpp>
 #include <tfc/models/nomoto.hpp>
 #include <tfc/control/seed_designs.hpp>
 #include <tfc/models/spring_mass_damper.hpp>
@@ -35,4 +36,84 @@ TEST_CASE("spring-mass-damper: equilibrium at the rest length plus (F + w) / k")
   link.derivatives(x, 0.3, 0.2, 26, dx);
   CHECK(dx[0] == 0);
   CHECK(dx[1] == Approx(0).margin(1e-15));
+}
+
+namespace {
+/// Classical RK4 of a fixed-wing under constant commands.
+void fly(const tfc::FixedWingKinematics& plane, double* x, double bank, double gamma, double h) {
+  double k[4][6], y[6];
+  const auto f = [&](const double* s, double* d) { plane.derivatives(s, bank, gamma, d); };
+  f(x, k[0]);
+  for (int s = 1; s < 4; ++s) {
+    const double c = s == 3 ? h : h / 2;
+    for (int i = 0; i < 6; ++i) y[i] = x[i] + c * k[s - 1][i];
+    f(y, k[s]);
+  }
+  for (int i = 0; i < 6; ++i) x[i] += h / 6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+}
+}  // namespace
+
+TEST_CASE("fixed wing: a coordinated turn of radius V^2 / (g tan bank), a climb at V sin gamma") {
+  const tfc::FixedWingKinematics plane{};  // 25 m/s, bank within 30 deg, gamma within 10 deg
+  REQUIRE_NOTHROW(plane.check());
+  const double bank = tfc::deg2rad(20), radius = 25.0 * 25.0 / (9.81 * std::tan(bank));
+  double x[6] = {0, 0, 100, 0, 0, 0};
+  double x_min = 1e9, x_max = -1e9;
+  for (int k = 0; k < 10000; ++k) {  // 100 s; the bank settles in a few seconds
+    fly(plane, x, bank, 0, 0.01);
+    if (k * 0.01 > 40) {
+      x_min = std::min(x_min, x[0]);
+      x_max = std::max(x_max, x[0]);
+    }
+  }
+  CHECK(x_max - x_min == Approx(2 * radius).epsilon(1e-4));
+  CHECK(x[2] == Approx(100).margin(1e-9));  // level
+  CHECK(x[4] == Approx(bank).epsilon(1e-9));
+  // A climb command beyond the limit climbs at V sin(10 deg).
+  double dx[6];
+  const double climbing[6] = {0, 0, 0, 0, 0, plane.flight_path_limit};
+  plane.derivatives(climbing, 0, tfc::deg2rad(45), dx);
+  CHECK(dx[2] == Approx(25 * std::sin(tfc::deg2rad(10))));
+  CHECK(dx[5] == Approx(0).margin(1e-15));  // clipped to the limit it is at
+  CHECK(plane.flight_path_for_climb(25 * std::sin(tfc::deg2rad(4))) == Approx(tfc::deg2rad(4)));
+  CHECK(plane.flight_path_for_climb(1e3) == Approx(plane.flight_path_limit));
+  // A bank command beyond the limit is clipped.
+  const double level[6] = {};
+  plane.derivatives(level, tfc::deg2rad(60), 0, dx);
+  CHECK(dx[4] == Approx(tfc::deg2rad(30) / plane.bank_time_constant));
+}
+
+TEST_CASE("fixed wing: parameters out of range are named", "[errors]") {
+  using Catch::Matchers::Contains;
+  tfc::FixedWingKinematics plane{};
+  plane.speed = 0;
+  CHECK_THROWS_WITH(plane.check(), Contains("speed must be > 0, got 0"));
+  plane = {};
+  plane.bank_limit = tfc::deg2rad(95);
+  CHECK_THROWS_WITH(plane.check(), Contains("bank_limit must be in (0, pi/2)"));
+}
+
+TEST_CASE("fixed wing autopilot: heading and altitude as first-order lags, within the limits") {
+  const tfc::FixedWingKinematics plane{};
+  const tfc::FixedWingAutopilot autopilot{};
+  double x[6] = {0, 0, 100, 0, 0, 0};
+  const double heading = tfc::deg2rad(5);  // small: the bank stays within its limit
+  auto c = autopilot.commands(plane, x, heading, 103);
+  x[4] = c.bank;  // the inner loop settled
+  double dx[6];
+  plane.derivatives(x, c.bank, c.flight_path, dx);
+  CHECK(dx[3] == Approx(heading / autopilot.heading_time_constant));
+  CHECK(c.flight_path == Approx(std::asin(0.3 / 25)));  // climbs at 3 m / 10 s
+  // Far off: both commands at their limits, the heading error wrapped (a left turn).
+  c = autopilot.commands(plane, x, tfc::deg2rad(-170), 2000);
+  CHECK(c.bank == Approx(-plane.bank_limit));
+  CHECK(c.flight_path == Approx(plane.flight_path_limit));
+  // Flown for 60 s towards a heading of 30 deg and 150 m: both reached.
+  double y[6] = {0, 0, 100, 0, 0, 0};
+  for (int k = 0; k < 6000; ++k) {
+    const auto cmd = autopilot.commands(plane, y, tfc::deg2rad(30), 150);
+    fly(plane, y, cmd.bank, cmd.flight_path, 0.01);
+  }
+  CHECK(y[3] == Approx(tfc::deg2rad(30)).margin(1e-3));
+  CHECK(y[2] == Approx(150).margin(0.5));
 }

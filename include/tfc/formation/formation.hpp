@@ -19,6 +19,7 @@
 
 #include "tfc/control/law_design.hpp"
 #include "tfc/control/limits.hpp"
+#include "tfc/formation/link_geometry.hpp"
 #include "tfc/guidance/waypoints.hpp"
 #include "tfc/models/kinematics.hpp"
 #include "tfc/models/nomoto.hpp"
@@ -265,9 +266,7 @@ class Formation final : public sim::HybridSystem {
         q[std::size_t(i)] = frozen_[std::size_t(i)];
         continue;
       }
-      const Point& p = q[std::size_t(parent_[std::size_t(i)])];
-      const double d = x[link_offset(i)], angle = theta(i, t) + x[0];
-      q[std::size_t(i)] = {p.x + d * std::cos(angle), p.y + d * std::sin(angle)};
+      q[std::size_t(i)] = link_end(q[std::size_t(parent_[std::size_t(i)])], x[link_offset(i)], theta(i, t), x[0]);
     }
     return q;
   }

@@ -1,0 +1,41 @@
+#pragma once
+/// \file
+/// Where a link puts its follower: eq. 4.1 in the plane, and its extension to space for
+/// the 3-D formation of chapter 6 (SPEC section 8). Link j places its follower at
+/// distance d from the parent along azimuth theta (from the reference heading psi, in the
+/// horizontal plane) and elevation phi (positive up), in the frame turned by the heading
+/// psi and pitched by the flight-path angle gamma. With phi = gamma = 0 it is eq. 4.1.
+/// Axes: x east, y north, z up; psi counter-clockwise from x, as the chapter 3 ship's.
+
+#include <cmath>
+
+#include "tfc/core/angles.hpp"
+
+namespace tfc {
+
+struct Point3 {
+  double x = 0, y = 0, z = 0;
+};
+
+/// Eq. 4.1: the end of a link of length d at relative orientation theta, reference heading psi.
+inline Point link_end(const Point& parent, double d, double theta, double psi) {
+  const double angle = theta + psi;
+  return {parent.x + d * std::cos(angle), parent.y + d * std::sin(angle)};
+}
+
+/// The link's unit direction in space: (cos phi cos theta, cos phi sin theta, sin phi) in
+/// the reference's body axes (x along its velocity, z up), pitched by gamma about its
+/// lateral axis, then turned by psi about the vertical.
+inline Point3 link_direction(double theta, double phi, double psi, double gamma) {
+  const double bx = std::cos(phi) * std::cos(theta), by = std::cos(phi) * std::sin(theta), bz = std::sin(phi);
+  const double px = bx * std::cos(gamma) - bz * std::sin(gamma), pz = bx * std::sin(gamma) + bz * std::cos(gamma);
+  return {px * std::cos(psi) - by * std::sin(psi), px * std::sin(psi) + by * std::cos(psi), pz};
+}
+
+/// The end of a link of length d in space (see link_direction).
+inline Point3 link_end(const Point3& parent, double d, double theta, double phi, double psi, double gamma) {
+  const Point3 u = link_direction(theta, phi, psi, gamma);
+  return {parent.x + d * u.x, parent.y + d * u.y, parent.z + d * u.z};
+}
+
+}  // namespace tfc
