@@ -46,11 +46,9 @@ set_target_properties(tfc_sim PROPERTIES EXPORT_NAME sim)
 target_link_libraries(tfc_sim INTERFACE tfc ${TFC_SUNDIALS_TARGETS})
 
 # Warnings and sanitizers for the project's own programs (never on the INTERFACE target).
-add_library(tfc_warnings INTERFACE)
-target_compile_options(tfc_warnings INTERFACE -Wall -Wextra -Wpedantic
-  $<$<BOOL:${TFC_WERROR}>:-Werror>)
 add_library(tfc_build_flags INTERFACE)
-target_link_libraries(tfc_build_flags INTERFACE tfc_warnings)
+target_compile_options(tfc_build_flags INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${TFC_WERROR}>:-Werror>)
 if(TFC_SANITIZE)
   # GCC documents false -Wmaybe-uninitialized reports under the sanitizers (seen in
   # libstdc++'s <regex> through Catch2); keep the rest of the warnings as errors.
@@ -66,14 +64,7 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
   # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
   # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
   add_library(tfc_riccati STATIC ${TFC_RICCATI_SOURCES})
-  # Under the sanitizers the Riccati units are compiled without them (a quarter less
-  # compile time, 270 s of CPU before): their code is numerics on Eigen, whose bounds
-  # assertions stay on in that build, and their own tests run in the Release stage.
-  if(TFC_SANITIZE)
-    target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_warnings)
-  else()
-    target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
-  endif()
+  target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
   # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).
   target_compile_options(tfc_riccati PRIVATE $<$<CONFIG:Release>:-O2>)
