@@ -44,3 +44,26 @@ TEST_CASE("link geometry: azimuth and elevation in the frame of heading and flig
   CHECK(u.y == Approx(std::cos(tfc::deg2rad(30))));
   CHECK(u.z == Approx(0.5));
 }
+
+TEST_CASE("link geometry: the tensegrity point's velocity is the derivative of its position") {
+  // A parent moving along a curve, a frame turning and pitching, a link stretching and
+  // swinging: link_target's velocity against central differences of its position.
+  const auto at = [](double t) {
+    tfc::VehiclePose parent, frame;
+    parent.position = {3 * t, std::sin(t), 0.5 * t * t};
+    parent.velocity = {3, std::cos(t), t};
+    frame.heading = 0.3 * t;
+    frame.heading_rate = 0.3;
+    frame.flight_path = 0.1 * std::sin(t);
+    frame.flight_path_rate = 0.1 * std::cos(t);
+    const tfc::LinkShape link{26 + 4 * t, 4, 2.3 + 0.2 * t, 0.2, tfc::deg2rad(10)};
+    return tfc::link_target(parent, frame, link);
+  };
+  for (double t : {0.0, 0.7, 2.0}) {
+    const double h = 1e-5;
+    const auto a = at(t + h).position, b = at(t - h).position, v = at(t).velocity;
+    CHECK(v.x == Approx((a.x - b.x) / (2 * h)).epsilon(1e-6));
+    CHECK(v.y == Approx((a.y - b.y) / (2 * h)).epsilon(1e-6));
+    CHECK(v.z == Approx((a.z - b.z) / (2 * h)).epsilon(1e-6));
+  }
+}

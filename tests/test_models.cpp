@@ -1,8 +1,11 @@
 // Linear plant models against the dissertation's equations.
+#include <tfc/guidance/point_tracking.hpp>
 #include <tfc/models/fixed_wing.hpp>
 #include <tfc/models/nomoto.hpp>
+#include <tfc/models/point_mass.hpp>
 #include <tfc/control/seed_designs.hpp>
 #include <tfc/models/spring_mass_damper.hpp>
+#include <tfc/models/surge.hpp>
 
 #include "test_helpers.hpp"
 
@@ -116,4 +119,46 @@ TEST_CASE("fixed wing autopilot: heading and altitude as first-order lags, withi
   }
   CHECK(y[3] == Approx(tfc::deg2rad(30)).margin(1e-3));
   CHECK(y[2] == Approx(150).margin(0.5));
+}
+
+TEST_CASE("Mariner form: Froude similarity keeps K' and T', and gives the Mariner back at its own scale") {
+  const auto same = tfc::NomotoSecondOrder::mariner_form(160.93, 7.7175);
+  const auto m = tfc::NomotoSecondOrder::mariner();
+  CHECK(same.K == Approx(m.K));
+  CHECK(same.T1 == Approx(m.T1));
+  CHECK(same.T3 == Approx(m.T3));
+  const auto small = tfc::NomotoSecondOrder::mariner_form(2, 1.5);  // the ch6 ship followers'
+  CHECK(small.K * 2 / 1.5 == Approx(m.K * 160.93 / 7.7175));
+  CHECK(small.T1 == Approx(7.545).margin(1e-3));
+  CHECK(tfc::FirstOrderSurge::mariner_form(2, 1.5, 3).time_constant == Approx(6.087).margin(1e-3));
+}
+
+TEST_CASE("point tracking: pursuit heads for the moving point, PD is a second-order error loop") {
+  const tfc::PointPursuit pursuit{5};
+  const tfc::TrackingTarget target{{10, 10, 0}, {1, 0, 0}};
+  // v_ref + e / T = (1 + 2, 2): the heading of that velocity, its speed clipped.
+  auto c = pursuit.command(target, {0, 0, 0}, std::atan2(2, 3), 100);
+  CHECK(c.heading == Approx(std::atan2(2, 3)));
+  CHECK(c.speed == Approx(std::hypot(3, 2)));
+  c = pursuit.command(target, {0, 0, 0}, std::atan2(2, 3), 1.5);
+  CHECK(c.speed == Approx(1.5));
+  // Pointing away: turn first, no speed.
+  c = pursuit.command(target, {0, 0, 0}, std::atan2(2, 3) + tfc::pi, 100);
+  CHECK(c.speed == Approx(0).margin(1e-12));
+  const tfc::PdTracking pd{2, 0.5};
+  const auto a = pd.acceleration(target, {9, 10, 1}, {1, 0, 0.5});
+  CHECK(a.x == Approx(4 * 1));
+  CHECK(a.z == Approx(4 * -1 + 2 * -0.5));
+  REQUIRE_TFC_ERROR(tfc::PointPursuit{0}.check(), tfc::ErrorCode::invalid_argument, "approach_time must be > 0");
+}
+
+TEST_CASE("point mass: the thrust is clipped to its limit, keeping its direction") {
+  const tfc::PointMass body{2, 10};
+  const double x[6] = {0, 0, 0, 1, 2, 3}, force[3] = {30, 40, 0};
+  double dx[6];
+  body.derivatives(x, force, dx);
+  CHECK(dx[0] == 1);
+  CHECK(dx[3] == Approx(6.0 / 2));  // 10 N along (0.6, 0.8) on 2 kg
+  CHECK(dx[4] == Approx(8.0 / 2));
+  CHECK(dx[5] == 0);
 }

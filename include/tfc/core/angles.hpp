@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// Angles and planar points, shared by the models, guidance, formation and NXT code.
+/// Angles, and points in the plane and in space, shared by the models, guidance, formation
+/// and NXT code.
 
 #include <cmath>
 
@@ -19,5 +20,14 @@ inline double wrap_angle(double a) {
 struct Point {
   double x = 0, y = 0;
 };
+
+/// A point or a vector in space (x east, y north, z up).
+struct Point3 {
+  double x = 0, y = 0, z = 0;
+};
+inline Point3 operator+(const Point3& a, const Point3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Point3 operator-(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Point3 operator*(double s, const Point3& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double norm(const Point3& a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
 
 }  // namespace tfc

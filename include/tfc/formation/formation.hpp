@@ -256,6 +256,20 @@ class Formation final : public sim::HybridSystem {
 
   /// The orientation of vehicle i's link at t [rad], relative to the virtual vehicle's heading.
   double theta(int vehicle, double t) const { return theta_[std::size_t(vehicle)].at(t, c_.orientation_time_constant); }
+  /// Vehicle i's link as geometry at t, from its states l.
+  LinkShape link_shape(int vehicle, double t, const double* l) const {
+    const auto& angle = theta_[std::size_t(vehicle)];
+    return {l[0], l[1], angle.at(t, c_.orientation_time_constant), angle.rate(t, c_.orientation_time_constant), 0.0};
+  }
+  /// The virtual vehicle's pose from the formation's states x and their derivatives dx.
+  static VehiclePose leader_pose(const double* x, const double* dx) {
+    VehiclePose p;
+    p.position = {x[3], x[4], 0};
+    p.velocity = {dx[3], dx[4], 0};
+    p.heading = x[0];
+    p.heading_rate = dx[0];
+    return p;
+  }
 
   /// Positions of every vehicle (index 1..m) at time t from eq. 4.1.
   std::vector<Point> positions(double t, const double* x) const {
@@ -313,6 +327,9 @@ class Formation final : public sim::HybridSystem {
     double from = 0, to = 0, t0 = 0;
     double at(double t, double tau) const {  // tau: the orientation time constant
       return from == to ? to : to + wrap_angle(from - to) * std::exp(-(t - t0) / tau);
+    }
+    double rate(double t, double tau) const {
+      return from == to ? 0.0 : -wrap_angle(from - to) * std::exp(-(t - t0) / tau) / tau;
     }
   };
   double designed_theta(int vehicle) const { return c_.theta[std::size_t(vehicle - 2)]; }

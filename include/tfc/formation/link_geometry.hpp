@@ -10,12 +10,9 @@
 #include <cmath>
 
 #include "tfc/core/angles.hpp"
+#include "tfc/guidance/point_tracking.hpp"
 
 namespace tfc {
-
-struct Point3 {
-  double x = 0, y = 0, z = 0;
-};
 
 /// Eq. 4.1: the end of a link of length d at relative orientation theta, reference heading psi.
 inline Point link_end(const Point& parent, double d, double theta, double psi) {
@@ -36,6 +33,34 @@ inline Point3 link_direction(double theta, double phi, double psi, double gamma)
 inline Point3 link_end(const Point3& parent, double d, double theta, double phi, double psi, double gamma) {
   const Point3 u = link_direction(theta, phi, psi, gamma);
   return {parent.x + d * u.x, parent.y + d * u.y, parent.z + d * u.z};
+}
+
+/// Where a vehicle is and how it moves: the frame of the link hung on it.
+struct VehiclePose {
+  Point3 position, velocity;
+  double heading = 0, heading_rate = 0;          ///< psi [rad], psi' [rad/s]
+  double flight_path = 0, flight_path_rate = 0;  ///< gamma [rad] (climb positive), gamma'
+};
+
+/// A link's state as geometry: its length, azimuth and elevation, and their rates.
+struct LinkShape {
+  double d = 0, d_rate = 0;
+  double theta = 0, theta_rate = 0;
+  double phi = 0;
+};
+
+/// The end of a link hung on `parent`, in the frame of `frame` (the parent itself, or the
+/// virtual vehicle for eq. 4.1), and the end's velocity: the follower's tensegrity point.
+/// The direction's rate is a central difference along the angles' rates (step 1e-4 s:
+/// truncation 1e-8 (rate)^3, rounding 1e-12).
+inline TrackingTarget link_target(const VehiclePose& parent, const VehiclePose& frame, const LinkShape& link) {
+  const auto direction = [&](double h) {
+    return link_direction(link.theta + link.theta_rate * h, link.phi, frame.heading + frame.heading_rate * h,
+                          frame.flight_path + frame.flight_path_rate * h);
+  };
+  constexpr double h = 1e-4;
+  const Point3 u = direction(0), du = (0.5 / h) * (direction(h) - direction(-h));
+  return {parent.position + link.d * u, parent.velocity + link.d_rate * u + link.d * du};
 }
 
 }  // namespace tfc

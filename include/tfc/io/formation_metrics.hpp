@@ -25,20 +25,31 @@ namespace tfc::io {
 /// Seconds at the end of each setpoint window over which the disturbance error is measured.
 constexpr double disturbance_window_s = 25;
 
+/// One setpoint of the run: from t0 to t1, the links asked to go from `from` to `to` [m].
+struct SetpointWindow {
+  double t0, t1, from, to;
+  /// Whether t lies in the window's last disturbance_window_s, where the step has settled.
+  bool settled(double t) const { return t >= t1 - disturbance_window_s && t < t1; }
+};
+inline std::vector<SetpointWindow> setpoint_windows(const FormationConfig& c, double t_end) {
+  std::vector<SetpointWindow> windows;
+  const auto& times = c.setpoints->times();
+  const auto& values = c.setpoints->values();
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (times[k] >= t_end) break;
+    windows.push_back({times[k], k + 1 < times.size() ? times[k + 1] : t_end,
+                       k == 0 ? c.initial_distance : values[k - 1], values[k]});
+  }
+  return windows;
+}
+
 class FormationMetrics {
  public:
   /// `columns`: the names of a sample row ("t", then the formation's outputs).
   FormationMetrics(const Formation& formation, const std::vector<std::string>& columns, double t_end)
       : formation_(formation) {
     const sim::Recorder index(columns);  // its name lookup
-    const auto& c = formation.config();
-    const auto& times = c.setpoints->times();
-    const auto& values = c.setpoints->values();
-    for (std::size_t k = 0; k < times.size(); ++k) {
-      if (times[k] >= t_end) break;
-      windows_.push_back({times[k], k + 1 < times.size() ? times[k + 1] : t_end,
-                          k == 0 ? c.initial_distance : values[k - 1], values[k]});
-    }
+    windows_ = setpoint_windows(formation.config(), t_end);
     for (int j = 1; j <= formation.links(); ++j) {
       const std::string p = "link" + std::to_string(j);
       Link link{index.column_index(p + "_d_m"), index.column_index(p + "_speed_m_s"),
@@ -107,9 +118,7 @@ class FormationMetrics {
   }
 
  private:
-  struct Window {
-    double t0, t1, from, to;
-  };
+  using Window = SetpointWindow;
   struct Link {
     std::size_t d, speed, active, force;
     std::vector<sim::StepTracker> steps;

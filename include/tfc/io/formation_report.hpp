@@ -1,12 +1,15 @@
 #pragma once
 /// \file
-/// Runs a chapter 4 formation scenario and reports it: its metrics taken as the run goes
-/// (tfc/io/formation_metrics.hpp), the samples of the links chosen in [output] streamed to
-/// the table file, the figures of the first eight links.
+/// Runs a formation scenario and reports it: chapter 4's kinematic chain, or chapter 6's
+/// vehicle followers (tfc/formation/vehicle_formation.hpp). Its metrics are taken as the
+/// run goes (tfc/io/formation_metrics.hpp, tfc/io/follower_metrics.hpp), the samples of
+/// the links chosen in [output] streamed to the table file, the figures of the first eight
+/// links drawn.
 
 #include <cmath>
 
 #include "tfc/formation/run_by_parts.hpp"
+#include "tfc/io/follower_metrics.hpp"
 #include "tfc/io/formation_metrics.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"
@@ -38,45 +41,100 @@ inline std::vector<std::size_t> kept_columns(const std::vector<std::string>& out
   return kept;
 }
 
+/// The figures of a formation run: trajectories, distances and speeds, forces; with
+/// vehicle followers also their tracking errors, speeds and actuators. The first eight
+/// links only, so that the figures stay readable for large m.
+inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Scenario& scenario,
+                           const FormationScenario& kind, const std::vector<std::string>& actuators) {
+  const int shown = std::min(kind.formation.vehicles - 1, 8);
+  const bool vehicles = kind.follower != nullptr;
+  std::vector<std::pair<std::string, std::string>> xy;
+  std::vector<std::string> titles;
+  for (int i = 1; i <= shown + 1; ++i) {
+    xy.emplace_back("uv" + std::to_string(i) + "_x_m", "uv" + std::to_string(i) + "_y_m");
+    titles.push_back(i == 1 ? "UV1 (virtual)" : "UV" + std::to_string(i));
+  }
+  std::vector<std::pair<double, double>> marks;
+  for (const auto& p : kind.formation.leader.route.waypoints) marks.emplace_back(p.x, p.y);
+  plot_trajectories(table, xy, titles, marks, scenario.name, out.stage("trajectories.png"));
+  Panel distance{"distance [m]", {}}, speed{"speed [m/s]", {}}, force{"force [N]", {}};
+  for (int j = 1; j <= shown; ++j) {
+    const std::string p = "link" + std::to_string(j), n = std::to_string(j);
+    distance.curves.push_back({p + "_d_m", "d" + n});
+    if (vehicles) distance.curves.push_back({p + "_measured_m", "measured " + n});
+    speed.curves.push_back({p + "_speed_m_s", "d'" + n});
+    force.curves.push_back({p + "_force_n", "F" + n});
+  }
+  distance.curves.push_back({"link1_setpoint_m", "setpoint"});
+  plot_panels(table, {distance, speed}, scenario.name, out.stage("distance_speed.png"));
+  plot_panels(table, {force, {"disturbance [N]", {{"link1_dist_n", "w"}}}}, scenario.name, out.stage("force.png"));
+  if (!vehicles) return;
+  Panel error{"tracking error [m]", {}}, vehicle_speed{"vehicle speed [m/s]", {}};
+  std::vector<Panel> actuator_panels;
+  for (const auto& a : actuators) actuator_panels.push_back({a, {}});
+  for (int i = 2; i <= shown + 1; ++i) {
+    const std::string p = "uv" + std::to_string(i) + "_", n = "UV" + std::to_string(i);
+    error.curves.push_back({p + "error_m", n});
+    vehicle_speed.curves.push_back({p + "speed_m_s", n});
+    for (std::size_t a = 0; a < actuators.size(); ++a) actuator_panels[a].curves.push_back({p + actuators[a], n});
+  }
+  plot_panels(table, {error, vehicle_speed}, scenario.name, out.stage("tracking.png"));
+  plot_panels(table, actuator_panels, scenario.name, out.stage("actuators.png"));
+}
+
 /// Runs a scenario of this kind into `dir` (run_scenario dispatches here).
 inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario& kind, const std::filesystem::path& dir, bool plot) {
-  Formation formation(kind.formation);
-  const auto outputs = formation.output_names();
-  std::vector<std::string> columns{"t"};
-  columns.insert(columns.end(), outputs.begin(), outputs.end());
+  const double t_end = scenario.simulation.t_end;
+  const auto columns_of = [](const std::vector<std::string>& outputs) {
+    std::vector<std::string> columns{"t"};
+    columns.insert(columns.end(), outputs.begin(), outputs.end());
+    return columns;
+  };
   // The metrics are taken as the run goes: no table is kept but for the figures.
-  FormationMetrics tracker(formation, columns, scenario.simulation.t_end);
-  const auto metrics = [&](const sim::SimulationResult& r) {
-    return tracker.json(r.stats, scenario.simulation.t_end, scenario.output.link_metrics);
-  };
-  const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
-    const int shown = std::min(formation.links(), 8);  // figures stay readable for large m
-    std::vector<std::pair<std::string, std::string>> xy;
-    std::vector<std::string> titles;
-    for (int i = 1; i <= shown + 1; ++i) {
-      xy.emplace_back("uv" + std::to_string(i) + "_x_m", "uv" + std::to_string(i) + "_y_m");
-      titles.push_back(i == 1 ? "UV1 (virtual)" : "UV" + std::to_string(i));
-    }
-    std::vector<std::pair<double, double>> marks;
-    for (const auto& p : kind.formation.leader.route.waypoints) marks.emplace_back(p.x, p.y);
-    plot_trajectories(table, xy, titles, marks, scenario.name, out.stage("trajectories.png"));
-    Panel distance{"distance [m]", {}}, speed{"speed [m/s]", {}}, force{"force [N]", {}};
-    for (int j = 1; j <= shown; ++j) {
-      const std::string p = "link" + std::to_string(j);
-      distance.curves.push_back({p + "_d_m", "d" + std::to_string(j)});
-      speed.curves.push_back({p + "_speed_m_s", "d'" + std::to_string(j)});
-      force.curves.push_back({p + "_force_n", "F" + std::to_string(j)});
-    }
-    distance.curves.push_back({"link1_setpoint_m", "setpoint"});
-    plot_panels(table, {distance, speed}, scenario.name, out.stage("distance_speed.png"));
-    plot_panels(table, {force, {"disturbance [N]", {{"link1_dist_n", "w"}}}}, scenario.name,
-                out.stage("force.png"));
-  };
-  const auto run = [&](sim::SimulationOptions options) {
+  const auto tracked = [](sim::SimulationOptions& options, auto& tracker) {
     options.on_sample = [&tracker, write = options.on_sample](const double* row, std::size_t size) {
       tracker.add(row);
       write(row, size);
     };
+  };
+  const nlohmann::json extra{{"vehicles", kind.formation.vehicles}};
+  if (kind.follower) {  // vehicles that track their tensegrity points (chapter 6)
+    VehicleFormation formation(kind.vehicles());
+    const auto outputs = formation.output_names();
+    const auto columns = columns_of(outputs);
+    FormationMetrics links(formation.reference(), columns, t_end);
+    FollowerMetrics followers(formation, columns, t_end);
+    const auto metrics = [&](const sim::SimulationResult& r) {
+      auto m = links.json(r.stats, t_end, scenario.output.link_metrics);
+      m["followers"] = followers.json();
+      return m;
+    };
+    const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
+      draw_formation(table, out, scenario, kind, formation.follower().actuator_names());
+    };
+    const auto run = [&](sim::SimulationOptions options) {
+      if (options.engine != sim::Engine::monolithic)
+        throw ScenarioError(scenario.file + ": key 'simulation.engine': followers with dynamics run on the engine "
+                            "'monolithic' only (each follower is coupled to its parent)");
+      options.on_sample = [&, write = options.on_sample](const double* row, std::size_t size) {
+        links.add(row);
+        followers.add(row);
+        write(row, size);
+      };
+      return sim::simulate(formation, options);
+    };
+    return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot,
+                         metrics, draw, extra);
+  }
+  Formation formation(kind.formation);
+  const auto outputs = formation.output_names();
+  FormationMetrics tracker(formation, columns_of(outputs), t_end);
+  const auto metrics = [&](const sim::SimulationResult& r) {
+    return tracker.json(r.stats, t_end, scenario.output.link_metrics);
+  };
+  const auto draw = [&](const sim::Recorder& table, OutputSet& out) { draw_formation(table, out, scenario, kind, {}); };
+  const auto run = [&](sim::SimulationOptions options) {
+    tracked(options, tracker);
     switch (options.engine) {
       case sim::Engine::exact: return simulate_exact(formation, options);
       case sim::Engine::partitioned: return simulate_partitioned(formation, options);
@@ -84,7 +142,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     }
   };
   return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot, metrics,
-                       draw, {{"vehicles", kind.formation.vehicles}});
+                       draw, extra);
 }
 
 }  // namespace tfc::io

@@ -1,17 +1,26 @@
 #pragma once
 /// \file
 /// Scenario kind "formation" (chapter 4): the virtual vehicle, the links' law, the
-/// setpoints, the disturbance and the vehicle events.
+/// setpoints, the disturbance and the vehicle events; and, for chapter 6, [followers]:
+/// followers that are vehicles tracking their tensegrity points (kinematic by default).
 
 #include <string>
 
 #include "tfc/formation/formation.hpp"
+#include "tfc/formation/point_mass_follower.hpp"
+#include "tfc/formation/robot_follower.hpp"
+#include "tfc/formation/ship_follower.hpp"
+#include "tfc/formation/vehicle_formation.hpp"
 #include "tfc/io/part_readers.hpp"
 
 namespace tfc::io {
 
 struct FormationScenario {
   FormationConfig formation;
+  /// Followers with dynamics of their own (chapter 6); null: the kinematic chain of eq. 4.1.
+  std::shared_ptr<const Follower> follower;
+  VehicleFormationConfig::Frame frame = VehicleFormationConfig::Frame::leader;
+  VehicleFormationConfig vehicles() const { return {formation, follower, frame}; }
 };
 
 /// Every default is the library's (VirtualVehicleConfig's).
@@ -67,7 +76,55 @@ inline void read_events(TableReader& root, FormationConfig& f) {
   });
 }
 
-/// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]].
+/// [followers]: the model of every follower and its tracking law's keys (docs/scenarios.md);
+/// every default is the library's. The ship's Nomoto model defaults to the virtual vehicle's.
+inline void read_followers(TableReader t, FormationScenario& s) {
+  const auto model = t.string("model", "kinematic", {"kinematic", "ship", "robot", "point_mass"});
+  s.frame = t.string("frame", "leader", {"leader", "parent"}) == "parent" ? VehicleFormationConfig::Frame::parent
+                                                                        : VehicleFormationConfig::Frame::leader;
+  if (model == "ship") {
+    ShipFollowerConfig c;
+    const auto& v = s.formation.leader.ship;
+    c.ship = {t.number("K", v.K, 1e-9, 1e3), t.number("T1", v.T1, 1e-6, 1e6), t.number("T2", v.T2, 1e-6, 1e6),
+              t.number("T3", v.T3, 0.0, 1e6)};
+    c.surge.top_speed = t.number("top_speed_m_s", c.surge.top_speed, 1e-6, 1e3);
+    c.surge.time_constant = t.number("surge_time_constant_s", c.surge.time_constant, 1e-6, 1e6);
+    c.speed_response_time = t.number("speed_response_time_s", c.speed_response_time, 1e-6, 1e6);
+    c.rudder_limit = deg2rad(t.number("rudder_limit_deg", rad2deg(c.rudder_limit), 1e-3, 90));
+    c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
+    c.heading_bandwidth = t.number("heading_bandwidth_rad_s", c.heading_bandwidth, 1e-6, 1e3);
+    if (t.has("autopilot")) {
+      TableReader a = t.table("autopilot");
+      const auto type = a.string("type", std::nullopt, {"lqr", "pid"});
+      c.autopilot = type == "pid" ? LawSpec(read_pid(a)) : LawSpec(read_lqr(a, 4, "[xi, psi, r, x3]"));
+      a.finish();
+    }
+    s.follower = std::make_shared<ShipFollower>(c);
+  } else if (model == "robot") {
+    RobotFollowerConfig c;
+    auto& d = c.drive;
+    d.wheel_diameter = t.number("wheel_diameter_m", d.wheel_diameter, 1e-6, 10);
+    d.track = t.number("track_m", d.track, 1e-6, 10);
+    d.motor.top_speed_rpm = t.number("top_speed_rpm", d.motor.top_speed_rpm, 1e-6, 1e6);
+    d.motor.time_constant = t.number("motor_time_constant_s", d.motor.time_constant, 1e-6, 1e3);
+    c.heading_time_constant = t.number("heading_time_constant_s", c.heading_time_constant, 1e-6, 1e6);
+    c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
+    s.follower = std::make_shared<RobotFollower>(c);
+  } else if (model == "point_mass") {
+    PointMassFollowerConfig c;
+    c.body.mass = t.number("mass_kg", c.body.mass, 1e-9, 1e9);
+    c.body.force_limit = t.number("force_limit_n", c.body.force_limit, 1e-9, 1e12);
+    c.tracking.natural_frequency = t.number("natural_frequency_rad_s", c.tracking.natural_frequency, 1e-6, 1e6);
+    c.tracking.damping = t.number("damping", c.tracking.damping, 1e-6, 1e3);
+    s.follower = std::make_shared<PointMassFollower>(c);
+  }
+  t.finish();
+  if (s.follower && !s.formation.events.empty())
+    t.fail("model", nullptr, "vehicle events ([[events]]) are not built for followers with dynamics; use 'kinematic'");
+}
+
+/// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]],
+/// [followers].
 inline FormationScenario read_formation_scenario(TableReader& root) {
   FormationScenario s;
   auto& f = s.formation;
@@ -96,6 +153,7 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   }
   f.disturbance = read_disturbance(root.table("disturbance"));
   read_events(root, f);
+  read_followers(root.table("followers"), s);
   return s;
 }
 

@@ -30,7 +30,7 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   // Banded or block-diagonal Jacobians where the system has them (the formation).
   const auto jacobian = t.string("jacobian", bandwidth >= 0 ? "block" : "dense", {"dense", "band", "block"});
   if (jacobian != "dense" && bandwidth < 0)
-    t.fail("jacobian", nullptr, "'" + jacobian + "' is only available for formation scenarios");
+    t.fail("jacobian", nullptr, "'" + jacobian + "' is only available for formation scenarios with kinematic followers");
   if (jacobian == "band") {
     o.solver.jacobian = sim::Jacobian::band;
     o.solver.upper_bandwidth = o.solver.lower_bandwidth = bandwidth;
@@ -41,7 +41,7 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   // system refuses it at the start of the run when it is not linear.
   const auto engine = t.string("engine", "monolithic", {"monolithic", "exact", "partitioned"});
   if (engine == "partitioned" && bandwidth < 0)
-    t.fail("engine", nullptr, "'partitioned' runs a formation's links apart: only for formation scenarios");
+    t.fail("engine", nullptr, "'partitioned' runs a formation's links apart: only for formation scenarios with kinematic followers");
   o.engine = engine == "exact" ? sim::Engine::exact : engine == "partitioned" ? sim::Engine::partitioned : sim::Engine::monolithic;
   o.threads = int(t.integer("threads", 0, 0, 1024));
   t.finish();

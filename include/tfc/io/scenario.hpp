@@ -50,8 +50,11 @@ inline Scenario read_scenario(const std::string& path, const std::vector<std::st
   s.name = root.string("name", std::nullopt);
   s.description = root.string("description", "");
   s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation", "nxt", "manoeuvre"});
-  // Banded Jacobians where the system offers a bandwidth (the formation's links).
-  s.simulation = read_simulation(root.table("simulation"), s.kind == "formation" ? Formation::bandwidth() : -1);
+  // Banded Jacobians where the system offers a bandwidth (the formation's links, when the
+  // followers are kinematic: vehicles couple each follower to its parent).
+  const bool kinematic = source.at_path("followers.model").value_or(std::string("kinematic")) == "kinematic";
+  s.simulation =
+      read_simulation(root.table("simulation"), s.kind == "formation" && kinematic ? Formation::bandwidth() : -1);
   if (s.kind == "heading" || s.kind == "waypoint")
     s.system = read_heading_scenario(root, s.kind == "waypoint");
   else if (s.kind == "formation")

@@ -38,6 +38,14 @@ struct NomotoSecondOrder {
   double K = 0.185, T1 = 118.0, T2 = 7.8, T3 = 18.5;
 
   static NomotoSecondOrder mariner() { return {}; }
+  /// A hull of the Mariner's form, `length` [m] long, at `speed` [m/s]: the Mariner's
+  /// nondimensional K' = K L / U and T' = T U / L kept (L = 160.93 m, U = 7.7175 m/s), so
+  /// K = K' U / length, T = T' length / U (Froude similarity).
+  static NomotoSecondOrder mariner_form(double length, double speed) {
+    const NomotoSecondOrder m;
+    const double time = (length / speed) / (160.93 / 7.7175);
+    return {m.K / time, m.T1 * time, m.T2 * time, m.T3 * time};
+  }
 
   static constexpr int states() { return 3; }
   double a1() const { return (T1 + T2) / (T1 * T2); }

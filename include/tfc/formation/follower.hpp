@@ -1,0 +1,35 @@
+#pragma once
+/// \file
+/// A follower of the chapter 6 formation (SPEC section 8): a vehicle with dynamics of its
+/// own and the law that makes it track its tensegrity point. tfc::VehicleFormation
+/// composes one per follower vehicle; the models are ShipFollower, RobotFollower and
+/// PointMassFollower. A follower keeps no state of its own outside the state vector, so
+/// one instance serves every vehicle of a formation.
+
+#include <string>
+#include <vector>
+
+#include "tfc/formation/link_geometry.hpp"
+
+namespace tfc {
+
+class Follower {
+ public:
+  virtual ~Follower() = default;
+  virtual std::string model() const = 0;  ///< "ship", "robot", "point_mass"
+  virtual int states() const = 0;
+  virtual double top_speed() const = 0;  ///< [m/s]
+  /// At `start`'s position, heading and velocity (as far as the vehicle can move so).
+  virtual void initial_state(const VehiclePose& start, double* x) const = 0;
+  /// x' while tracking `target`.
+  virtual void derivatives(const TrackingTarget& target, const double* x, double* dx) const = 0;
+  /// The pose at x; dx = x' (for the rates).
+  virtual VehiclePose pose(const double* x, const double* dx) const = 0;
+  /// The actuator signals, as written to the table (names with their units).
+  virtual std::vector<std::string> actuator_names() const = 0;
+  virtual void actuators(const TrackingTarget& target, const double* x, double* out) const = 0;
+  /// True while an actuator is held at its limit.
+  virtual bool saturated(const TrackingTarget& target, const double* x) const = 0;
+};
+
+}  // namespace tfc

@@ -1,0 +1,72 @@
+#pragma once
+/// \file
+/// A point mass as a follower, in the plane or in space: the double integrator with its
+/// thrust limit (tfc/models/point_mass.hpp) under a PD on its tensegrity point
+/// (tfc/guidance/point_tracking.hpp). Its heading and flight-path angle are those of its
+/// velocity (the frame of a link hung on it). States [x, y, z, vx, vy, vz].
+
+#include <algorithm>
+#include <cmath>
+
+#include "tfc/formation/follower.hpp"
+#include "tfc/models/point_mass.hpp"
+
+namespace tfc {
+
+struct PointMassFollowerConfig {
+  PointMass body;
+  PdTracking tracking;
+  double top_speed = 1e6;  ///< [m/s]: a point mass is bound by its thrust, not a speed
+};
+
+class PointMassFollower final : public Follower {
+ public:
+  explicit PointMassFollower(PointMassFollowerConfig c) : c_(c) {
+    c_.body.check();
+    c_.tracking.check();
+  }
+
+  std::string model() const override { return "point_mass"; }
+  int states() const override { return PointMass::states; }
+  double top_speed() const override { return c_.top_speed; }
+
+  void initial_state(const VehiclePose& start, double* x) const override {
+    const Point3 p = start.position, v = start.velocity;
+    const double init[] = {p.x, p.y, p.z, v.x, v.y, v.z};
+    std::copy(init, init + PointMass::states, x);
+  }
+  void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
+    const Point3 f = force(target, x);
+    const double F[] = {f.x, f.y, f.z};
+    c_.body.derivatives(x, F, dx);
+  }
+  VehiclePose pose(const double* x, const double* dx) const override {
+    VehiclePose p;
+    p.position = {x[0], x[1], x[2]};
+    p.velocity = {x[3], x[4], x[5]};
+    const double vx = x[3], vy = x[4], vz = x[5], ax = dx[3], ay = dx[4], az = dx[5];
+    const double h2 = vx * vx + vy * vy, h = std::sqrt(h2), v2 = h2 + vz * vz;
+    p.heading = std::atan2(vy, vx);
+    p.heading_rate = h2 > 0 ? (vx * ay - vy * ax) / h2 : 0.0;
+    p.flight_path = std::atan2(vz, h);
+    p.flight_path_rate = v2 > 0 && h > 0 ? (h * az - vz * (vx * ax + vy * ay) / h) / v2 : 0.0;
+    return p;
+  }
+  std::vector<std::string> actuator_names() const override { return {"force_n"}; }
+  void actuators(const TrackingTarget& target, const double* x, double* out) const override {
+    const Point3 f = force(target, x);
+    out[0] = norm(c_.body.force_scale(f.x, f.y, f.z) * f);
+  }
+  bool saturated(const TrackingTarget& target, const double* x) const override {
+    const Point3 f = force(target, x);
+    return norm(f) >= c_.body.force_limit;
+  }
+
+ private:
+  Point3 force(const TrackingTarget& target, const double* x) const {
+    return c_.body.mass * c_.tracking.acceleration(target, {x[0], x[1], x[2]}, {x[3], x[4], x[5]});
+  }
+  PointMassFollowerConfig c_;
+};
+
+}  // namespace tfc

@@ -1,0 +1,164 @@
+#pragma once
+/// \file
+/// The tensegrity formation with followers that are vehicles (chapter 6, SPEC section 8):
+/// the graph of tfc::Formation — its virtual vehicle, its links under their laws, its chain
+/// — stays the reference generator, and each follower is a vehicle with dynamics of its own
+/// (tfc/formation/follower.hpp) that tracks its tensegrity point: the end of its link,
+/// placed by eq. 4.1 from its parent's *actual* position. The frame of eq. 4.1 is the
+/// virtual vehicle's heading, as in chapter 4, or the parent's own heading (and, in space,
+/// flight-path angle). The distances and bearings reported are measured between the
+/// actual vehicles. States: the formation's, then each follower's (vehicles 2..m).
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tfc/formation/follower.hpp"
+#include "tfc/formation/formation.hpp"
+
+namespace tfc {
+
+struct VehicleFormationConfig {
+  FormationConfig formation;
+  std::shared_ptr<const Follower> follower;  ///< every follower's vehicle and tracking law
+  /// The frame a link is placed in: the virtual vehicle's (eq. 4.1) or its parent's.
+  enum class Frame { leader, parent } frame = Frame::leader;
+};
+
+class VehicleFormation final : public sim::HybridSystem {
+ public:
+  explicit VehicleFormation(VehicleFormationConfig config)
+      : c_(std::move(config)), reference_(c_.formation), follower_(c_.follower) {
+    if (!follower_) throw InputError(ErrorCode::invalid_argument, "vehicle formation: no follower model");
+    if (!c_.formation.events.empty())
+      throw InputError(ErrorCode::invalid_argument,
+                       "vehicle formation: vehicle events (fail, rejoin) are not built for followers with dynamics; "
+                       "use the kinematic followers");
+    base_ = reference_.state_size();
+    n_ = std::size_t(follower_->states());
+    const auto m = std::size_t(vehicles()) + 1;
+    poses_.resize(m);
+    targets_.resize(m);
+    scratch_.resize(state_size());
+  }
+
+  int vehicles() const { return c_.formation.vehicles; }
+  const Formation& reference() const { return reference_; }
+  const Follower& follower() const { return *follower_; }
+  const VehicleFormationConfig& config() const { return c_; }
+  /// Where follower i's states (2..m) start in the state vector.
+  std::size_t follower_offset(int vehicle) const { return base_ + n_ * std::size_t(vehicle - 2); }
+
+  std::size_t state_size() const override { return base_ + n_ * std::size_t(vehicles() - 1); }
+
+  /// Each follower starts at its tensegrity point, moving with it.
+  void initial_state(double* x) override {
+    reference_.initial_state(x);
+    double* dx = scratch_.data();
+    reference_.derivatives(0.0, x, dx);
+    poses_[1] = Formation::leader_pose(x, dx);
+    for (int i = 2; i <= vehicles(); ++i) {
+      const auto target = target_of(i, 0.0, x);
+      VehiclePose start = frame_of(i);
+      start.position = target.position;
+      start.velocity = target.velocity;
+      if (std::hypot(target.velocity.x, target.velocity.y) > 0) start.heading = std::atan2(target.velocity.y, target.velocity.x);
+      double* xi = x + follower_offset(i);
+      follower_->initial_state(start, xi);
+      follower_->derivatives(target, xi, dx + follower_offset(i));
+      poses_[std::size_t(i)] = follower_->pose(xi, dx + follower_offset(i));
+    }
+  }
+
+  void derivatives(double t, const double* x, double* dx) const override {
+    reference_.derivatives(t, x, dx);
+    track(t, x, dx);
+  }
+
+  // The formation's events: the waypoints, the relays' switches, the scheduled steps.
+  int root_count() const override { return reference_.root_count(); }
+  void roots(double t, const double* x, double* g) const override { reference_.roots(t, x, g); }
+  std::vector<int> root_directions() const override { return reference_.root_directions(); }
+  int on_roots(double t, double* x, const int* crossed) override { return reference_.on_roots(t, x, crossed); }
+  double next_scheduled(double t) const override { return reference_.next_scheduled(t); }
+  int on_scheduled(double t, double* x) override { return reference_.on_scheduled(t, x); }
+
+  /// The formation's columns, the positions being the actual vehicles'; then per follower
+  /// its tensegrity point, speed, tracking error, saturation and actuators; per link the
+  /// distance and the bearing error measured between the actual vehicles.
+  std::vector<std::string> output_names() const override {
+    auto names = reference_.output_names();
+    for (int i = 2; i <= vehicles(); ++i) {
+      const std::string p = "uv" + std::to_string(i) + "_";
+      for (const char* s : {"ref_x_m", "ref_y_m", "speed_m_s", "error_m", "saturated"}) names.push_back(p + s);
+      for (const auto& a : follower_->actuator_names()) names.push_back(p + a);
+    }
+    for (int j = 1; j < vehicles(); ++j)
+      for (const char* s : {"_measured_m", "_bearing_error_deg"}) names.push_back("link" + std::to_string(j) + s);
+    return names;
+  }
+  void outputs(double t, const double* x, double* out) const override {
+    double* dx = scratch_.data();
+    derivatives(t, x, dx);
+    reference_.outputs(t, x, out);
+    for (int i = 2; i <= vehicles(); ++i) {  // uv<i>_x_m, uv<i>_y_m lead the formation's columns
+      out[2 * (i - 1)] = poses_[std::size_t(i)].position.x;
+      out[2 * (i - 1) + 1] = poses_[std::size_t(i)].position.y;
+    }
+    out += reference_.output_names().size();
+    for (int i = 2; i <= vehicles(); ++i) {
+      const auto& target = targets_[std::size_t(i)];
+      const auto& pose = poses_[std::size_t(i)];
+      const double* xi = x + follower_offset(i);
+      *out++ = target.position.x;
+      *out++ = target.position.y;
+      *out++ = norm(pose.velocity);
+      *out++ = norm(target.position - pose.position);
+      *out++ = follower_->saturated(target, xi) ? 1.0 : 0.0;
+      follower_->actuators(target, xi, out);
+      out += follower_->actuator_names().size();
+    }
+    for (int i = 2; i <= vehicles(); ++i) {
+      const Point3 r = poses_[std::size_t(i)].position - poses_[std::size_t(reference_.parent(i))].position;
+      *out++ = norm(r);
+      const double bearing = std::atan2(r.y, r.x) - frame_of(i).heading;
+      *out++ = rad2deg(wrap_angle(bearing - reference_.theta(i, t)));
+    }
+  }
+
+ private:
+  /// The frame vehicle i's link is placed in (poses_ of its parent filled).
+  const VehiclePose& frame_of(int vehicle) const {
+    return c_.frame == VehicleFormationConfig::Frame::leader ? poses_[1]
+                                                              : poses_[std::size_t(reference_.parent(vehicle))];
+  }
+  TrackingTarget target_of(int vehicle, double t, const double* x) const {
+    const auto shape = reference_.link_shape(vehicle, t, x + Formation::link_offset(vehicle));
+    return link_target(poses_[std::size_t(reference_.parent(vehicle))], frame_of(vehicle), shape);
+  }
+  /// The followers in chain order (a parent's index is below its follower's): each one's
+  /// target from its parent's pose, its derivatives, its own pose.
+  void track(double t, const double* x, double* dx) const {
+    poses_[1] = Formation::leader_pose(x, dx);
+    for (int i = 2; i <= vehicles(); ++i) {
+      auto& target = targets_[std::size_t(i)];
+      target = target_of(i, t, x);
+      const double* xi = x + follower_offset(i);
+      double* dxi = dx + follower_offset(i);
+      follower_->derivatives(target, xi, dxi);
+      poses_[std::size_t(i)] = follower_->pose(xi, dxi);
+    }
+  }
+
+  VehicleFormationConfig c_;
+  Formation reference_;
+  std::shared_ptr<const Follower> follower_;
+  std::size_t base_ = 0, n_ = 0;
+  // Scratch of the const evaluations (one engine thread per system).
+  mutable std::vector<VehiclePose> poses_;
+  mutable std::vector<TrackingTarget> targets_;
+  mutable std::vector<double> scratch_;
+};
+
+}  // namespace tfc

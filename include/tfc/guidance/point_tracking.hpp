@@ -1,0 +1,68 @@
+#pragma once
+/// \file
+/// Tracking a moving point (chapter 6 followers, SPEC section 8): the tensegrity point a
+/// link gives its follower, p_ref(t) with velocity v_ref(t).
+/// - PointPursuit, for vehicles steered by heading and speed (ships, robots): the desired
+///   velocity v_ref + (p_ref - p) / approach_time, clipped to the vehicle's top speed. Its
+///   direction is the heading command: line-of-sight guidance on the moving point, with a
+///   look-ahead of |v_ref| approach_time. Its length, scaled down by the cosine of the
+///   heading error, is the speed command, so a vehicle pointing the wrong way turns first.
+/// - PdTracking, for force-commanded vehicles (point masses): a PD on the position error
+///   plus the reference's velocity, e'' + 2 zeta wn e' + wn^2 e = 0 while unclipped.
+
+#include <algorithm>
+#include <cmath>
+
+#include "tfc/core/angles.hpp"
+#include "tfc/core/error.hpp"
+
+namespace tfc {
+
+/// The point a follower tracks, and its velocity.
+struct TrackingTarget {
+  Point3 position, velocity;
+};
+
+struct PointPursuit {
+  double approach_time = 5;  ///< [s]: the position error's share of the desired velocity
+
+  void check() const {
+    if (!(approach_time > 0) || !std::isfinite(approach_time))
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("pursuit: approach_time must be > 0, got ", approach_time));
+  }
+  struct Command {
+    double heading;  ///< [rad]; the vehicle's own when the desired velocity vanishes
+    double speed;    ///< [m/s], >= 0
+  };
+  /// The command for a vehicle at `position` heading `heading` whose top speed is `top_speed`.
+  Command command(const TrackingTarget& target, const Point3& position, double heading, double top_speed) const {
+    const Point3 e = target.position - position;
+    const double vx = target.velocity.x + e.x / approach_time, vy = target.velocity.y + e.y / approach_time;
+    const double v = std::hypot(vx, vy);
+    if (!(v > 1e-9)) return {heading, 0.0};
+    const double desired = std::atan2(vy, vx);
+    const double speed = std::min(v, top_speed) * std::max(0.0, std::cos(wrap_angle(desired - heading)));
+    return {desired, speed};
+  }
+};
+
+struct PdTracking {
+  double natural_frequency = 1;  ///< wn [rad/s]
+  double damping = 1;            ///< zeta
+
+  void check() const {
+    if (!(natural_frequency > 0) || !std::isfinite(natural_frequency))
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("PD tracking: natural_frequency must be > 0, got ", natural_frequency));
+    if (!(damping > 0) || !std::isfinite(damping))
+      throw InputError(ErrorCode::invalid_argument, detail::concat("PD tracking: damping must be > 0, got ", damping));
+  }
+  /// The acceleration command for a vehicle at `position` moving at `velocity`.
+  Point3 acceleration(const TrackingTarget& target, const Point3& position, const Point3& velocity) const {
+    const double kp = natural_frequency * natural_frequency, kd = 2 * damping * natural_frequency;
+    return kp * (target.position - position) + kd * (target.velocity - velocity);
+  }
+};
+
+}  // namespace tfc
