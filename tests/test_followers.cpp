@@ -19,10 +19,13 @@ struct Run {
   const nlohmann::json& followers() const { return summary["metrics"]["followers"]; }
 };
 
-Run run(const std::string& name, const std::vector<std::string>& overrides = {}) {
+/// The scenario's run; with `kinematic`, its followers made kinematic (eq. 4.1).
+Run run(const std::string& name, const std::vector<std::string>& overrides = {}, bool kinematic = false) {
   const fs::path dir = tfc_test::scratch_dir("followers");
   Run r;
-  r.summary = tfc::io::run_scenario(tfc::io::read_scenario(tfc::paths::scenario(name), overrides), dir, false);
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name), overrides);
+  if (kinematic) scenario.as<tfc::io::FormationScenario>().follower = nullptr;
+  r.summary = tfc::io::run_scenario(scenario, dir, false);
   std::ifstream in(dir / "timeseries.csv");
   std::string line, cell;
   std::getline(in, line);
@@ -133,4 +136,118 @@ TEST_CASE("followers: bad input is named", "[errors]") {
                                                                  {"simulation.engine=\"exact\""}),
                                           dir, false),
                     Catch::Matchers::Contains("followers with dynamics run on the engine 'monolithic' only"));
+}
+
+TEST_CASE("followers in space: aircraft hold the 3-D formation through the climb and the turns") {
+  const auto r = run("ch6_3d_formation_lqr");
+  const auto& f = r.followers();
+  INFO(f.dump());
+  CHECK(f["keep_up"].get<bool>());
+  CHECK(f["tracking_error_settled_max_m"].get<double>() < 1.0);  // measured 0.49 m
+  CHECK(f["shape_distance_error_max_m"].get<double>() < 0.5);    // 0.17 m
+  CHECK(f["shape_bearing_error_max_deg"].get<double>() < 1.5);   // 0.69 deg
+  CHECK(r.summary["metrics"]["waypoints_reached"].get<int>() >= 2);
+  // The leader climbs 100 m; each follower sits d sin(phi) above or below its parent.
+  const auto& z1 = r.columns.at("uv1_z_m");
+  CHECK(z1.front() == Approx(200));
+  CHECK(z1.back() == Approx(300).margin(0.5));
+  const double d = r.columns.at("link1_d_m").back();
+  CHECK(r.columns.at("uv2_z_m").back() - z1.back() == Approx(d * std::sin(tfc::deg2rad(10))).margin(0.5));
+  CHECK(r.columns.count("uv5_ref_z_m") == 1);
+}
+
+TEST_CASE("followers in space: ideal point masses give back the kinematic chain, which in the plane is eq. 4.1") {
+  const std::vector<std::string> span{"simulation.t_end_s=300"};
+  auto ideal = span;
+  ideal.insert(ideal.end(), {"followers.force_limit_n=1e6", "followers.natural_frequency_rad_s=20"});
+  const auto a = run("ch6_3d_formation_lqr", ideal), b = run("ch6_3d_formation_lqr", span, true);
+  double worst = 0;
+  std::size_t off = 0, samples = 0;
+  for (int i = 2; i <= 5; ++i) {
+    const std::string p = "uv" + std::to_string(i);
+    for (std::size_t k = 0; k < a.columns.at(p + "_x_m").size(); ++k, ++samples) {
+      const double dx = a.columns.at(p + "_x_m")[k] - b.columns.at(p + "_x_m")[k];
+      const double dy = a.columns.at(p + "_y_m")[k] - b.columns.at(p + "_y_m")[k];
+      const double dz = a.columns.at(p + "_z_m")[k] - b.columns.at(p + "_z_m")[k];
+      const double gap = std::sqrt(dx * dx + dy * dy + dz * dz);
+      worst = std::max(worst, gap);
+      if (gap > 0.01) ++off;
+    }
+  }
+  // Within 1 cm but where the leader's flight-path rate steps (its clipped climb command
+  // at the waypoint of the climb): the chain's points then jump in velocity by d gamma',
+  // 9 m/s for UV5, 104 m behind, which a PD of wn = 20 rad/s closes with Delta v / wn.
+  INFO("worst " << worst << " m; samples beyond 1 cm: " << off << " of " << samples);
+  CHECK(worst < 0.6);
+  CHECK(double(off) < 0.05 * double(samples));  // measured 2.9 %
+  // The spatial path with a vanishing elevation is the planar one: chapter 4's positions.
+  const auto plane = run("ch4_formation_lqr", span), space = run("ch4_formation_lqr", {span[0], "formation.phi_deg=[1e-9]"});
+  double gap = 0, height = 0;
+  for (int i = 2; i <= 4; ++i) {
+    const std::string p = "uv" + std::to_string(i);
+    for (std::size_t k = 0; k < plane.columns.at(p + "_x_m").size(); ++k) {
+      gap = std::max(gap, std::abs(plane.columns.at(p + "_x_m")[k] - space.columns.at(p + "_x_m")[k]));
+      gap = std::max(gap, std::abs(plane.columns.at(p + "_y_m")[k] - space.columns.at(p + "_y_m")[k]));
+      height = std::max(height, std::abs(space.columns.at(p + "_z_m")[k]));
+    }
+  }
+  CHECK(gap < 1e-9);
+  CHECK(height < 1e-8);
+}
+
+TEST_CASE("followers in space: a lost aircraft coasts, the chain re-forms and re-joins, positions continuous") {
+  const auto r = run("ch6_3d_dropout");
+  CHECK(r.summary["solver"]["scheduled_events"].get<long>() >= 2);
+  const auto& t = r.columns.at("t");
+  const auto& active = r.columns.at("link2_active");
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] > 250.05 && t[k] < 279.95) REQUIRE(active[k] == 0);
+  // No vehicle moves further between samples than its speed allows: no jump at the events.
+  for (int i = 2; i <= 5; ++i) {
+    const std::string p = "uv" + std::to_string(i);
+    const auto &x = r.columns.at(p + "_x_m"), &y = r.columns.at(p + "_y_m"), &z = r.columns.at(p + "_z_m");
+    const auto& v = r.columns.at(p + "_speed_m_s");
+    double worst = 0;
+    for (std::size_t k = 1; k < t.size(); ++k) {
+      const double step = std::sqrt(std::pow(x[k] - x[k - 1], 2) + std::pow(y[k] - y[k - 1], 2) + std::pow(z[k] - z[k - 1], 2));
+      worst = std::max(worst, step / ((t[k] - t[k - 1]) * std::max(v[k], v[k - 1])));
+    }
+    INFO(p);
+    CHECK(worst < 1.05);
+  }
+  // While lost, UV3 flies on without thrust: a straight line at constant speed.
+  const auto k0 = std::size_t(2510), k1 = std::size_t(2790);
+  CHECK(r.columns.at("uv3_speed_m_s")[k0] == Approx(r.columns.at("uv3_speed_m_s")[k1]).epsilon(1e-6));
+  CHECK(r.columns.at("uv3_force_n")[k0] == 0);
+  CHECK(r.followers()["keep_up"].get<bool>());
+}
+
+TEST_CASE("followers in space: SMC links outrun a 10 N thrust", "[long]") {
+  const auto r = run("ch6_3d_formation_smc");
+  const auto& f = r.followers();
+  INFO(f.dump());
+  CHECK_FALSE(f["keep_up"].get<bool>());
+  for (const auto& v : f["vehicles"]) CHECK(v["saturation_time_s"].get<double>() > 50);
+}
+
+TEST_CASE("followers in space: bad input is named", "[errors]") {
+  const auto refused = [](const std::string& name, const std::vector<std::string>& overrides, const std::string& text) {
+    INFO(text);
+    CHECK_THROWS_WITH(tfc::io::read_scenario(tfc::paths::scenario(name), overrides), Catch::Matchers::Contains(text));
+  };
+  refused("ch6_3d_formation_lqr", {"formation.phi_deg=[95]"}, "key 'formation.phi_deg': an elevation must lie within");
+  refused("ch6_3d_formation_lqr", {"virtual_vehicle.route.altitudes_m=[1, 2]"},
+          "key 'virtual_vehicle.route.altitudes_m': needs one altitude per waypoint (4), got 2");
+  refused("ch6_3d_formation_lqr", {"followers.model=\"ship\""}, "only 'point_mass' (or 'kinematic') follows in space");
+  refused("ch6_3d_formation_lqr", {"virtual_vehicle.K=1"}, "key 'virtual_vehicle.K': unknown key");
+  // A vehicle follower starts in the chain: an event at t = 0 is refused when the run starts.
+  const fs::path dir = tfc_test::scratch_dir("followers_events");
+  std::ifstream in(tfc::paths::scenario("ch6_3d_dropout"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string source = text.str();
+  source.replace(source.find("t_s = 250"), 9, "t_s = 0");
+  std::ofstream(dir / "early.toml") << source;
+  CHECK_THROWS_WITH(tfc::io::run_scenario(tfc::io::read_scenario((dir / "early.toml").string()), dir / "out", false),
+                    Catch::Matchers::Contains("vehicle 3's event at t = 0"));
 }

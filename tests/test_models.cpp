@@ -57,33 +57,36 @@ void fly(const tfc::FixedWingKinematics& plane, double* x, double bank, double g
 }  // namespace
 
 TEST_CASE("fixed wing: a coordinated turn of radius V^2 / (g tan bank), a climb at V sin gamma") {
+  using P = tfc::FixedWingKinematics;
   const tfc::FixedWingKinematics plane{};  // 25 m/s, bank within 30 deg, gamma within 10 deg
   REQUIRE_NOTHROW(plane.check());
   const double bank = tfc::deg2rad(20), radius = 25.0 * 25.0 / (9.81 * std::tan(bank));
-  double x[6] = {0, 0, 100, 0, 0, 0};
+  double x[6] = {};
+  x[P::h] = 100;
   double x_min = 1e9, x_max = -1e9;
   for (int k = 0; k < 10000; ++k) {  // 100 s; the bank settles in a few seconds
     fly(plane, x, bank, 0, 0.01);
     if (k * 0.01 > 40) {
-      x_min = std::min(x_min, x[0]);
-      x_max = std::max(x_max, x[0]);
+      x_min = std::min(x_min, x[P::px]);
+      x_max = std::max(x_max, x[P::px]);
     }
   }
   CHECK(x_max - x_min == Approx(2 * radius).epsilon(1e-4));
-  CHECK(x[2] == Approx(100).margin(1e-9));  // level
-  CHECK(x[4] == Approx(bank).epsilon(1e-9));
+  CHECK(x[P::h] == Approx(100).margin(1e-9));  // level
+  CHECK(x[P::bank] == Approx(bank).epsilon(1e-9));
   // A climb command beyond the limit climbs at V sin(10 deg).
   double dx[6];
-  const double climbing[6] = {0, 0, 0, 0, 0, plane.flight_path_limit};
+  double climbing[6] = {};
+  climbing[P::gamma] = plane.flight_path_limit;
   plane.derivatives(climbing, 0, tfc::deg2rad(45), dx);
-  CHECK(dx[2] == Approx(25 * std::sin(tfc::deg2rad(10))));
-  CHECK(dx[5] == Approx(0).margin(1e-15));  // clipped to the limit it is at
+  CHECK(dx[P::h] == Approx(25 * std::sin(tfc::deg2rad(10))));
+  CHECK(dx[P::gamma] == Approx(0).margin(1e-15));  // clipped to the limit it is at
   CHECK(plane.flight_path_for_climb(25 * std::sin(tfc::deg2rad(4))) == Approx(tfc::deg2rad(4)));
   CHECK(plane.flight_path_for_climb(1e3) == Approx(plane.flight_path_limit));
   // A bank command beyond the limit is clipped.
   const double level[6] = {};
   plane.derivatives(level, tfc::deg2rad(60), 0, dx);
-  CHECK(dx[4] == Approx(tfc::deg2rad(30) / plane.bank_time_constant));
+  CHECK(dx[P::bank] == Approx(tfc::deg2rad(30) / plane.bank_time_constant));
 }
 
 TEST_CASE("fixed wing: parameters out of range are named", "[errors]") {
@@ -97,28 +100,31 @@ TEST_CASE("fixed wing: parameters out of range are named", "[errors]") {
 }
 
 TEST_CASE("fixed wing autopilot: heading and altitude as first-order lags, within the limits") {
+  using P = tfc::FixedWingKinematics;
   const tfc::FixedWingKinematics plane{};
   const tfc::FixedWingAutopilot autopilot{};
-  double x[6] = {0, 0, 100, 0, 0, 0};
+  double x[6] = {};
+  x[P::h] = 100;
   const double heading = tfc::deg2rad(5);  // small: the bank stays within its limit
   auto c = autopilot.commands(plane, x, heading, 103);
-  x[4] = c.bank;  // the inner loop settled
+  x[P::bank] = c.bank;  // the inner loop settled
   double dx[6];
   plane.derivatives(x, c.bank, c.flight_path, dx);
-  CHECK(dx[3] == Approx(heading / autopilot.heading_time_constant));
+  CHECK(dx[P::psi] == Approx(heading / autopilot.heading_time_constant));
   CHECK(c.flight_path == Approx(std::asin(0.3 / 25)));  // climbs at 3 m / 10 s
   // Far off: both commands at their limits, the heading error wrapped (a left turn).
   c = autopilot.commands(plane, x, tfc::deg2rad(-170), 2000);
   CHECK(c.bank == Approx(-plane.bank_limit));
   CHECK(c.flight_path == Approx(plane.flight_path_limit));
   // Flown for 60 s towards a heading of 30 deg and 150 m: both reached.
-  double y[6] = {0, 0, 100, 0, 0, 0};
+  double y[6] = {};
+  y[P::h] = 100;
   for (int k = 0; k < 6000; ++k) {
     const auto cmd = autopilot.commands(plane, y, tfc::deg2rad(30), 150);
     fly(plane, y, cmd.bank, cmd.flight_path, 0.01);
   }
-  CHECK(y[3] == Approx(tfc::deg2rad(30)).margin(1e-3));
-  CHECK(y[2] == Approx(150).margin(0.5));
+  CHECK(y[P::psi] == Approx(tfc::deg2rad(30)).margin(1e-3));
+  CHECK(y[P::h] == Approx(150).margin(0.5));
 }
 
 TEST_CASE("Mariner form: Froude similarity keeps K' and T', and gives the Mariner back at its own scale") {

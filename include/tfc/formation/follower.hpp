@@ -23,6 +23,9 @@ class Follower {
   virtual void initial_state(const VehiclePose& start, double* x) const = 0;
   /// x' while tracking `target`.
   virtual void derivatives(const TrackingTarget& target, const double* x, double* dx) const = 0;
+  /// x' without commands (a vehicle that has failed coasts: the ship with its rudder
+  /// amidships and no thrust, the robot unpowered, the point mass without thrust).
+  virtual void coast(const double* x, double* dx) const = 0;
   /// The pose at x; dx = x' (for the rates).
   virtual VehiclePose pose(const double* x, const double* dx) const = 0;
   /// The actuator signals, as written to the table (names with their units).

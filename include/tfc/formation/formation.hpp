@@ -6,12 +6,15 @@
 /// vehicle by a virtual spring-mass-damper link whose force an LQR servo, PID or
 /// sliding-mode controller sets. Positions follow eq. 4.1:
 ///   q(i) = q(parent) + d [cos(theta + psi), sin(theta + psi)].
+/// In space (chapter 6) the virtual vehicle is a fixed-wing aircraft flying a route with
+/// altitudes, and each link has an elevation phi too (tfc/formation/link_geometry.hpp).
 /// Links do not couple to each other, so the Jacobian is block diagonal and a banded
 /// solver keeps the cost linear in m. A vehicle can fail (its follower takes its
 /// reference; the chain re-forms with positions and forces kept continuous) and
 /// re-join, its designed orientation restored through the setpoint filter. Every link
 /// is the spring-mass-damper plant under a tfc::Law, one copy per link.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +24,7 @@
 #include "tfc/control/limits.hpp"
 #include "tfc/formation/link_geometry.hpp"
 #include "tfc/guidance/waypoints.hpp"
+#include "tfc/models/fixed_wing.hpp"
 #include "tfc/models/kinematics.hpp"
 #include "tfc/models/nomoto.hpp"
 #include "tfc/models/spring_mass_damper.hpp"
@@ -35,6 +39,11 @@ struct VirtualVehicleConfig {
   double r = 100;
   double rudder_limit = deg2rad(45);
   WaypointRoute route;
+  /// An aircraft instead of the ship (the 3-D formation of chapter 6): its kinematics
+  /// (its airspeed is the route's speed) and its heading and altitude holds. States
+  /// [psi, bank, gamma, x, y, h], the ship's [psi, r, x3, x, y, xi].
+  std::optional<FixedWingKinematics> aircraft;
+  FixedWingAutopilot autopilot;
 };
 
 /// The defaults of a link's laws, shared by the library and the scenario reader.
@@ -58,6 +67,7 @@ struct FormationConfig {
   SpringMassDamper link_dynamics{};
   LawSpec link_law = LinkLawDefaults::lqr();  ///< every link's law (an LQR servo is designed on the link)
   std::vector<double> theta;  ///< relative orientation of each link [rad], m - 1 entries
+  std::vector<double> phi;    ///< elevation of each link [rad], m - 1 entries; empty: 0 (eq. 4.1)
   std::shared_ptr<const sim::StepSequence> setpoints;  ///< formation distance [m], all links
   double setpoint_time_constant = 1;  ///< first-order setpoint filter [s]
   /// After a re-join, each re-hung link's orientation returns to its designed theta as a
@@ -81,6 +91,15 @@ class Formation final : public sim::HybridSystem {
     if (int(c_.theta.size()) != c_.vehicles - 1)
       throw InputError(ErrorCode::dimension_mismatch,
                        detail::concat("formation: ", c_.vehicles - 1, " relative orientations needed, got ", c_.theta.size()));
+    if (!c_.phi.empty() && int(c_.phi.size()) != c_.vehicles - 1)
+      throw InputError(ErrorCode::dimension_mismatch,
+                       detail::concat("formation: ", c_.vehicles - 1, " link elevations needed, got ", c_.phi.size()));
+    if (c_.leader.aircraft) {
+      c_.leader.aircraft->speed = c_.leader.route.speed;
+      c_.leader.aircraft->check();
+    }
+    spatial_ = c_.leader.aircraft.has_value();
+    for (double phi : c_.phi) spatial_ = spatial_ || phi != 0;
     if (!c_.setpoints) throw InputError(ErrorCode::invalid_argument, "formation: no setpoints");
     if (c_.leader.route.waypoints.empty())
       throw InputError(ErrorCode::invalid_argument, "formation: the virtual vehicle has no waypoints");
@@ -101,6 +120,8 @@ class Formation final : public sim::HybridSystem {
   /// The links' LQR servo design (an LQR law only).
   const std::optional<DynamicServoDesign>& link_design() const { return link_.lqr; }
   const std::vector<double>& waypoint_times() const { return guidance_.reached_times(); }
+  /// In space: an aircraft leads, or a link has an elevation (the outputs gain uv<i>_z_m).
+  bool spatial() const { return spatial_; }
   /// Bandwidth of the block-diagonal Jacobian (for a banded linear solver).
   static constexpr long bandwidth() { return leader_states - 1; }
 
@@ -113,17 +134,22 @@ class Formation final : public sim::HybridSystem {
     x[3] = route.start.x;
     x[4] = route.start.y;
     guidance_ = WaypointGuidance(route);
-    leader_.rebase(0.0, leader_signals(x), x + 5);  // bumpless start, as the heading autopilot
+    if (c_.leader.aircraft)
+      x[FixedWingKinematics::h] = route.start_altitude;
+    else
+      leader_.rebase(0.0, leader_signals(x), x + 5);  // bumpless start, as the heading autopilot
     const auto n = std::size_t(c_.vehicles) + 1;
     parent_.resize(n);
     active_.assign(n, true);
     theta_.assign(n, Rebased{});
-    frozen_.assign(n, Point{});
+    phi_.assign(n, Rebased{});
+    frozen_.assign(n, Point3{});
     law_.assign(n, link_.law);
     const double setpoint = c_.setpoints->value(0.0);
     for (int i = 2; i <= c_.vehicles; ++i) {
       parent_[std::size_t(i)] = i - 1;
       theta_[std::size_t(i)] = {designed_theta(i), designed_theta(i), 0.0};
+      phi_[std::size_t(i)] = {designed_phi(i), designed_phi(i), 0.0};
       double* l = x + link_offset(i);
       l[0] = c_.initial_distance;
       l[2] = c_.initial_distance;  // the setpoint filter starts where the link is
@@ -208,8 +234,15 @@ class Formation final : public sim::HybridSystem {
   double setpoint(double t) const { return c_.setpoints->value(t); }
   double disturbance(double t) const { return c_.disturbance ? c_.disturbance->value(t) : 0.0; }
   /// The virtual vehicle's six states' derivatives (second-order Nomoto, LQR servo on
-  /// waypoint guidance).
+  /// waypoint guidance; or the aircraft under its holds, towards the active waypoint's
+  /// bearing and altitude).
   void leader_derivatives(const double* x, double* dx) const {
+    if (const auto& plane = c_.leader.aircraft) {
+      const double heading = guidance_.reference(x[3], x[4], x[0]).heading;
+      const auto command = c_.leader.autopilot.commands(*plane, x, heading, c_.leader.route.altitude(guidance_.active()));
+      plane->derivatives(x, command.bank, command.flight_path, dx);
+      return;
+    }
     const auto ref = leader_signals(x);
     const double delta = saturate(leader_.output(ref, x + 5), c_.leader.rudder_limit);
     c_.leader.ship.derivatives(x, delta, dx);
@@ -256,31 +289,52 @@ class Formation final : public sim::HybridSystem {
 
   /// The orientation of vehicle i's link at t [rad], relative to the virtual vehicle's heading.
   double theta(int vehicle, double t) const { return theta_[std::size_t(vehicle)].at(t, c_.orientation_time_constant); }
+  /// The elevation of vehicle i's link at t [rad].
+  double phi(int vehicle, double t) const { return phi_[std::size_t(vehicle)].at(t, c_.orientation_time_constant); }
   /// Vehicle i's link as geometry at t, from its states l.
   LinkShape link_shape(int vehicle, double t, const double* l) const {
     const auto& angle = theta_[std::size_t(vehicle)];
-    return {l[0], l[1], angle.at(t, c_.orientation_time_constant), angle.rate(t, c_.orientation_time_constant), 0.0};
+    const double tau = c_.orientation_time_constant;
+    return {l[0], l[1], angle.at(t, tau), angle.rate(t, tau), phi(vehicle, t)};
   }
   /// The virtual vehicle's pose from the formation's states x and their derivatives dx.
-  static VehiclePose leader_pose(const double* x, const double* dx) {
+  VehiclePose leader_pose(const double* x, const double* dx) const {
     VehiclePose p;
-    p.position = {x[3], x[4], 0};
-    p.velocity = {dx[3], dx[4], 0};
+    const bool plane = c_.leader.aircraft.has_value();
+    using F = FixedWingKinematics;
+    p.position = {x[3], x[4], plane ? x[F::h] : 0.0};
+    p.velocity = {dx[3], dx[4], plane ? dx[F::h] : 0.0};
     p.heading = x[0];
     p.heading_rate = dx[0];
+    if (plane) {
+      p.flight_path = x[F::gamma];
+      p.flight_path_rate = dx[F::gamma];
+    }
     return p;
   }
+  /// Where fail and re-join read the vehicles' positions (index 1..m) at t from the
+  /// states x: by default eq. 4.1's (positions); a host whose followers are vehicles gives
+  /// their actual positions (tfc/formation/vehicle_formation.hpp).
+  using PositionSource = std::function<std::vector<Point3>(double t, const double* x)>;
+  void use_positions(PositionSource source) { positions_source_ = std::move(source); }
 
-  /// Positions of every vehicle (index 1..m) at time t from eq. 4.1.
-  std::vector<Point> positions(double t, const double* x) const {
-    std::vector<Point> q(std::size_t(c_.vehicles) + 1);
-    q[1] = {x[3], x[4]};
+  /// Positions of every vehicle (index 1..m) at time t from eq. 4.1 (in space: in the
+  /// virtual vehicle's heading and flight-path angle).
+  std::vector<Point3> positions(double t, const double* x) const {
+    std::vector<Point3> q(std::size_t(c_.vehicles) + 1);
+    const double gamma = c_.leader.aircraft ? x[FixedWingKinematics::gamma] : 0.0;
+    q[1] = {x[3], x[4], c_.leader.aircraft ? x[FixedWingKinematics::h] : 0.0};
     for (int i = 2; i <= c_.vehicles; ++i) {
+      auto& qi = q[std::size_t(i)];
+      const auto& parent = q[std::size_t(parent_[std::size_t(i)])];
       if (!active_[std::size_t(i)]) {
-        q[std::size_t(i)] = frozen_[std::size_t(i)];
-        continue;
+        qi = frozen_[std::size_t(i)];
+      } else if (spatial_) {
+        qi = link_end(parent, x[link_offset(i)], theta(i, t), phi(i, t), x[0], gamma);
+      } else {  // eq. 4.1 as written (the chapter 4 answers to the last bit)
+        const Point p = link_end(Point{parent.x, parent.y}, x[link_offset(i)], theta(i, t), x[0]);
+        qi = {p.x, p.y, 0.0};
       }
-      q[std::size_t(i)] = link_end(q[std::size_t(parent_[std::size_t(i)])], x[link_offset(i)], theta(i, t), x[0]);
     }
     return q;
   }
@@ -297,6 +351,10 @@ class Formation final : public sim::HybridSystem {
     for (int j = 1; j < c_.vehicles; ++j)
       for (const char* s : {"_d_m", "_ref_m", "_setpoint_m", "_speed_m_s", "_force_n", "_dist_n", "_active"})
         names.push_back("link" + std::to_string(j) + s);
+    if (spatial_) {
+      for (int i = 1; i <= c_.vehicles; ++i) names.push_back("uv" + std::to_string(i) + "_z_m");
+      names.push_back("gamma_deg");
+    }
     return names;
   }
   void outputs(double t, const double* x, double* out) const override {
@@ -319,6 +377,10 @@ class Formation final : public sim::HybridSystem {
       *out++ = active_[std::size_t(i)] ? w : 0.0;
       *out++ = active_[std::size_t(i)] ? 1.0 : 0.0;
     }
+    if (spatial_) {
+      for (int i = 1; i <= c_.vehicles; ++i) *out++ = q[std::size_t(i)].z;
+      *out++ = c_.leader.aircraft ? rad2deg(x[FixedWingKinematics::gamma]) : 0.0;
+    }
   }
 
  private:
@@ -333,6 +395,7 @@ class Formation final : public sim::HybridSystem {
     }
   };
   double designed_theta(int vehicle) const { return c_.theta[std::size_t(vehicle - 2)]; }
+  double designed_phi(int vehicle) const { return c_.phi.empty() ? 0.0 : c_.phi[std::size_t(vehicle - 2)]; }
 
   static Law leader_law(const VirtualVehicleConfig& v) {
     return LqrServoLaw::from(lqr_servo(v.ship.A(), v.ship.B(), Eigen::RowVector3d(1, 0, 0),
@@ -357,13 +420,13 @@ class Formation final : public sim::HybridSystem {
   /// Re-hangs `vehicle` on `new_parent` at time t, keeping its position (d and theta
   /// from the geometry) and giving its link the force `force`; with `restore`, theta
   /// then returns to the designed one.
-  void attach(int vehicle, int new_parent, double t, double* x, const std::vector<Point>& q, double setpoint,
+  void attach(int vehicle, int new_parent, double t, double* x, const std::vector<Point3>& q, double setpoint,
               double force, bool restore) {
-    const Point& p = q[std::size_t(new_parent)];
-    const Point& v = q[std::size_t(vehicle)];
+    const Point3& p = q[std::size_t(new_parent)];
+    const Point3& v = q[std::size_t(vehicle)];
     double* l = x + link_offset(vehicle);
-    const double dx = v.x - p.x, dy = v.y - p.y;
-    l[0] = std::hypot(dx, dy);
+    const double dx = v.x - p.x, dy = v.y - p.y, dz = v.z - p.z;
+    l[0] = spatial_ ? std::sqrt(dx * dx + dy * dy + dz * dz) : std::hypot(dx, dy);
     l[1] = 0;
     // The setpoint filter restarts from the new distance, so the link walks to its
     // setpoint with the filter's time constant instead of seeing a step; the law is
@@ -372,8 +435,16 @@ class Formation final : public sim::HybridSystem {
     Law& law = law_[std::size_t(vehicle)];
     law.rebase(force, link_signals(l, setpoint), l + 3);
     law.settle(link_signals(l, setpoint));
-    const double geometric = std::atan2(dy, dx) - x[0];
+    double geometric = std::atan2(dy, dx) - x[0], elevation = 0;
+    if (spatial_) {  // the azimuth and elevation in the virtual vehicle's frame (link_direction inverted)
+      const double psi = x[0], gamma = c_.leader.aircraft ? x[FixedWingKinematics::gamma] : 0.0;
+      const double px = dx * std::cos(psi) + dy * std::sin(psi), py = -dx * std::sin(psi) + dy * std::cos(psi);
+      const double bx = px * std::cos(gamma) + dz * std::sin(gamma), bz = -px * std::sin(gamma) + dz * std::cos(gamma);
+      geometric = std::atan2(py, bx);
+      elevation = std::atan2(bz, std::hypot(bx, py));
+    }
     theta_[std::size_t(vehicle)] = {geometric, restore ? designed_theta(vehicle) : geometric, t};
+    if (spatial_) phi_[std::size_t(vehicle)] = {elevation, restore ? designed_phi(vehicle) : elevation, t};
     parent_[std::size_t(vehicle)] = new_parent;
   }
   int follower_of(int vehicle) const {
@@ -381,16 +452,19 @@ class Formation final : public sim::HybridSystem {
       if (active_[std::size_t(i)] && parent_[std::size_t(i)] == vehicle) return i;
     return 0;
   }
+  std::vector<Point3> event_positions(double t, const double* x) const {
+    return positions_source_ ? positions_source_(t, x) : positions(t, x);
+  }
   void fail(int k, double t, double* x, double setpoint) {
     if (!active_[std::size_t(k)]) return;
-    const auto q = positions(t, x);
+    const auto q = event_positions(t, x);
     frozen_[std::size_t(k)] = q[std::size_t(k)];
     active_[std::size_t(k)] = false;
     if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), false);
   }
   void rejoin(int k, double t, double* x, double setpoint) {
     if (active_[std::size_t(k)]) return;
-    const auto q = positions(t, x);
+    const auto q = event_positions(t, x);
     int p = k - 1;
     while (p > 1 && !active_[std::size_t(p)]) --p;
     // k's old follower (now hanging on p) goes back onto k.
@@ -410,8 +484,10 @@ class Formation final : public sim::HybridSystem {
   WaypointGuidance guidance_;
   std::vector<int> parent_;
   std::vector<bool> active_;
-  std::vector<Rebased> theta_;
-  std::vector<Point> frozen_;
+  std::vector<Rebased> theta_, phi_;
+  std::vector<Point3> frozen_;
+  PositionSource positions_source_;
+  bool spatial_ = false;
 };
 
 }  // namespace tfc

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tfc/formation/follower.hpp"
 #include "tfc/models/point_mass.hpp"
@@ -16,7 +17,8 @@ namespace tfc {
 struct PointMassFollowerConfig {
   PointMass body;
   PdTracking tracking;
-  double top_speed = 1e6;  ///< [m/s]: a point mass is bound by its thrust, not a speed
+  /// [m/s]: a point mass is bound by its thrust, not a speed (summary.json: null)
+  double top_speed = std::numeric_limits<double>::infinity();
 };
 
 class PointMassFollower final : public Follower {
@@ -39,6 +41,10 @@ class PointMassFollower final : public Follower {
     const Point3 f = force(target, x);
     const double F[] = {f.x, f.y, f.z};
     c_.body.derivatives(x, F, dx);
+  }
+  void coast(const double* x, double* dx) const override {
+    const double none[3] = {0, 0, 0};
+    c_.body.derivatives(x, none, dx);
   }
   VehiclePose pose(const double* x, const double* dx) const override {
     VehiclePose p;

@@ -42,6 +42,7 @@ class RobotFollower final : public Follower {
     const auto p = powers(target, x);
     c_.drive.derivatives(x, std::clamp(p.left, -100.0, 100.0), std::clamp(p.right, -100.0, 100.0), dx);
   }
+  void coast(const double* x, double* dx) const override { c_.drive.derivatives(x, 0.0, 0.0, dx); }
   VehiclePose pose(const double* x, const double* dx) const override {
     VehiclePose p;
     p.position = {x[0], x[1], 0};

@@ -82,6 +82,13 @@ class ShipFollower final : public Follower {
     law_.derivatives(s.signals, x + law, dx + law);
   }
 
+  void coast(const double* x, double* dx) const override {
+    c_.ship.derivatives(x, 0.0, dx);
+    dx[px] = x[u] * std::cos(x[psi]);
+    dx[py] = x[u] * std::sin(x[psi]);
+    dx[u] = c_.surge.acceleration(x[u], 0.0);
+    std::fill(dx + law, dx + states(), 0.0);  // the autopilot holds its states
+  }
   VehiclePose pose(const double* x, const double* dx) const override {
     VehiclePose p;
     p.position = {x[px], x[py], 0};

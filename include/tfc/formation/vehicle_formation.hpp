@@ -7,8 +7,11 @@
 /// placed by eq. 4.1 from its parent's *actual* position. The frame of eq. 4.1 is the
 /// virtual vehicle's heading, as in chapter 4, or the parent's own heading (and, in space,
 /// flight-path angle). The distances and bearings reported are measured between the
-/// actual vehicles. States: the formation's, then each follower's (vehicles 2..m).
+/// actual vehicles. A vehicle that fails coasts without commands; the chain re-forms on
+/// the actual positions, as it re-forms on eq. 4.1's in the kinematic formation. States: the
+/// formation's, then each follower's (vehicles 2..m).
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -31,10 +34,18 @@ class VehicleFormation final : public sim::HybridSystem {
   explicit VehicleFormation(VehicleFormationConfig config)
       : c_(std::move(config)), reference_(c_.formation), follower_(c_.follower) {
     if (!follower_) throw InputError(ErrorCode::invalid_argument, "vehicle formation: no follower model");
-    if (!c_.formation.events.empty())
-      throw InputError(ErrorCode::invalid_argument,
-                       "vehicle formation: vehicle events (fail, rejoin) are not built for followers with dynamics; "
-                       "use the kinematic followers");
+    for (const auto& e : c_.formation.events)
+      if (sim::same_instant(e.t, 0.0))
+        throw InputError(ErrorCode::invalid_argument,
+                         detail::concat("vehicle formation: vehicle ", e.vehicle,
+                                        "'s event at t = 0: a follower that is a vehicle starts in the chain"));
+    // Fail and re-join re-hang links on where the vehicles are.
+    reference_.use_positions([this](double t, const double* x) {
+      derivatives(t, x, scratch_.data());
+      std::vector<Point3> q(poses_.size());
+      for (std::size_t i = 1; i < q.size(); ++i) q[i] = poses_[i].position;
+      return q;
+    });
     base_ = reference_.state_size();
     n_ = std::size_t(follower_->states());
     const auto m = std::size_t(vehicles()) + 1;
@@ -42,6 +53,9 @@ class VehicleFormation final : public sim::HybridSystem {
     targets_.resize(m);
     scratch_.resize(state_size());
   }
+
+  VehicleFormation(const VehicleFormation&) = delete;  // the formation holds a callback into this
+  VehicleFormation& operator=(const VehicleFormation&) = delete;
 
   int vehicles() const { return c_.formation.vehicles; }
   const Formation& reference() const { return reference_; }
@@ -57,7 +71,7 @@ class VehicleFormation final : public sim::HybridSystem {
     reference_.initial_state(x);
     double* dx = scratch_.data();
     reference_.derivatives(0.0, x, dx);
-    poses_[1] = Formation::leader_pose(x, dx);
+    poses_[1] = reference_.leader_pose(x, dx);
     for (int i = 2; i <= vehicles(); ++i) {
       const auto target = target_of(i, 0.0, x);
       VehiclePose start = frame_of(i);
@@ -92,6 +106,7 @@ class VehicleFormation final : public sim::HybridSystem {
     for (int i = 2; i <= vehicles(); ++i) {
       const std::string p = "uv" + std::to_string(i) + "_";
       for (const char* s : {"ref_x_m", "ref_y_m", "speed_m_s", "error_m", "saturated"}) names.push_back(p + s);
+      if (reference_.spatial()) names.push_back(p + "ref_z_m");
       for (const auto& a : follower_->actuator_names()) names.push_back(p + a);
     }
     for (int j = 1; j < vehicles(); ++j)
@@ -102,28 +117,37 @@ class VehicleFormation final : public sim::HybridSystem {
     double* dx = scratch_.data();
     derivatives(t, x, dx);
     reference_.outputs(t, x, out);
-    for (int i = 2; i <= vehicles(); ++i) {  // uv<i>_x_m, uv<i>_y_m lead the formation's columns
-      out[2 * (i - 1)] = poses_[std::size_t(i)].position.x;
-      out[2 * (i - 1) + 1] = poses_[std::size_t(i)].position.y;
+    const std::size_t columns = reference_.output_names().size(), m = std::size_t(vehicles());
+    for (std::size_t i = 2; i <= m; ++i) {  // uv<i>_x_m, uv<i>_y_m lead the formation's columns
+      out[2 * (i - 1)] = poses_[i].position.x;
+      out[2 * (i - 1) + 1] = poses_[i].position.y;
+      if (reference_.spatial()) out[columns - 1 - m + (i - 1)] = poses_[i].position.z;  // uv<i>_z_m, before gamma_deg
     }
-    out += reference_.output_names().size();
+    out += columns;
     for (int i = 2; i <= vehicles(); ++i) {
       const auto& target = targets_[std::size_t(i)];
       const auto& pose = poses_[std::size_t(i)];
       const double* xi = x + follower_offset(i);
+      const bool active = reference_.active(i);
       *out++ = target.position.x;
       *out++ = target.position.y;
       *out++ = norm(pose.velocity);
-      *out++ = norm(target.position - pose.position);
-      *out++ = follower_->saturated(target, xi) ? 1.0 : 0.0;
-      follower_->actuators(target, xi, out);
+      *out++ = active ? norm(target.position - pose.position) : 0.0;
+      *out++ = active ? (follower_->saturated(target, xi) ? 1.0 : 0.0) : 0.0;
+      if (reference_.spatial()) *out++ = target.position.z;
+      if (active)
+        follower_->actuators(target, xi, out);
+      else  // coasting
+        std::fill(out, out + follower_->actuator_names().size(), 0.0);
       out += follower_->actuator_names().size();
     }
-    for (int i = 2; i <= vehicles(); ++i) {
+    for (int i = 2; i <= vehicles(); ++i) {  // the angle between the actual and the designed direction
       const Point3 r = poses_[std::size_t(i)].position - poses_[std::size_t(reference_.parent(i))].position;
-      *out++ = norm(r);
-      const double bearing = std::atan2(r.y, r.x) - frame_of(i).heading;
-      *out++ = rad2deg(wrap_angle(bearing - reference_.theta(i, t)));
+      const VehiclePose& frame = frame_of(i);
+      const Point3 u = link_direction(reference_.theta(i, t), reference_.phi(i, t), frame.heading, frame.flight_path);
+      const double d = norm(r), along = d > 0 ? (r.x * u.x + r.y * u.y + r.z * u.z) / d : 1.0;
+      *out++ = d;
+      *out++ = rad2deg(std::acos(std::clamp(along, -1.0, 1.0)));
     }
   }
 
@@ -140,13 +164,17 @@ class VehicleFormation final : public sim::HybridSystem {
   /// The followers in chain order (a parent's index is below its follower's): each one's
   /// target from its parent's pose, its derivatives, its own pose.
   void track(double t, const double* x, double* dx) const {
-    poses_[1] = Formation::leader_pose(x, dx);
+    poses_[1] = reference_.leader_pose(x, dx);
     for (int i = 2; i <= vehicles(); ++i) {
       auto& target = targets_[std::size_t(i)];
-      target = target_of(i, t, x);
       const double* xi = x + follower_offset(i);
       double* dxi = dx + follower_offset(i);
-      follower_->derivatives(target, xi, dxi);
+      if (reference_.active(i)) {
+        target = target_of(i, t, x);
+        follower_->derivatives(target, xi, dxi);
+      } else {  // failed: no commands
+        follower_->coast(xi, dxi);
+      }
       poses_[std::size_t(i)] = follower_->pose(xi, dxi);
     }
   }

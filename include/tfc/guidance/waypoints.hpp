@@ -4,6 +4,7 @@
 /// is atan2(y_wp - y, x_wp - x) — not eq. 3.26's arctan, which turns the wrong way in
 /// two quadrants — and heading errors are wrapped into (-pi, pi].
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -29,9 +30,19 @@ namespace tfc {
 struct WaypointRoute {
   std::vector<Point> waypoints;
   double speed = 1;              ///< [m/s]
-  double acceptance_radius = 5;  ///< [m]
+  double acceptance_radius = 5;  ///< [m], in the horizontal plane
   Point start{};
   double initial_heading = 0;    ///< [rad]
+  /// For an aircraft: each waypoint's altitude [m] (empty: level at start_altitude), and
+  /// the altitude it starts at. The acceptance stays horizontal: an aircraft climbs
+  /// towards the active waypoint's altitude while it flies to it.
+  std::vector<double> altitudes;
+  double start_altitude = 0;
+  /// The altitude asked for while waypoint `active` is active (the last one's after the end).
+  double altitude(std::size_t active) const {
+    if (altitudes.empty()) return start_altitude;
+    return altitudes[std::min(active, altitudes.size() - 1)];
+  }
 };
 
 /// Follows a route: the active waypoint's bearing is the heading reference; the next

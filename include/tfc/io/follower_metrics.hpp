@@ -5,7 +5,8 @@
 /// tensegrity point (over the run, and settled: the last 25 s of each setpoint window), its
 /// peak speed, its time at an actuator limit and each actuator's use; per link, the
 /// formation's shape measured between the actual vehicles (distance against the setpoint,
-/// bearing against the designed orientation) in the same settled windows. A follower
+/// direction against the designed one) in the same settled windows. A lost vehicle's
+/// samples are left out. A follower
 /// keeps up when its settled tracking error stays below keep_up_fraction of the setpoint.
 
 #include <nlohmann/json.hpp>
@@ -34,6 +35,7 @@ class FollowerMetrics {
       v.saturated = index.column_index(p + "saturated");
       v.measured = index.column_index(l + "measured_m");
       v.bearing = index.column_index(l + "bearing_error_deg");
+      v.active = index.column_index(l + "active");
       for (const auto& a : formation.follower().actuator_names()) v.actuators.push_back({index.column_index(p + a)});
       vehicles_.push_back(std::move(v));
     }
@@ -45,6 +47,7 @@ class FollowerMetrics {
     for (const auto& w : windows_)
       if (w.settled(t)) window = &w;
     for (auto& v : vehicles_) {
+      if (row[v.active] == 0) continue;  // a lost vehicle tracks nothing
       const double e = row[v.error];
       v.error_max = std::max(v.error_max, e);
       v.error_sum2 += e * e;
@@ -117,7 +120,7 @@ class FollowerMetrics {
     double max = 0, integral = 0;
   };
   struct Vehicle {
-    std::size_t error = 0, speed = 0, saturated = 0, measured = 0, bearing = 0;
+    std::size_t error = 0, speed = 0, saturated = 0, measured = 0, bearing = 0, active = 0;
     std::vector<Actuator> actuators;
     double error_max = 0, error_sum2 = 0, settled_error_max = 0, peak_speed = 0, saturation_time = 0;
     double shape_sum2 = 0, shape_max = 0, bearing_max = 0;

@@ -54,9 +54,27 @@ inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Sce
     xy.emplace_back("uv" + std::to_string(i) + "_x_m", "uv" + std::to_string(i) + "_y_m");
     titles.push_back(i == 1 ? "UV1 (virtual)" : "UV" + std::to_string(i));
   }
+  const auto& route = kind.formation.leader.route;
   std::vector<std::pair<double, double>> marks;
-  for (const auto& p : kind.formation.leader.route.waypoints) marks.emplace_back(p.x, p.y);
-  plot_trajectories(table, xy, titles, marks, scenario.name, out.stage("trajectories.png"));
+  for (const auto& p : route.waypoints) marks.emplace_back(p.x, p.y);
+  const bool spatial = table.has_column("uv1_z_m");
+  plot_trajectories(table, xy, titles, marks, scenario.name + (spatial ? ", top view" : ""),
+                    out.stage("trajectories.png"));
+  if (spatial) {  // in space: also seen from the side, and in perspective
+    std::vector<std::array<std::string, 3>> xyz;
+    std::vector<std::pair<std::string, std::string>> side;
+    std::vector<std::array<double, 3>> marks3;
+    for (int i = 1; i <= shown + 1; ++i) {
+      const std::string p = "uv" + std::to_string(i);
+      xyz.push_back({p + "_x_m", p + "_y_m", p + "_z_m"});
+      side.emplace_back(p + "_x_m", p + "_z_m");
+    }
+    for (std::size_t k = 0; k < route.waypoints.size(); ++k)
+      marks3.push_back({route.waypoints[k].x, route.waypoints[k].y, route.altitude(k)});
+    plot_trajectories_3d(table, xyz, titles, marks3, scenario.name, out.stage("trajectories_3d.png"));
+    plot_trajectories(table, side, titles, {}, scenario.name + ", side view", out.stage("side_view.png"), "x [m]",
+                      "altitude [m]", false);
+  }
   Panel distance{"distance [m]", {}}, speed{"speed [m/s]", {}}, force{"force [N]", {}};
   for (int j = 1; j <= shown; ++j) {
     const std::string p = "link" + std::to_string(j), n = std::to_string(j);

@@ -23,8 +23,21 @@ struct FormationScenario {
   VehicleFormationConfig vehicles() const { return {formation, follower, frame}; }
 };
 
-/// Every default is the library's (VirtualVehicleConfig's).
+/// Every default is the library's (VirtualVehicleConfig's, FixedWingKinematics's).
 inline void read_virtual_vehicle(TableReader t, VirtualVehicleConfig& v) {
+  if (t.string("model", "ship", {"ship", "aircraft"}) == "aircraft") {  // the 3-D formation's leader
+    FixedWingKinematics plane;
+    plane.bank_limit = deg2rad(t.number("bank_limit_deg", rad2deg(plane.bank_limit), 1e-3, 89.9));
+    plane.flight_path_limit = deg2rad(t.number("flight_path_limit_deg", rad2deg(plane.flight_path_limit), 1e-3, 89.9));
+    plane.bank_time_constant = t.number("bank_time_constant_s", plane.bank_time_constant, 1e-6, 1e4);
+    plane.flight_path_time_constant = t.number("flight_path_time_constant_s", plane.flight_path_time_constant, 1e-6, 1e4);
+    v.autopilot.heading_time_constant = t.number("heading_time_constant_s", v.autopilot.heading_time_constant, 1e-6, 1e4);
+    v.autopilot.altitude_time_constant = t.number("altitude_time_constant_s", v.autopilot.altitude_time_constant, 1e-6, 1e4);
+    v.aircraft = plane;
+    v.route = read_route(t.table("route"), true);
+    t.finish();
+    return;
+  }
   const double K = t.number("K", v.ship.K, 1e-9, 1e3);
   const double T1 = t.number("T1", v.ship.T1, 1e-6, 1e6), T2 = t.number("T2", v.ship.T2, 1e-6, 1e6);
   const double T3 = t.number("T3", v.ship.T3, 0.0, 1e6);
@@ -82,6 +95,11 @@ inline void read_followers(TableReader t, FormationScenario& s) {
   const auto model = t.string("model", "kinematic", {"kinematic", "ship", "robot", "point_mass"});
   s.frame = t.string("frame", "leader", {"leader", "parent"}) == "parent" ? VehicleFormationConfig::Frame::parent
                                                                         : VehicleFormationConfig::Frame::leader;
+  const bool flies = model == "point_mass" || model == "kinematic";
+  if (!flies && s.formation.leader.aircraft)
+    t.fail("model", nullptr, "an aircraft's followers fly: only 'point_mass' (or 'kinematic') follows in space");
+  if (!flies && !s.formation.phi.empty())
+    t.fail("model", nullptr, "links with an elevation (phi_deg) need followers that fly: 'point_mass' or 'kinematic'");
   if (model == "ship") {
     ShipFollowerConfig c;
     const auto& v = s.formation.leader.ship;
@@ -119,8 +137,6 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     s.follower = std::make_shared<PointMassFollower>(c);
   }
   t.finish();
-  if (s.follower && !s.formation.events.empty())
-    t.fail("model", nullptr, "vehicle events ([[events]]) are not built for followers with dynamics; use 'kinematic'");
 }
 
 /// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]],
@@ -135,6 +151,13 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
     auto theta = read_degrees(t, "theta_deg", std::vector<double>{135, 225, 315});
     if (theta.empty()) t.fail("theta_deg", nullptr, "needs at least one orientation");
     for (int j = 0; j < f.vehicles - 1; ++j) f.theta.push_back(theta[std::size_t(j) % theta.size()]);
+    if (t.has("phi_deg")) {  // in space: each link's elevation, repeated as theta's
+      const auto phi = read_degrees(t, "phi_deg", std::nullopt);
+      if (phi.empty()) t.fail("phi_deg", nullptr, "needs at least one elevation");
+      for (double p : phi)
+        if (std::abs(p) >= pi / 2) t.fail("phi_deg", nullptr, "an elevation must lie within (-90, 90) degrees");
+      for (int j = 0; j < f.vehicles - 1; ++j) f.phi.push_back(phi[std::size_t(j) % phi.size()]);
+    }
     f.initial_distance = t.number("initial_distance_m", f.initial_distance, 0.0);
     f.setpoint_time_constant = t.number("setpoint_time_constant_s", f.setpoint_time_constant, 1e-6, 1e6);
     f.orientation_time_constant = t.number("orientation_time_constant_s", f.orientation_time_constant, 1e-6, 1e6);

@@ -105,7 +105,8 @@ inline std::shared_ptr<const sim::StepSequence> read_schedule(TableReader& t, co
   return std::make_shared<sim::StepSequence>(times, values);
 }
 
-inline WaypointRoute read_route(TableReader t) {
+/// A route; with `aircraft`, its altitudes too.
+inline WaypointRoute read_route(TableReader t, bool aircraft = false) {
   WaypointRoute r;  // its defaults are the library's
   for (const auto& [x, y] : t.pairs("waypoints_m")) r.waypoints.push_back({x, y});
   if (r.waypoints.empty()) t.fail("waypoints_m", nullptr, "needs at least one waypoint");
@@ -115,6 +116,13 @@ inline WaypointRoute read_route(TableReader t) {
   if (start.size() != 2) t.fail("start_m", nullptr, "expected [x, y]");
   r.start = {start[0], start[1]};
   r.initial_heading = deg2rad(t.number("initial_heading_deg", 0.0, -360, 360));
+  if (aircraft) {  // altitudes: one per waypoint
+    r.start_altitude = t.number("start_altitude_m", r.start_altitude, -1e4, 1e5);
+    r.altitudes = t.numbers("altitudes_m", std::vector<double>(r.waypoints.size(), r.start_altitude), -1e4, 1e5);
+    if (r.altitudes.size() != r.waypoints.size())
+      t.fail("altitudes_m", nullptr,
+             detail::concat("needs one altitude per waypoint (", r.waypoints.size(), "), got ", r.altitudes.size()));
+  }
   t.finish();
   return r;
 }

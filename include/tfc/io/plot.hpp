@@ -5,7 +5,9 @@
 
 #include <gnuplot-iostream.h>
 
+#include <array>
 #include <filesystem>
+#include <tuple>
 #include <string>
 #include <utility>
 #include <vector>
@@ -60,18 +62,20 @@ inline void plot_panels(const sim::Recorder& table, const std::vector<Panel>& pa
     throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
 }
 
-/// x-y trajectories (one per (x column, y column) pair) with optional marked points.
+/// x-y trajectories (one per (x column, y column) pair) with optional marked points; equal
+/// axes by default (a map), or not (a side view).
 inline void plot_trajectories(const sim::Recorder& table,
                               const std::vector<std::pair<std::string, std::string>>& xy,
                               const std::vector<std::string>& titles,
                               const std::vector<std::pair<double, double>>& marks, const std::string& title,
-                              const std::filesystem::path& png) {
+                              const std::filesystem::path& png, const std::string& xlabel = "x [m]",
+                              const std::string& ylabel = "y [m]", bool equal_axes = true) {
   {
     Gnuplot gp("gnuplot");
-    gp << "set terminal pngcairo noenhanced size 900,800 font 'Sans,10'\n"
+    gp << "set terminal pngcairo noenhanced size 900," << (equal_axes ? 800 : 500) << " font 'Sans,10'\n"
        << "set output '" << png.string() << "'\n"
-       << "set title " << quoted(title) << "\nset grid\nset size ratio -1\n"
-       << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nplot ";
+       << "set title " << quoted(title) << "\nset grid\n" << (equal_axes ? "set size ratio -1\n" : "")
+       << "set xlabel " << quoted(xlabel) << "\nset ylabel " << quoted(ylabel) << "\nplot ";
     for (std::size_t k = 0; k < xy.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title " << quoted(titles[k]);
     if (!marks.empty()) gp << ", '-' with points pt 7 ps 1.5 title 'waypoints'";
     gp << "\n";
@@ -82,6 +86,38 @@ inline void plot_trajectories(const sim::Recorder& table,
       gp.send1d(points);
     }
     if (!marks.empty()) gp.send1d(marks);
+    gp << "set output\n";
+  }
+  if (!std::filesystem::exists(png))
+    throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
+}
+
+/// Trajectories in space (one per (x, y, z) column triple), drawn by splot with the
+/// waypoints marked.
+inline void plot_trajectories_3d(const sim::Recorder& table, const std::vector<std::array<std::string, 3>>& xyz,
+                                 const std::vector<std::string>& titles,
+                                 const std::vector<std::array<double, 3>>& marks, const std::string& title,
+                                 const std::filesystem::path& png) {
+  {
+    Gnuplot gp("gnuplot");
+    gp << "set terminal pngcairo noenhanced size 1000,800 font 'Sans,10'\n"
+       << "set output '" << png.string() << "'\n"
+       << "set title " << quoted(title) << "\nset grid\nset view 60, 30\nset ticslevel 0\n"
+       << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'altitude [m]' rotate\nsplot ";
+    for (std::size_t k = 0; k < xyz.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title " << quoted(titles[k]);
+    if (!marks.empty()) gp << ", '-' with points pt 7 ps 1.5 title 'waypoints'";
+    gp << "\n";
+    for (const auto& c : xyz) {
+      const auto x = table.column(c[0]), y = table.column(c[1]), z = table.column(c[2]);
+      std::vector<std::tuple<double, double, double>> points;
+      for (std::size_t i = 0; i < x.size(); ++i) points.emplace_back(x[i], y[i], z[i]);
+      gp.send1d(points);
+    }
+    if (!marks.empty()) {
+      std::vector<std::tuple<double, double, double>> points;
+      for (const auto& m : marks) points.emplace_back(m[0], m[1], m[2]);
+      gp.send1d(points);
+    }
     gp << "set output\n";
   }
   if (!std::filesystem::exists(png))

@@ -4,7 +4,9 @@
 /// 8): constant airspeed V, a coordinated turn psi' = (g / V) tan(bank), a climb
 /// h' = V sin(gamma), and first-order autopilots that bring the bank angle and the
 /// flight-path angle gamma to their commands, each command clipped to its limit. States
-/// [x, y, h, psi, bank, gamma] (x east, y north, h up, psi counter-clockwise from east).
+/// [psi, bank, gamma, x, y, h] (x east, y north, h up, psi counter-clockwise from east):
+/// the heading first and the position at 3 and 4, as the Nomoto virtual vehicle's, so
+/// that a tfc::Formation is led by either.
 /// Its outer loops (FixedWingAutopilot) make heading and altitude first-order lags.
 
 #include <algorithm>
@@ -24,6 +26,7 @@ struct FixedWingKinematics {
   double flight_path_limit = deg2rad(10); ///< |gamma| [rad], < pi/2
 
   static constexpr int states = 6;
+  enum : int { psi, bank, gamma, px, py, h };
 
   /// Throws InputError naming the first parameter out of range.
   void check() const {
@@ -54,13 +57,13 @@ struct FixedWingKinematics {
 
   /// x' for the commanded bank and flight-path angle [rad], each clipped to its limit.
   void derivatives(const double* x, double bank_command, double flight_path_command, double* dx) const {
-    const double psi = x[3], bank = x[4], gamma = x[5];
-    dx[0] = speed * std::cos(gamma) * std::cos(psi);
-    dx[1] = speed * std::cos(gamma) * std::sin(psi);
-    dx[2] = speed * std::sin(gamma);
-    dx[3] = turn_rate(bank);
-    dx[4] = (std::clamp(bank_command, -bank_limit, bank_limit) - bank) / bank_time_constant;
-    dx[5] = (std::clamp(flight_path_command, -flight_path_limit, flight_path_limit) - gamma) / flight_path_time_constant;
+    const double heading = x[psi], g = x[gamma];
+    dx[px] = speed * std::cos(g) * std::cos(heading);
+    dx[py] = speed * std::cos(g) * std::sin(heading);
+    dx[h] = speed * std::sin(g);
+    dx[psi] = turn_rate(x[bank]);
+    dx[bank] = (std::clamp(bank_command, -bank_limit, bank_limit) - x[bank]) / bank_time_constant;
+    dx[gamma] = (std::clamp(flight_path_command, -flight_path_limit, flight_path_limit) - g) / flight_path_time_constant;
   }
 };
 
@@ -75,10 +78,11 @@ struct FixedWingAutopilot {
     double bank, flight_path;  ///< [rad]
   };
   Commands commands(const FixedWingKinematics& plane, const double* x, double heading, double altitude) const {
-    const double turn = wrap_angle(heading - x[3]) / heading_time_constant;
+    using P = FixedWingKinematics;
+    const double turn = wrap_angle(heading - x[P::psi]) / heading_time_constant;
     const double bank = std::atan(turn * plane.speed / plane.gravity);
     return {std::clamp(bank, -plane.bank_limit, plane.bank_limit),
-            plane.flight_path_for_climb((altitude - x[2]) / altitude_time_constant)};
+            plane.flight_path_for_climb((altitude - x[P::h]) / altitude_time_constant)};
   }
 };
 

@@ -34,6 +34,7 @@ class Recorder {
     if (found == index_.end()) throw Error(ErrorCode::invalid_argument, "recorder: no column named '" + name + "'");
     return found->second;
   }
+  bool has_column(const std::string& name) const { return index_.count(name) > 0; }
   std::vector<double> column(const std::string& name) const {
     const std::size_t c = column_index(name);
     std::vector<double> out(rows());
