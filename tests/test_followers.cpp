@@ -237,7 +237,7 @@ TEST_CASE("followers in space: bad input is named", "[errors]") {
   };
   refused("ch6_3d_formation_lqr", {"formation.phi_deg=[95]"}, "key 'formation.phi_deg': an elevation must lie within");
   refused("ch6_3d_formation_lqr", {"virtual_vehicle.route.altitudes_m=[1, 2]"},
-          "key 'virtual_vehicle.route.altitudes_m': needs one altitude per waypoint (4), got 2");
+          "key 'virtual_vehicle.route.altitudes_m': needs one altitude per waypoint (3), got 2");
   refused("ch6_3d_formation_lqr", {"followers.model=\"ship\""}, "only 'point_mass' (or 'kinematic') follows in space");
   refused("ch6_3d_formation_lqr", {"virtual_vehicle.K=1"}, "key 'virtual_vehicle.K': unknown key");
   // A vehicle follower starts in the chain: an event at t = 0 is refused when the run starts.

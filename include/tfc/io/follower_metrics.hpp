@@ -77,7 +77,7 @@ class FollowerMetrics {
     double worst_error = 0, worst_settled = 0, worst_shape = 0, worst_bearing = 0, worst_saturation = 0;
     bool all_keep_up = true;
     const auto names = formation_.follower().actuator_names();
-    const double span = last_t_ - first_t_;
+    const double span = last_t_ - first_t_, top = formation_.follower().top_speed();
     for (std::size_t k = 0; k < vehicles_.size(); ++k) {
       const Vehicle& v = vehicles_[k];
       nlohmann::json actuators;
@@ -104,7 +104,7 @@ class FollowerMetrics {
       all_keep_up = all_keep_up && v.keeps_up;
     }
     return {{"model", formation_.follower().model()},
-            {"top_speed_m_s", formation_.follower().top_speed()},
+            {"top_speed_m_s", std::isfinite(top) ? nlohmann::json(top) : nlohmann::json(nullptr)},  // none: null
             {"vehicles", per},
             {"keep_up", all_keep_up},
             {"tracking_error_max_m", worst_error},
