@@ -223,11 +223,13 @@ TEST_CASE("followers in space: a lost aircraft coasts, the chain re-forms and re
 }
 
 TEST_CASE("followers in space: SMC links outrun a 10 N thrust", "[long]") {
-  const auto r = run("ch6_3d_formation_smc");
+  // The first 100 s (the whole run's keep_up = false is in its answer file): the thrust
+  // is at its bound most of the time, and the last aircraft falls behind.
+  const auto r = run("ch6_3d_formation_smc", {"simulation.t_end_s=100"});
   const auto& f = r.followers();
   INFO(f.dump());
-  CHECK_FALSE(f["keep_up"].get<bool>());
   for (const auto& v : f["vehicles"]) CHECK(v["saturation_time_s"].get<double>() > 50);
+  CHECK(f["tracking_error_max_m"].get<double>() > 10);
 }
 
 TEST_CASE("followers in space: bad input is named", "[errors]") {
