@@ -1,7 +1,7 @@
 // Chapter 6, followers with dynamics of their own (tfc/formation/vehicle_formation.hpp),
 // through their scenarios: ideally fast followers give back the kinematic chain; ships
-// keep up with LQR and PID links and cannot with the SMC's; robots at the NXT's scale;
-// the refused inputs.
+// keep up with LQR and PID links and cannot with the SMC's; the nonlinear Mariner; robots
+// at the NXT's scale; the formation in space, its loss and re-join; the refused inputs.
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -108,6 +108,26 @@ TEST_CASE("followers: ships cannot follow the SMC's links, and the metrics say s
     CHECK(v["peak_speed_m_s"].get<double>() <= 3.0 + 1e-9);
     CHECK(v["saturation_time_s"].get<double>() > 50);
   }
+}
+
+TEST_CASE("followers: nonlinear Mariners hold the straight legs, and lose the shape in the turns") {
+  const auto r = run("ch6_followers_mariner_lqr");
+  const auto& f = r.followers();
+  INFO(f.dump());
+  const auto& t = r.columns.at("t");
+  for (int i = 2; i <= 4; ++i) {
+    const auto& e = r.columns.at("uv" + std::to_string(i) + "_error_m");
+    const auto& speed = r.columns.at("uv" + std::to_string(i) + "_speed_m_s");
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      // At the ends of the windows on the first, straight leg: within a few metres (the
+      // PD without integral leaves 1.7 m against the hull's asymmetry).
+      if (t[k] == 999 || t[k] == 1999 || t[k] == 2999) CHECK(e[k] < 5);
+      if (t[k] > 600) CHECK(speed[k] <= 9.5 + 1e-6);
+    }
+  }
+  // The leader's 45-degree turns swing the frame faster than a 161 m ship can follow.
+  CHECK(f["tracking_error_max_m"].get<double>() > 200);
+  CHECK_FALSE(f["keep_up"].get<bool>());
 }
 
 TEST_CASE("followers: NXT robots hold the chapter 4 formation at 1/50 scale") {

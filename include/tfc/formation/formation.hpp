@@ -117,6 +117,9 @@ class Formation final : public sim::HybridSystem {
   const FormationConfig& config() const { return c_; }
   /// Every link's law as designed (before any state of a run).
   const Law& link_law() const { return link_.law; }
+  /// Every link's A, l' = A l + b between events, where the law is affine (Law::affine;
+  /// read off the link once, in initial_state): the Jacobian's blocks and the exact flow.
+  const Eigen::Matrix<double, link_states, link_states>& link_matrix() const { return link_jacobian_; }
   /// The links' LQR servo design (an LQR law only).
   const std::optional<DynamicServoDesign>& link_design() const { return link_.lqr; }
   const std::vector<double>& waypoint_times() const { return guidance_.reached_times(); }

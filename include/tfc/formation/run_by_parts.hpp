@@ -59,8 +59,14 @@ class AffineLink {
   using Vector = Flow::Vector;
   static constexpr int n = Formation::link_states;
 
-  static Flow::Matrix dynamics(const Formation& f, int vehicle) {
-    return sim::linear_part<n, n>([&](const double* l, double* dl) { f.link_derivatives(vehicle, 0.0, 0.0, l, dl); });
+  /// The links' A (Formation::link_matrix), where their law is affine.
+  static const Flow::Matrix& dynamics(const Formation& f) {
+    if (!f.link_law().affine())
+      throw InputError(ErrorCode::invalid_argument,
+                       "simulate: the engine 'exact' needs links that are linear between events (an LQR servo or PID "
+                       "without a force limit, or the relay SMC); this law is not (boundary layer or super-twisting): "
+                       "use the engine 'partitioned' or 'monolithic'");
+    return f.link_matrix();
   }
   /// b at the inputs of the moment (the relay's level included).
   static Vector constant(const Formation& f, int vehicle, double setpoint, double w) {
@@ -81,25 +87,19 @@ class ExactLinks {
   using Vector = Flow::Vector;
 
   // Every link's law is a copy of one design, so its A (and c) is the same; the flow is
-  // built once.
+  // built once, from the formation's A (after its initial_state).
   ExactLinks(Formation& f, const sim::SimulationOptions& options, const std::vector<double>&)
       : f_(f),
         options_(options),
         m_(f.config().vehicles),
         relay_(f.link_law().switching()),
-        flow_(AffineLink::dynamics(f, 2), options.output_interval),
+        flow_(AffineLink::dynamics(f), options.output_interval),
         batch_(flow_),
         c_(relay_ ? AffineLink::switching_row(f, 2) : Flow::RowVector::Zero()),
         b_(std::size_t(m_) + 1),
         g0_(std::size_t(m_) + 1, 0.0),
         roots_(std::size_t(m_) + 1, 0),
-        switches_(std::size_t(m_) + 1, 0) {
-    if (!f.link_law().affine())
-      throw InputError(ErrorCode::invalid_argument,
-                       "simulate: the engine 'exact' needs links that are linear between events (an LQR servo or PID "
-                       "without a force limit, or the relay SMC); this law is not (boundary layer or super-twisting): "
-                       "use the engine 'partitioned' or 'monolithic'");
-  }
+        switches_(std::size_t(m_) + 1, 0) {}
   /// A relay link costs 20 us per 0.1 s, worth a thread's wake-up (some 100 us at every
   /// synchronisation); a linear one 0.2 us, which no wake-up pays for (the 10 000-link LQR
   /// chain ran in 0.30 s on one thread, 0.41 s on two).

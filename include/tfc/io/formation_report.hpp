@@ -109,12 +109,6 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     return columns;
   };
   // The metrics are taken as the run goes: no table is kept but for the figures.
-  const auto tracked = [](sim::SimulationOptions& options, auto& tracker) {
-    options.on_sample = [&tracker, write = options.on_sample](const double* row, std::size_t size) {
-      tracker.add(row);
-      write(row, size);
-    };
-  };
   const nlohmann::json extra{{"vehicles", kind.formation.vehicles}};
   if (kind.follower) {  // vehicles that track their tensegrity points (chapter 6)
     VehicleFormation formation(kind.vehicles());
@@ -130,6 +124,9 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
       draw_formation(table, out, scenario, kind, formation.follower().actuator_names());
     };
+    // The links are independent of the vehicles, but not the vehicles of the links: the
+    // pursuit feeds a relay link's chattering d' forward, so an integrator of the vehicles
+    // alone must resolve every switch as the whole one does (docs/future-work.md).
     const auto run = [&](sim::SimulationOptions options) {
       if (options.engine != sim::Engine::monolithic)
         throw ScenarioError(scenario.file + ": key 'simulation.engine': followers with dynamics run on the engine "
@@ -152,7 +149,10 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
   };
   const auto draw = [&](const sim::Recorder& table, OutputSet& out) { draw_formation(table, out, scenario, kind, {}); };
   const auto run = [&](sim::SimulationOptions options) {
-    tracked(options, tracker);
+    options.on_sample = [&tracker, write = options.on_sample](const double* row, std::size_t size) {
+      tracker.add(row);
+      write(row, size);
+    };
     switch (options.engine) {
       case sim::Engine::exact: return simulate_exact(formation, options);
       case sim::Engine::partitioned: return simulate_partitioned(formation, options);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "tfc/formation/formation.hpp"
+#include "tfc/formation/mariner_follower.hpp"
 #include "tfc/formation/point_mass_follower.hpp"
 #include "tfc/formation/robot_follower.hpp"
 #include "tfc/formation/ship_follower.hpp"
@@ -92,7 +93,7 @@ inline void read_events(TableReader& root, FormationConfig& f) {
 /// [followers]: the model of every follower and its tracking law's keys (docs/scenarios.md);
 /// every default is the library's. The ship's Nomoto model defaults to the virtual vehicle's.
 inline void read_followers(TableReader t, FormationScenario& s) {
-  const auto model = t.string("model", "kinematic", {"kinematic", "ship", "robot", "point_mass"});
+  const auto model = t.string("model", "kinematic", {"kinematic", "ship", "mariner", "robot", "point_mass"});
   s.frame = t.string("frame", "leader", {"leader", "parent"}) == "parent" ? VehicleFormationConfig::Frame::parent
                                                                         : VehicleFormationConfig::Frame::leader;
   const bool flies = model == "point_mass" || model == "kinematic";
@@ -118,6 +119,22 @@ inline void read_followers(TableReader t, FormationScenario& s) {
       a.finish();
     }
     s.follower = std::make_shared<ShipFollower>(c);
+  } else if (model == "mariner") {
+    MarinerFollowerConfig c;
+    c.min_speed = t.number("min_speed_m_s", c.min_speed, 1e-3, 1e3);
+    c.top_speed = t.number("top_speed_m_s", c.top_speed, 1e-3, 1e3);
+    if (!(c.min_speed < c.top_speed)) t.fail("top_speed_m_s", nullptr, "must exceed min_speed_m_s");
+    c.surge_acceleration_limit = t.number("surge_acceleration_limit_m_s2", c.surge_acceleration_limit, 1e-9, 1e3);
+    c.speed_response_time = t.number("speed_response_time_s", c.speed_response_time, 1e-6, 1e6);
+    c.heading_bandwidth = t.number("heading_bandwidth_rad_s", c.heading_bandwidth, 1e-6, 1e3);
+    c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
+    if (t.has("autopilot")) {
+      TableReader a = t.table("autopilot");
+      a.string("type", std::nullopt, {"pid"});  // the nonlinear ship has no Nomoto states for an LQR servo
+      c.autopilot = read_pid(a);
+      a.finish();
+    }
+    s.follower = std::make_shared<MarinerFollower>(c);
   } else if (model == "robot") {
     RobotFollowerConfig c;
     auto& d = c.drive;

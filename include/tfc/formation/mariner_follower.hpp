@@ -1,0 +1,116 @@
+#pragma once
+/// \file
+/// The nonlinear Mariner as a follower (tfc/models/mariner.hpp): the 160.9 m ship with its
+/// rudder servo, pure pursuit of its tensegrity point, a heading PD (or PID) placed on its
+/// linearised Nomoto model, and a speed loop. The model's surge is a perturbation about the
+/// service speed with the propeller at its service setting; the speed loop adds the surge
+/// acceleration a propeller change would give, a = -X(u_c) + (u_c - U) / tau (X: the
+/// hull's surge acceleration in steady straight running at u_c, so that a = 0 there at the
+/// service speed), bounded by +-surge_acceleration_limit, the commanded speed held within
+/// [min_speed, top_speed] where the perturbation model holds. States [psi, r, u, v, delta,
+/// x, y, the autopilot's states].
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "tfc/control/law_design.hpp"
+#include "tfc/formation/follower.hpp"
+#include "tfc/models/mariner.hpp"
+
+namespace tfc {
+
+struct MarinerFollowerConfig {
+  MarinerNonlinear ship;
+  /// [m/s], the speed loop's range: the perturbation model about 7.7 m/s holds within some
+  /// 30 % (at 3 m/s, far outside it, the ship turned against its rudder)
+  double min_speed = 5.5, top_speed = 9.5;
+  double surge_acceleration_limit = 0.1;  ///< [m/s^2], the propeller's authority
+  double speed_response_time = 60;       ///< [s]
+  std::optional<Pid> autopilot;          ///< none: a PD placed on the linearised Nomoto model
+  double heading_bandwidth = 0.1;        ///< the PD's natural frequency [rad/s]
+  PointPursuit pursuit{60};
+};
+
+class MarinerFollower final : public Follower {
+ public:
+  using M = MarinerNonlinear;
+
+  explicit MarinerFollower(MarinerFollowerConfig c) : c_(std::move(c)), law_(autopilot(c_)) {
+    c_.pursuit.check();
+    if (!(c_.min_speed > 0 && c_.min_speed < c_.top_speed))
+      throw InputError(ErrorCode::invalid_argument, "Mariner follower: needs 0 < min_speed < top_speed");
+    if (!(c_.surge_acceleration_limit > 0) || !(c_.speed_response_time > 0) || !(c_.heading_bandwidth > 0))
+      throw InputError(ErrorCode::invalid_argument,
+                       "Mariner follower: surge_acceleration_limit, speed_response_time and heading_bandwidth must be > 0");
+  }
+
+  std::string model() const override { return "mariner"; }
+  int states() const override { return M::states() + law_.states(); }
+  double top_speed() const override { return c_.top_speed; }
+
+  void initial_state(const VehiclePose& start, double* x) const override {
+    std::fill(x, x + states(), 0.0);
+    x[M::psi] = start.heading;
+    x[M::x] = start.position.x;
+    x[M::y] = start.position.y;
+    const double speed = std::clamp(std::hypot(start.velocity.x, start.velocity.y), c_.min_speed, c_.top_speed);
+    x[M::u] = speed - c_.ship.service_speed;
+  }
+  void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
+    const auto s = loop(target, x);
+    c_.ship.derivatives(x, law_.output(s.signals, x + M::states()), dx);
+    dx[M::u] += surge(s.command, x);
+    law_.derivatives(s.signals, x + M::states(), dx + M::states());
+  }
+  void coast(const double* x, double* dx) const override {  // propeller at its service setting, rudder amidships
+    c_.ship.derivatives(x, 0.0, dx);
+    std::fill(dx + M::states(), dx + states(), 0.0);
+  }
+  VehiclePose pose(const double* x, const double* dx) const override {
+    VehiclePose p;
+    p.position = {x[M::x], x[M::y], 0};
+    p.velocity = {dx[M::x], dx[M::y], 0};
+    p.heading = x[M::psi];
+    p.heading_rate = x[M::r];
+    return p;
+  }
+  std::vector<std::string> actuator_names() const override { return {"rudder_deg", "surge_accel_m_s2"}; }
+  void actuators(const TrackingTarget& target, const double* x, double* out) const override {
+    out[0] = rad2deg(x[M::delta]);
+    out[1] = surge(loop(target, x).command, x);
+  }
+  bool saturated(const TrackingTarget& target, const double* x) const override {
+    return std::abs(x[M::delta]) >= c_.ship.rudder_limit * (1 - 1e-9) ||
+           std::abs(surge(loop(target, x).command, x)) >= c_.surge_acceleration_limit;
+  }
+
+ private:
+  struct Loop {
+    PointPursuit::Command command;
+    LoopSignals signals;
+  };
+  static Law autopilot(const MarinerFollowerConfig& c) {
+    if (c.autopilot) return Law(*c.autopilot);
+    const auto n = c.ship.linearised_nomoto();
+    const double T = n.T1 + n.T2 - n.T3, wn = c.heading_bandwidth;
+    return Law(Pid(T * wn * wn / n.K, 0.0, std::max(0.0, (2 * wn * T - 1) / n.K), 100.0));
+  }
+  Loop loop(const TrackingTarget& target, const double* x) const {
+    auto command = c_.pursuit.command(target, {x[M::x], x[M::y], 0}, x[M::psi], c_.top_speed);
+    command.speed = std::max(command.speed, c_.min_speed);
+    return {command, {wrap_angle(command.heading - x[M::psi]), -x[M::r], x}};
+  }
+  /// The speed loop's surge acceleration, within the propeller's authority.
+  double surge(const PointPursuit::Command& command, const double* x) const {
+    const double U0 = c_.ship.service_speed, speed = c_.ship.speed(x);
+    const double hull = c_.ship.accelerations(command.speed - U0, 0, 0, 0)[0];
+    const double a = -hull + (command.speed - speed) / c_.speed_response_time;
+    return std::clamp(a, -c_.surge_acceleration_limit, c_.surge_acceleration_limit);
+  }
+
+  MarinerFollowerConfig c_;
+  Law law_;
+};
+
+}  // namespace tfc
