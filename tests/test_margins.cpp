@@ -70,7 +70,7 @@ TEST_CASE("margins: the chapter 4 link's LQR servo keeps Kalman's 60 degrees at 
   CHECK(m.delay_margin > 0);
 }
 
-TEST_CASE("margins: the chapter 4 PID link crosses twice; the delay margin is the nearer crossing's") {
+TEST_CASE("margins: the chapter 4 PID link crosses twice, and the delay margin is the nearer crossing's") {
   // C(s) = P + D N s / (s + N) (I = 0), P(s) = 1 / (s^2 + s + 1): |L| rises through 1 at
   // 0.168 rad/s with the derivative's lead (+48.7 deg: 228.7 deg of lag to reach -1) and
   // falls through it at 4.68 rad/s (PM 76.3 deg).
