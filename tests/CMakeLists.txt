@@ -34,7 +34,7 @@ endfunction()
 # the numerics-only tests (the Riccati solvers, the LQR designs, the Mariner's
 # manoeuvres), which run in the Release stage with every answer checked; the designs
 # themselves still run under the sanitizers inside every system test.
-set(core_tests test_state_space.cpp test_laws.cpp test_models.cpp test_geometry.cpp test_margins.cpp)
+set(core_tests test_state_space.cpp test_laws.cpp test_models.cpp test_geometry.cpp test_margins.cpp test_channel.cpp)
 if(NOT TFC_SANITIZE)
   list(PREPEND core_tests test_care.cpp test_dare.cpp test_lqr.cpp)
 endif()
