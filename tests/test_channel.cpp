@@ -105,22 +105,15 @@ TEST_CASE("channel: the bandwidth spaces messages and the newest waiting sample 
 }
 
 TEST_CASE("channel: bad input is named", "[errors]") {
-  const auto refused = [](tfc::sim::ChannelConfig c, const char* text) {
+  using Config = tfc::sim::ChannelConfig;
+  const auto refused = [](void (*set)(Config&), const char* text) {
+    Config c;
+    set(c);
     REQUIRE_TFC_ERROR(tfc::sim::Channel<int>{c}, tfc::ErrorCode::invalid_argument, text);
   };
-  tfc::sim::ChannelConfig c;
-  c.latency = -0.1;
-  refused(c, "latency must be >= 0, got -0.1");
-  c = {};
-  c.loss_probability = 1.5;
-  refused(c, "loss_probability must lie in [0, 1], got 1.5");
-  c = {};
-  c.burst_length = 0.5;
-  refused(c, "burst_length must be 0 (independent losses) or >= 1 message");
-  c = {};
-  c.period = 0;
-  refused(c, "period must be > 0");
-  c = {};
-  c.bandwidth = 0;
-  refused(c, "bandwidth must be > 0");
+  refused([](Config& c) { c.latency = -0.1; }, "latency must be >= 0, got -0.1");
+  refused([](Config& c) { c.loss_probability = 1.5; }, "loss_probability must lie in [0, 1], got 1.5");
+  refused([](Config& c) { c.burst_length = 0.5; }, "burst_length must be 0 (independent losses) or >= 1 message");
+  refused([](Config& c) { c.period = 0; }, "period must be > 0");
+  refused([](Config& c) { c.bandwidth = 0; }, "bandwidth must be > 0");
 }
