@@ -16,6 +16,7 @@
 
 #include "tfc/control/law_design.hpp"
 #include "tfc/formation/follower.hpp"
+#include "tfc/formation/ship_follower.hpp"  // nomoto_heading_pd
 #include "tfc/models/mariner.hpp"
 
 namespace tfc {
@@ -92,9 +93,7 @@ class MarinerFollower final : public Follower {
   };
   static Law autopilot(const MarinerFollowerConfig& c) {
     if (c.autopilot) return Law(*c.autopilot);
-    const auto n = c.ship.linearised_nomoto();
-    const double T = n.T1 + n.T2 - n.T3, wn = c.heading_bandwidth;
-    return Law(Pid(T * wn * wn / n.K, 0.0, std::max(0.0, (2 * wn * T - 1) / n.K), 100.0));
+    return Law(nomoto_heading_pd(c.ship.linearised_nomoto(), c.heading_bandwidth));
   }
   Loop loop(const TrackingTarget& target, const double* x) const {
     auto command = c_.pursuit.command(target, {x[M::x], x[M::y], 0}, x[M::psi], c_.top_speed);

@@ -18,24 +18,24 @@
 
 namespace tfc {
 
+/// The PD that gives the first-order Nomoto model (T = T1 + T2 - T3) the closed loop
+/// T psi'' + (1 + K D) psi' + K P psi = K P psi_c with natural frequency wn = bandwidth
+/// and damping 1: P = T wn^2 / K, D = (2 wn T - 1) / K (0 if negative). The heading loop
+/// must be faster than the pursuit's 1 / approach_time, or the two oscillate.
+inline Pid nomoto_heading_pd(const NomotoSecondOrder& ship, double bandwidth) {
+  const double T = ship.T1 + ship.T2 - ship.T3, wn = bandwidth;
+  return Pid(T * wn * wn / ship.K, 0.0, std::max(0.0, (2 * wn * T - 1) / ship.K), 100.0);
+}
+
 struct ShipFollowerConfig {
   NomotoSecondOrder ship = NomotoSecondOrder::mariner();
   FirstOrderSurge surge;
   double rudder_limit = deg2rad(35);
-  /// The heading autopilot; none: heading_pd(), a PD placed on the Nomoto model.
+  /// The heading autopilot; none: nomoto_heading_pd, a PD placed on the Nomoto model.
   std::optional<LawSpec> autopilot;
   double heading_bandwidth = 1;  ///< the PD's natural frequency [rad/s], critically damped
   PointPursuit pursuit;
   double speed_response_time = 2;  ///< the speed loop's time constant [s]
-
-  /// The PD that gives the first-order Nomoto model (T = T1 + T2 - T3) the closed loop
-  /// T psi'' + (1 + K D) psi' + K P psi = K P psi_c with natural frequency wn = bandwidth
-  /// and damping 1: P = T wn^2 / K, D = (2 wn T - 1) / K (0 if negative). The heading loop
-  /// must be faster than the pursuit's 1 / approach_time, or the two oscillate.
-  Pid heading_pd() const {
-    const double T = ship.T1 + ship.T2 - ship.T3, wn = heading_bandwidth;
-    return Pid(T * wn * wn / ship.K, 0.0, std::max(0.0, (2 * wn * T - 1) / ship.K), 100.0);
-  }
 };
 
 class ShipFollower final : public Follower {
@@ -44,7 +44,7 @@ class ShipFollower final : public Follower {
 
   explicit ShipFollower(ShipFollowerConfig c)
       : c_(std::move(c)),
-        law_(design_law(c_.autopilot.value_or(c_.heading_pd()), c_.ship.A(), c_.ship.B(), Eigen::RowVector3d(1, 0, 0),
+        law_(design_law(c_.autopilot.value_or(nomoto_heading_pd(c_.ship, c_.heading_bandwidth)), c_.ship.A(), c_.ship.B(), Eigen::RowVector3d(1, 0, 0),
                         c_.rudder_limit, "ship follower autopilot")
                  .law) {
     c_.surge.check();

@@ -52,6 +52,8 @@ class VehicleFormation final : public sim::HybridSystem {
     poses_.resize(m);
     targets_.resize(m);
     scratch_.resize(state_size());
+    reference_columns_ = reference_.output_names().size();
+    actuators_ = follower_->actuator_names().size();
   }
 
   VehicleFormation(const VehicleFormation&) = delete;  // the formation holds a callback into this
@@ -117,7 +119,7 @@ class VehicleFormation final : public sim::HybridSystem {
     double* dx = scratch_.data();
     derivatives(t, x, dx);
     reference_.outputs(t, x, out);
-    const std::size_t columns = reference_.output_names().size(), m = std::size_t(vehicles());
+    const std::size_t columns = reference_columns_, m = std::size_t(vehicles());
     for (std::size_t i = 2; i <= m; ++i) {  // uv<i>_x_m, uv<i>_y_m lead the formation's columns
       out[2 * (i - 1)] = poses_[i].position.x;
       out[2 * (i - 1) + 1] = poses_[i].position.y;
@@ -138,8 +140,8 @@ class VehicleFormation final : public sim::HybridSystem {
       if (active)
         follower_->actuators(target, xi, out);
       else  // coasting
-        std::fill(out, out + follower_->actuator_names().size(), 0.0);
-      out += follower_->actuator_names().size();
+        std::fill(out, out + actuators_, 0.0);
+      out += actuators_;
     }
     for (int i = 2; i <= vehicles(); ++i) {  // the angle between the actual and the designed direction
       const Point3 r = poses_[std::size_t(i)].position - poses_[std::size_t(reference_.parent(i))].position;
@@ -183,6 +185,7 @@ class VehicleFormation final : public sim::HybridSystem {
   Formation reference_;
   std::shared_ptr<const Follower> follower_;
   std::size_t base_ = 0, n_ = 0;
+  std::size_t reference_columns_ = 0, actuators_ = 0;  ///< output counts, not rebuilt per sample
   // Scratch of the const evaluations (one engine thread per system).
   mutable std::vector<VehiclePose> poses_;
   mutable std::vector<TrackingTarget> targets_;
