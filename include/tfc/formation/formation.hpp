@@ -12,7 +12,9 @@
 /// solver keeps the cost linear in m. A vehicle can fail (its follower takes its
 /// reference; the chain re-forms with positions and forces kept continuous) and
 /// re-join, its designed orientation restored through the setpoint filter. Every link
-/// is the spring-mass-damper plant under a tfc::Law, one copy per link.
+/// is the spring-mass-damper plant under a tfc::Law, one copy per link. Through a network
+/// each law sees its link as last received, at its vehicle's clock ticks; a link that
+/// diverges under the delay is stopped, and the run goes on.
 
 #include <functional>
 #include <memory>
@@ -23,6 +25,7 @@
 #include "tfc/control/law_design.hpp"
 #include "tfc/control/limits.hpp"
 #include "tfc/formation/link_geometry.hpp"
+#include "tfc/formation/network.hpp"
 #include "tfc/guidance/waypoints.hpp"
 #include "tfc/models/fixed_wing.hpp"
 #include "tfc/models/kinematics.hpp"
@@ -78,6 +81,9 @@ struct FormationConfig {
   bool rest_at_setpoint = true;       ///< spring rest length = filtered setpoint (else 0)
   sim::SignalPtr disturbance;         ///< w(t) on every link [N]; null for none
   std::vector<VehicleEvent> events;
+  /// The network through which each link's law sees its link (tfc/formation/network.hpp);
+  /// none: every law sees its link's state as it is.
+  std::optional<NetworkConfig> network;
 };
 
 class Formation final : public sim::HybridSystem {
@@ -156,8 +162,16 @@ class Formation final : public sim::HybridSystem {
       double* l = x + link_offset(i);
       l[0] = c_.initial_distance;
       l[2] = c_.initial_distance;  // the setpoint filter starts where the link is
-      law_[std::size_t(i)].rebase(0.0, link_signals(l, setpoint), l + 3);
-      law_[std::size_t(i)].settle(link_signals(l, setpoint));
+    }
+    if (c_.network) {  // every follower starts holding its link's true state
+      network_.emplace(*c_.network, c_.vehicles);
+      network_->start([&](int i) { return std::pair{x[link_offset(i)], x[link_offset(i) + 1]}; });
+    }
+    for (int i = 2; i <= c_.vehicles; ++i) {
+      double* l = x + link_offset(i);
+      double seen[2];
+      law_[std::size_t(i)].rebase(0.0, law_signals(i, l, setpoint, seen), l + 3);
+      law_[std::size_t(i)].settle(law_signals(i, l, setpoint, seen));
     }
     if (link_.law.affine())  // every link's law is a copy of one design: one A for all
       link_jacobian_ = sim::linear_part<link_states, link_states>(
@@ -258,7 +272,8 @@ class Formation final : public sim::HybridSystem {
   /// Vehicle i's link (2..m): the derivatives of its link_states states l, active or not.
   void link_derivatives(int vehicle, double setpoint, double w, const double* l, double* dl) const {
     dl[2] = (setpoint - l[2]) / c_.setpoint_time_constant;
-    const auto s = link_signals(l, setpoint);
+    double seen[2];
+    const auto s = law_signals(vehicle, l, setpoint, seen);
     const Law& law = law_[std::size_t(vehicle)];
     c_.link_dynamics.derivatives(l, law.output(s, l + 3), w, c_.rest_at_setpoint ? l[2] : 0.0, dl);
     dl[3] = dl[4] = 0;
@@ -266,7 +281,8 @@ class Formation final : public sim::HybridSystem {
   }
   /// Zero where the relay of vehicle i's link switches next (a switching law only).
   double link_switching_function(int vehicle, double setpoint, const double* l) const {
-    return law_[std::size_t(vehicle)].switching_function(link_signals(l, setpoint));
+    double seen[2];
+    return law_[std::size_t(vehicle)].switching_function(law_signals(vehicle, l, setpoint, seen));
   }
   /// The located switch of vehicle i's relay; returns the switches.
   int switch_link(int vehicle) { return law_[std::size_t(vehicle)].on_switch(); }
@@ -278,15 +294,20 @@ class Formation final : public sim::HybridSystem {
     if (c_.disturbance) next = std::min(next, c_.disturbance->next_change(t));
     for (const auto& e : c_.events)
       if (e.t > t && !sim::same_instant(e.t, t)) next = std::min(next, e.t);
+    if (network_) next = std::min(next, network_->next_tick(t));
     return next;
   }
   int on_scheduled(double t, double* x) override {
     const double setpoint = c_.setpoints->value(t);
     for (const auto& e : c_.events)
       if (sim::same_instant(e.t, t)) e.rejoin ? rejoin(e.vehicle, t, x, setpoint) : fail(e.vehicle, t, x, setpoint);
+    if (network_) on_network_tick(t, x);
     int switches = 0;
     for (int i = 2; i <= c_.vehicles; ++i)
-      if (active_[std::size_t(i)]) switches += law_[std::size_t(i)].settle(link_signals(x + link_offset(i), setpoint));
+      if (active_[std::size_t(i)]) {
+        double seen[2];
+        switches += law_[std::size_t(i)].settle(law_signals(i, x + link_offset(i), setpoint, seen));
+      }
     return switches;
   }
 
@@ -342,6 +363,9 @@ class Formation final : public sim::HybridSystem {
     return q;
   }
   bool active(int vehicle) const { return active_[std::size_t(vehicle)]; }
+  /// The network of the run (none without one).
+  const FormationNetwork* network() const { return network_ ? &*network_ : nullptr; }
+
   int parent(int vehicle) const { return parent_[std::size_t(vehicle)]; }
 
   std::vector<std::string> output_names() const override {
@@ -354,6 +378,9 @@ class Formation final : public sim::HybridSystem {
     for (int j = 1; j < c_.vehicles; ++j)
       for (const char* s : {"_d_m", "_ref_m", "_setpoint_m", "_speed_m_s", "_force_n", "_dist_n", "_active"})
         names.push_back("link" + std::to_string(j) + s);
+    if (c_.network)  // what each law sees: the distance it holds, and the age of that sample
+      for (int j = 1; j < c_.vehicles; ++j)
+        for (const char* s : {"_received_m", "_age_s"}) names.push_back("link" + std::to_string(j) + s);
     if (spatial_) {
       for (int i = 1; i <= c_.vehicles; ++i) names.push_back("uv" + std::to_string(i) + "_z_m");
       names.push_back("gamma_deg");
@@ -380,6 +407,12 @@ class Formation final : public sim::HybridSystem {
       *out++ = active_[std::size_t(i)] ? w : 0.0;
       *out++ = active_[std::size_t(i)] ? 1.0 : 0.0;
     }
+    if (network_)
+      for (int i = 2; i <= c_.vehicles; ++i) {
+        const auto& seen = network_->measurement(i);
+        *out++ = seen.distance;
+        *out++ = t - seen.taken;
+      }
     if (spatial_) {
       for (int i = 1; i <= c_.vehicles; ++i) *out++ = q[std::size_t(i)].z;
       *out++ = c_.leader.aircraft ? rad2deg(x[FixedWingKinematics::gamma]) : 0.0;
@@ -417,8 +450,39 @@ class Formation final : public sim::HybridSystem {
   LoopSignals link_signals(const double* l, double setpoint) const {
     return {l[2] - l[0], (setpoint - l[2]) / c_.setpoint_time_constant - l[1], l};
   }
+  /// What vehicle i's law sees: its link's signals, or through a network the distance and
+  /// rate it last received (into `seen`, the plant states the law reads).
+  LoopSignals law_signals(int vehicle, const double* l, double setpoint, double* seen) const {
+    if (!network_) return link_signals(l, setpoint);
+    const auto& m = network_->measurement(vehicle);
+    seen[0] = m.distance;
+    seen[1] = m.rate;
+    return {l[2] - m.distance, (setpoint - l[2]) / c_.setpoint_time_constant - m.rate, seen};
+  }
   double link_force(int vehicle, const double* l, double setpoint) const {
-    return law_[std::size_t(vehicle)].output(link_signals(l, setpoint), l + 3);
+    double seen[2];
+    return law_[std::size_t(vehicle)].output(law_signals(vehicle, l, setpoint, seen), l + 3);
+  }
+  /// The clocks that tick at t take, send and receive their samples; a link whose distance
+  /// has left its filtered setpoint by the network's divergence bound is stopped there.
+  void on_network_tick(double t, double* x) {
+    const auto formation = [&] {
+      std::vector<double> s(2 * std::size_t(links()));
+      for (int i = 2; i <= c_.vehicles; ++i) {
+        s[2 * std::size_t(i - 2)] = x[link_offset(i)];
+        s[2 * std::size_t(i - 2) + 1] = x[link_offset(i) + 1];
+      }
+      return s;
+    };
+    const auto truth = [&](int i) { return std::pair{x[link_offset(i)], x[link_offset(i) + 1]}; };
+    network_->tick(t, formation, truth);
+    for (int i = 2; i <= c_.vehicles; ++i) {
+      const double* l = x + link_offset(i);
+      if (active_[std::size_t(i)] && network_->diverges(i, t, l[0] - l[2])) {
+        frozen_[std::size_t(i)] = positions(t, x)[std::size_t(i)];
+        active_[std::size_t(i)] = false;  // the vehicle is still there: it goes on relaying
+      }
+    }
   }
   /// Re-hangs `vehicle` on `new_parent` at time t, keeping its position (d and theta
   /// from the geometry) and giving its link the force `force`; with `restore`, theta
@@ -435,9 +499,11 @@ class Formation final : public sim::HybridSystem {
     // setpoint with the filter's time constant instead of seeing a step; the law is
     // re-based so that the force stays continuous.
     l[2] = l[0];
+    if (network_) network_->rehang(vehicle, new_parent, t, l[0], l[1]);
     Law& law = law_[std::size_t(vehicle)];
-    law.rebase(force, link_signals(l, setpoint), l + 3);
-    law.settle(link_signals(l, setpoint));
+    double seen[2];
+    law.rebase(force, law_signals(vehicle, l, setpoint, seen), l + 3);
+    law.settle(law_signals(vehicle, l, setpoint, seen));
     double geometric = std::atan2(dy, dx) - x[0], elevation = 0;
     if (spatial_) {  // the azimuth and elevation in the virtual vehicle's frame (link_direction inverted)
       const double psi = x[0], gamma = c_.leader.aircraft ? x[FixedWingKinematics::gamma] : 0.0;
@@ -463,6 +529,7 @@ class Formation final : public sim::HybridSystem {
     const auto q = event_positions(t, x);
     frozen_[std::size_t(k)] = q[std::size_t(k)];
     active_[std::size_t(k)] = false;
+    if (network_) network_->set_active(k, false);
     if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), false);
   }
   void rejoin(int k, double t, double* x, double setpoint) {
@@ -475,6 +542,7 @@ class Formation final : public sim::HybridSystem {
     for (int i = k + 1; i <= c_.vehicles && !f; ++i)
       if (active_[std::size_t(i)] && parent_[std::size_t(i)] == p) f = i;
     active_[std::size_t(k)] = true;
+    if (network_) network_->set_active(k, true);
     attach(k, p, t, x, q, setpoint, 0.0, true);  // a vehicle re-joins at rest, not with the force it failed with
     if (f) attach(f, k, t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), true);
   }
@@ -491,6 +559,7 @@ class Formation final : public sim::HybridSystem {
   std::vector<Point3> frozen_;
   PositionSource positions_source_;
   bool spatial_ = false;
+  std::optional<FormationNetwork> network_;
 };
 
 }  // namespace tfc

@@ -11,6 +11,7 @@
 #include "tfc/formation/run_by_parts.hpp"
 #include "tfc/io/follower_metrics.hpp"
 #include "tfc/io/formation_metrics.hpp"
+#include "tfc/io/network_metrics.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"
 #include "tfc/io/scenario.hpp"
@@ -119,6 +120,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     const auto metrics = [&](const sim::SimulationResult& r) {
       auto m = links.json(r.stats, t_end, scenario.output.link_metrics);
       m["followers"] = followers.json();
+      if (kind.formation.network) m["network"] = network_json(formation.reference());
       return m;
     };
     const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
@@ -145,7 +147,9 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
   const auto outputs = formation.output_names();
   FormationMetrics tracker(formation, columns_of(outputs), t_end);
   const auto metrics = [&](const sim::SimulationResult& r) {
-    return tracker.json(r.stats, t_end, scenario.output.link_metrics);
+    auto m = tracker.json(r.stats, t_end, scenario.output.link_metrics);
+    if (kind.formation.network) m["network"] = network_json(formation);
+    return m;
   };
   const auto draw = [&](const sim::Recorder& table, OutputSet& out) { draw_formation(table, out, scenario, kind, {}); };
   const auto run = [&](sim::SimulationOptions options) {
@@ -153,6 +157,9 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       tracker.add(row);
       write(row, size);
     };
+    if (kind.formation.network && options.engine != sim::Engine::monolithic)
+      throw ScenarioError(scenario.file + ": key 'simulation.engine': a formation with a [network] runs on the engine "
+                          "'monolithic' only (its laws see their links at the clocks' ticks, not by the exact flow)");
     switch (options.engine) {
       case sim::Engine::exact: return simulate_exact(formation, options);
       case sim::Engine::partitioned: return simulate_partitioned(formation, options);

@@ -90,6 +90,33 @@ inline void read_events(TableReader& root, FormationConfig& f) {
   });
 }
 
+/// [network]: how each link's law sees its link (tfc/formation/network.hpp); every
+/// default is the library's.
+inline NetworkConfig read_network(TableReader t) {
+  NetworkConfig n;
+  const auto architecture = t.string("architecture", to_string(n.architecture), {"sensor", "broadcast", "relay"});
+  n.architecture = architecture == "sensor"      ? NetworkArchitecture::sensor
+                   : architecture == "broadcast" ? NetworkArchitecture::broadcast
+                                                 : NetworkArchitecture::relay;
+  auto& c = n.channel;
+  c.period = t.number("period_s", c.period, 1e-6, 1e6);
+  c.latency = t.number("latency_s", c.latency, 0.0, 1e6);
+  c.jitter = t.number("jitter_s", c.jitter, 0.0, 1e6);
+  c.loss_probability = t.number("loss_probability", c.loss_probability, 0.0, 1.0);
+  c.burst_length = t.number("burst_length", c.burst_length, 0.0, 1e9);
+  if (c.burst_length > 0 && c.burst_length < 1)
+    t.fail("burst_length", nullptr, "the mean length of a loss burst is >= 1 message (0: independent losses)");
+  if (c.burst_length > 0 && c.loss_probability >= 1) t.fail("loss_probability", nullptr, "bursts need a loss below 1");
+  c.bandwidth = t.number("bandwidth_msg_s", c.bandwidth, 1e-9);
+  n.own_clocks = t.string("clocks", n.own_clocks ? "own" : "shared", {"own", "shared"}) == "own";
+  n.distance_noise = t.number("distance_noise_m", n.distance_noise, 0.0, 1e6);
+  n.rate_noise = t.number("rate_noise_m_s", n.rate_noise, 0.0, 1e6);
+  n.divergence = t.number("divergence_m", n.divergence, 1e-9);
+  n.seed = std::uint64_t(t.integer("seed", std::int64_t(n.seed), 0));
+  t.finish();
+  return n;
+}
+
 /// [followers]: the model of every follower and its tracking law's keys (docs/scenarios.md);
 /// every default is the library's. The ship's Nomoto model defaults to the virtual vehicle's.
 inline void read_followers(TableReader t, FormationScenario& s) {
@@ -157,7 +184,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
 }
 
 /// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]],
-/// [followers].
+/// [network], [followers].
 inline FormationScenario read_formation_scenario(TableReader& root) {
   FormationScenario s;
   auto& f = s.formation;
@@ -193,6 +220,7 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   }
   f.disturbance = read_disturbance(root.table("disturbance"));
   read_events(root, f);
+  if (root.has("network")) f.network = read_network(root.table("network"));
   read_followers(root.table("followers"), s);
   return s;
 }

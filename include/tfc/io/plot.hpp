@@ -124,4 +124,33 @@ inline void plot_trajectories_3d(const sim::Recorder& table, const std::vector<s
     throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
 }
 
+/// One y-series per title over the same x values (a parameter sweep), as points joined by
+/// lines; vertical marks (x, title) as dashed lines; a logarithmic y axis if `log_y`.
+inline void plot_series(const std::vector<double>& x, const std::vector<std::pair<std::string, std::vector<double>>>& series,
+                        const std::vector<std::pair<double, std::string>>& marks, const std::string& xlabel,
+                        const std::string& ylabel, bool log_y, const std::string& title, const std::filesystem::path& png) {
+  {
+    Gnuplot gp("gnuplot");
+    gp << "set terminal pngcairo noenhanced size 900,500 font 'Sans,10'\n"
+       << "set output '" << png.string() << "'\n"
+       << "set title " << quoted(title) << "\nset grid\nset key outside right\n" << (log_y ? "set logscale y\n" : "")
+       << "set xlabel " << quoted(xlabel) << "\nset ylabel " << quoted(ylabel) << "\n";
+    for (const auto& [at, name] : marks)
+      gp << "set arrow from " << at << ", graph 0 to " << at << ", graph 1 nohead dt 2 lw 1.5\n"
+         << "set label " << quoted(name) << " at " << at << ", graph 0.95 offset 0.5,0\n";
+    gp << "plot ";
+    for (std::size_t k = 0; k < series.size(); ++k)
+      gp << (k ? ", " : "") << "'-' with linespoints pt 7 lw 1.5 title " << quoted(series[k].first);
+    gp << "\n";
+    for (const auto& [name, y] : series) {
+      std::vector<std::pair<double, double>> points;
+      for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) points.emplace_back(x[i], y[i]);
+      gp.send1d(points);
+    }
+    gp << "set output\n";
+  }
+  if (!std::filesystem::exists(png))
+    throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
+}
+
 }  // namespace tfc::io

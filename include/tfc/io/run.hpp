@@ -16,12 +16,13 @@
 #include "tfc/io/heading_report.hpp"
 #include "tfc/io/manoeuvre_report.hpp"
 #include "tfc/io/nxt_report.hpp"
+#include "tfc/io/sweep_report.hpp"
 #endif
 
 namespace tfc::io {
 
-/// Runs `scenario` into `dir` (its CSV or HDF5 table, summary.json, figures if `plot`) and
-/// returns its summary.
+/// Runs `scenario` into `dir` (its CSV or HDF5 table, summary.json, figures if `plot`; a
+/// sweep's runs in folders of their own) and returns its summary.
 #if defined(TFC_PRECOMPILED_SCENARIOS) && !defined(TFC_INSTANTIATE_SCENARIOS)
 nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot);
 #else
@@ -29,6 +30,10 @@ nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::pat
 inline
 #endif
 nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::path& dir, bool plot) {
+  if (!scenario.sweep_runs.empty())
+    return run_sweep(scenario, dir, plot, [&](const Scenario& run, const std::filesystem::path& folder) {
+      return run_scenario(run, folder, plot);
+    });
   return std::visit([&](const auto& system) { return run_kind(scenario, system, dir, plot); }, scenario.system);
 }
 #endif

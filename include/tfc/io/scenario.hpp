@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <iomanip>
 #include <string>
 #include <variant>
 #include <vector>
@@ -26,6 +27,11 @@ struct Scenario {
   OutputOptions output;
   nlohmann::json parameters;  ///< the file as read, overrides applied (for the summary)
   System system;
+  /// [sweep]: the key varied, its values, and the scenario at each (the file's own
+  /// system is the scenario as written, checked too); empty: one run.
+  std::string sweep_key;
+  std::vector<double> sweep_values;
+  std::vector<Scenario> sweep_runs;
 
   /// The system of kind K; a ScenarioError naming both kinds if it is another.
   template <typename K>
@@ -39,14 +45,27 @@ struct Scenario {
   }
 };
 
-/// Reads and validates a scenario file, applying `overrides` (key=value) first.
-inline Scenario read_scenario(const std::string& path, const std::vector<std::string>& overrides = {}) {
+/// Reads and validates a scenario from its table (`path` names it in errors).
+inline Scenario read_scenario_table(toml::table source, const std::string& path) {
   Scenario s;
   s.file = path;
-  toml::table source = parse_toml_file(path);
-  for (const auto& o : overrides) apply_override(source, o);
   s.parameters = to_json(source);
   TableReader root(source, path);
+  if (root.has("sweep")) {  // one scenario per value of the key, each read as a file of its own
+    TableReader t = root.table("sweep");
+    s.sweep_key = t.string("key", std::nullopt);
+    s.sweep_values = t.numbers("values", std::nullopt);
+    if (s.sweep_values.empty()) t.fail("values", nullptr, "needs at least one value");
+    t.finish();
+    toml::table member = source;
+    member.erase("sweep");
+    for (double v : s.sweep_values) {
+      toml::table run = member;
+      apply_override(run, s.sweep_key + "=" + detail::concat(std::setprecision(15), v));
+      s.sweep_runs.push_back(read_scenario_table(std::move(run), path + " [sweep " + s.sweep_key + " = " +
+                                                                   detail::concat(std::setprecision(15), v) + "]"));
+    }
+  }
   s.name = root.string("name", std::nullopt);
   s.description = root.string("description", "");
   s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation", "nxt", "manoeuvre"});
@@ -67,6 +86,13 @@ inline Scenario read_scenario(const std::string& path, const std::vector<std::st
   s.output = read_output(root.table("output"), formation ? formation->formation.vehicles - 1 : -1);
   root.finish();
   return s;
+}
+
+/// Reads and validates a scenario file, applying `overrides` (key=value) first.
+inline Scenario read_scenario(const std::string& path, const std::vector<std::string>& overrides = {}) {
+  toml::table source = parse_toml_file(path);
+  for (const auto& o : overrides) apply_override(source, o);
+  return read_scenario_table(std::move(source), path);
 }
 
 }  // namespace tfc::io

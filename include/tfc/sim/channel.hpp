@@ -65,7 +65,9 @@ class Channel {
   const ChannelConfig& config() const { return c_; }
 
   /// The sender offers the sample taken at t.
-  void send(double t, const Value& value, Random& random) {
+  void send(double t, const Value& value, Random& random) { send(t, Sample<Value>{t, value}, random); }
+  /// The sender offers at t a sample taken at sample.t <= t (one it forwards).
+  void send(double t, const Sample<Value>& sample, Random& random) {
     ++sent_;
     if (lost(random)) {
       ++lost_;
@@ -73,7 +75,7 @@ class Channel {
     }
     const double spacing = 1 / c_.bandwidth;
     if (t < free_at_ && !in_flight_.empty() && in_flight_.back().start > t) {
-      in_flight_.back().sample = {t, value};  // still waiting for the channel: the newer one goes instead
+      in_flight_.back().sample = sample;  // still waiting for the channel: the newer one goes instead
       ++replaced_;
       return;
     }
@@ -82,7 +84,7 @@ class Channel {
     double delay = c_.latency;
     if (c_.jitter > 0) delay = std::max(0.0, delay + c_.jitter * random.normal());
     const double arrival = std::max(start + delay, in_flight_.empty() ? 0.0 : in_flight_.back().arrival);
-    in_flight_.push_back({start, arrival, {t, value}});
+    in_flight_.push_back({start, arrival, sample});
   }
   /// When the next message arrives (infinity if none is in flight).
   double next_delivery() const {

@@ -1,0 +1,78 @@
+#pragma once
+/// \file
+/// The network part of a formation run's summary (issue 15): the messages' counts, the
+/// link loop's stability margins (tfc/control/law_loop.hpp), each link's nominal delay
+/// against the delay margin, and which links diverged, at what depth of the chain.
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "tfc/control/law_loop.hpp"
+#include "tfc/formation/formation.hpp"
+
+namespace tfc::io {
+
+namespace detail {
+inline nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+}  // namespace detail
+
+/// The margins of the links' law on the link, the loop broken at the link's force; null
+/// for a relay, whose loop is not linear.
+inline nlohmann::json link_margins_json(const Formation& formation) {
+  const auto& smd = formation.config().link_dynamics;
+  if (formation.link_law().switching()) return nullptr;
+  const auto m = margins(law_loop(formation.link_law(), smd.A(), smd.B(), Eigen::RowVector2d(1, 0)), 0, 1e-4, 1e5);
+  return {{"phase_margin_deg", detail::finite_or_null(rad2deg(m.phase_margin))},
+          {"gain_crossover_rad_s", detail::finite_or_null(m.gain_crossover)},
+          {"gain_margin", detail::finite_or_null(m.gain_margin)},
+          {"phase_crossover_rad_s", detail::finite_or_null(m.phase_crossover)},
+          {"delay_margin_s", detail::finite_or_null(m.delay_margin)}};
+}
+
+/// Null without a network.
+inline nlohmann::json network_json(const Formation& formation) {
+  const FormationNetwork* net = formation.network();
+  if (!net) return nullptr;
+  const auto& c = net->config();
+  const auto s = net->stats();
+  const double T = c.channel.period, latency = c.channel.latency;
+  const auto margins = link_margins_json(formation);
+  const double margin = margins.is_object() && margins["delay_margin_s"].is_number() ? margins["delay_margin_s"].get<double>()
+                                                                                      : std::nan("");
+  nlohmann::json links = nlohmann::json::array();
+  int diverged = 0, first_depth = 0, predicted_depth = 0;
+  double peak = 0;
+  for (int i = 2; i <= formation.config().vehicles; ++i) {
+    const int depth = net->depth(i);
+    // The nominal delay: each hop's latency and half a period waiting for the receiver's
+    // tick, and half a period for the sender's hold (a sampled signal lags T / 2).
+    const int hops = c.architecture == NetworkArchitecture::relay ? depth : 1;
+    const double delay = hops * (latency + T / 2) + T / 2;
+    const double at = net->diverged_at(i);
+    peak = std::max(peak, net->peak_error(i));
+    if (std::isfinite(at)) {
+      ++diverged;
+      if (!first_depth || depth < first_depth) first_depth = depth;
+    }
+    if (std::isfinite(margin) && delay >= margin && (!predicted_depth || depth < predicted_depth)) predicted_depth = depth;
+    links.push_back({{"link", i - 1}, {"depth", depth}, {"nominal_delay_s", delay}, {"diverged_at_s", detail::finite_or_null(at)},
+                     {"peak_error_m", net->peak_error(i)}});
+  }
+  return {{"architecture", to_string(c.architecture)},
+          {"period_s", T},
+          {"latency_s", latency},
+          {"clocks", c.own_clocks ? "own" : "shared"},
+          {"messages", {{"sent", s.sent}, {"lost", s.lost}, {"replaced", s.replaced}, {"received", s.received}}},
+          {"ticks", s.ticks},
+          {"max_sample_age_s", s.max_age},
+          {"link_margins", margins},
+          {"links", links},
+          {"diverged_links", diverged},
+          {"peak_link_error_m", peak},
+          {"holds", diverged == 0},
+          {"first_diverged_depth", first_depth ? nlohmann::json(first_depth) : nlohmann::json()},
+          {"predicted_unstable_depth", predicted_depth ? nlohmann::json(predicted_depth) : nlohmann::json()}};
+}
+
+}  // namespace tfc::io
