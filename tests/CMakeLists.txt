@@ -58,7 +58,7 @@ endif()
 tfc_add_test(test_sim test_sim.cpp test_affine_flow.cpp LIBS tfc::sim)
 # Systems through their scenarios: chapters 3-5, the Mariner, the scenario files.
 set(system_tests test_scenarios.cpp test_formation.cpp test_exact_engine.cpp test_nxt.cpp test_output.cpp
-  test_followers.cpp)
+  test_followers.cpp test_network.cpp)
 if(NOT TFC_SANITIZE)
   list(APPEND system_tests test_mariner.cpp)
 endif()

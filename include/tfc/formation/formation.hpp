@@ -481,6 +481,7 @@ class Formation final : public sim::HybridSystem {
       if (active_[std::size_t(i)] && network_->diverges(i, t, l[0] - l[2])) {
         frozen_[std::size_t(i)] = positions(t, x)[std::size_t(i)];
         active_[std::size_t(i)] = false;  // the vehicle is still there: it goes on relaying
+        x[link_offset(i) + 1] = 0;          // the link stopped where it crossed the bound
       }
     }
   }

@@ -104,7 +104,7 @@ class FollowerMetrics {
       all_keep_up = all_keep_up && v.keeps_up;
     }
     return {{"model", formation_.follower().model()},
-            {"top_speed_m_s", std::isfinite(top) ? nlohmann::json(top) : nlohmann::json(nullptr)},  // none: null
+            {"top_speed_m_s", finite_or_null(top)},  // none: null
             {"vehicles", per},
             {"keep_up", all_keep_up},
             {"tracking_error_max_m", worst_error},

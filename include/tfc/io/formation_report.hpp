@@ -46,7 +46,20 @@ inline std::vector<std::size_t> kept_columns(const std::vector<std::string>& out
 /// vehicle followers also their tracking errors, speeds and actuators. The first eight
 /// links only, so that the figures stay readable for large m.
 inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Scenario& scenario,
-                           const FormationScenario& kind, const std::vector<std::string>& actuators) {
+                           const FormationScenario& kind, const std::vector<std::string>& actuators,
+                           const nlohmann::json& network = nullptr) {
+  if (network.is_object()) {  // every link's peak error against its nominal delay, the margin marked
+    std::vector<double> delay, peak;
+    for (const auto& l : network["links"]) {
+      delay.push_back(l["nominal_delay_s"].get<double>());
+      peak.push_back(std::max(l["peak_error_m"].get<double>(), 1e-9));
+    }
+    std::vector<std::pair<double, std::string>> marks;
+    if (network["link_margins"].is_object() && network["link_margins"]["delay_margin_s"].is_number())
+      marks.emplace_back(network["link_margins"]["delay_margin_s"].get<double>(), "delay margin");
+    plot_series(delay, {{"link's peak |d - filtered setpoint| [m]", peak}}, marks, "nominal delay of the link's samples [s]",
+                "peak link error [m]", true, scenario.name + ": each link against its delay", out.stage("network.png"));
+  }
   const int shown = std::min(kind.formation.vehicles - 1, 8);
   const bool vehicles = kind.follower != nullptr;
   std::vector<std::pair<std::string, std::string>> xy;
@@ -124,7 +137,8 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       return m;
     };
     const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
-      draw_formation(table, out, scenario, kind, formation.follower().actuator_names());
+      draw_formation(table, out, scenario, kind, formation.follower().actuator_names(),
+                     network_json(formation.reference()));
     };
     // The links are independent of the vehicles, but not the vehicles of the links: the
     // pursuit feeds a relay link's chattering d' forward, so an integrator of the vehicles
@@ -151,7 +165,9 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     if (kind.formation.network) m["network"] = network_json(formation);
     return m;
   };
-  const auto draw = [&](const sim::Recorder& table, OutputSet& out) { draw_formation(table, out, scenario, kind, {}); };
+  const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
+    draw_formation(table, out, scenario, kind, {}, network_json(formation));
+  };
   const auto run = [&](sim::SimulationOptions options) {
     options.on_sample = [&tracker, write = options.on_sample](const double* row, std::size_t size) {
       tracker.add(row);

@@ -10,12 +10,9 @@
 
 #include "tfc/control/law_loop.hpp"
 #include "tfc/formation/formation.hpp"
+#include "tfc/io/summary.hpp"
 
 namespace tfc::io {
-
-namespace detail {
-inline nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-}  // namespace detail
 
 /// The margins of the links' law on the link, the loop broken at the link's force; null
 /// for a relay, whose loop is not linear.
@@ -23,11 +20,11 @@ inline nlohmann::json link_margins_json(const Formation& formation) {
   const auto& smd = formation.config().link_dynamics;
   if (formation.link_law().switching()) return nullptr;
   const auto m = margins(law_loop(formation.link_law(), smd.A(), smd.B(), Eigen::RowVector2d(1, 0)), 0, 1e-4, 1e5);
-  return {{"phase_margin_deg", detail::finite_or_null(rad2deg(m.phase_margin))},
-          {"gain_crossover_rad_s", detail::finite_or_null(m.gain_crossover)},
-          {"gain_margin", detail::finite_or_null(m.gain_margin)},
-          {"phase_crossover_rad_s", detail::finite_or_null(m.phase_crossover)},
-          {"delay_margin_s", detail::finite_or_null(m.delay_margin)}};
+  return {{"phase_margin_deg", finite_or_null(rad2deg(m.phase_margin))},
+          {"gain_crossover_rad_s", finite_or_null(m.gain_crossover)},
+          {"gain_margin", finite_or_null(m.gain_margin)},
+          {"phase_crossover_rad_s", finite_or_null(m.phase_crossover)},
+          {"delay_margin_s", finite_or_null(m.delay_margin)}};
 }
 
 /// Null without a network.
@@ -45,10 +42,12 @@ inline nlohmann::json network_json(const Formation& formation) {
   double peak = 0;
   for (int i = 2; i <= formation.config().vehicles; ++i) {
     const int depth = net->depth(i);
-    // The nominal delay: each hop's latency and half a period waiting for the receiver's
-    // tick, and half a period for the sender's hold (a sampled signal lags T / 2).
+    // The nominal delay: every hop's latency and its wait for the receiver's tick (half a
+    // period on average with clocks of their own; on one clock the latency rounded up to
+    // whole periods), and half a period for the sender's hold (a sampled signal lags T / 2).
     const int hops = c.architecture == NetworkArchitecture::relay ? depth : 1;
-    const double delay = hops * (latency + T / 2) + T / 2;
+    const double hop = c.own_clocks ? latency + T / 2 : std::ceil(latency / T - 1e-9) * T;
+    const double delay = hops * hop + T / 2;
     const double at = net->diverged_at(i);
     peak = std::max(peak, net->peak_error(i));
     if (std::isfinite(at)) {
@@ -56,7 +55,7 @@ inline nlohmann::json network_json(const Formation& formation) {
       if (!first_depth || depth < first_depth) first_depth = depth;
     }
     if (std::isfinite(margin) && delay >= margin && (!predicted_depth || depth < predicted_depth)) predicted_depth = depth;
-    links.push_back({{"link", i - 1}, {"depth", depth}, {"nominal_delay_s", delay}, {"diverged_at_s", detail::finite_or_null(at)},
+    links.push_back({{"link", i - 1}, {"depth", depth}, {"nominal_delay_s", delay}, {"diverged_at_s", finite_or_null(at)},
                      {"peak_error_m", net->peak_error(i)}});
   }
   return {{"architecture", to_string(c.architecture)},

@@ -61,9 +61,9 @@ inline Scenario read_scenario_table(toml::table source, const std::string& path)
     member.erase("sweep");
     for (double v : s.sweep_values) {
       toml::table run = member;
-      apply_override(run, s.sweep_key + "=" + detail::concat(std::setprecision(15), v));
+      apply_override(run, s.sweep_key + "=" + tfc::detail::concat(std::setprecision(15), v));
       s.sweep_runs.push_back(read_scenario_table(std::move(run), path + " [sweep " + s.sweep_key + " = " +
-                                                                   detail::concat(std::setprecision(15), v) + "]"));
+                                                                   tfc::detail::concat(std::setprecision(15), v) + "]"));
     }
   }
   s.name = root.string("name", std::nullopt);
