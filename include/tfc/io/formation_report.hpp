@@ -6,6 +6,7 @@
 /// the links chosen in [output] streamed to the table file, the figures of the first eight
 /// links drawn.
 
+#include <algorithm>
 #include <cmath>
 
 #include "tfc/formation/run_by_parts.hpp"
@@ -42,24 +43,29 @@ inline std::vector<std::size_t> kept_columns(const std::vector<std::string>& out
   return kept;
 }
 
+/// A network whose links wait differently (a relay): every link's peak error against its
+/// nominal delay, the delay margin marked (network.png). Nothing where all wait alike.
+inline void draw_network_delays(const nlohmann::json& network, const std::string& name, OutputSet& out) {
+  std::vector<double> delay, peak;
+  for (const auto& l : network["links"]) {
+    delay.push_back(l["nominal_delay_s"].get<double>());
+    peak.push_back(std::max(l["peak_error_m"].get<double>(), 1e-9));
+  }
+  if (*std::max_element(delay.begin(), delay.end()) == *std::min_element(delay.begin(), delay.end())) return;
+  std::vector<std::pair<double, std::string>> marks;
+  if (network["link_margins"].is_object() && network["link_margins"]["delay_margin_s"].is_number())
+    marks.emplace_back(network["link_margins"]["delay_margin_s"].get<double>(), "delay margin");
+  plot_series(delay, {{"link's peak |d - filtered setpoint| [m]", peak}}, marks, "nominal delay of the link's samples [s]",
+              "peak link error [m]", true, name + ": each link against its delay", out.stage("network.png"));
+}
+
 /// The figures of a formation run: trajectories, distances and speeds, forces; with
 /// vehicle followers also their tracking errors, speeds and actuators. The first eight
 /// links only, so that the figures stay readable for large m.
 inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Scenario& scenario,
                            const FormationScenario& kind, const std::vector<std::string>& actuators,
                            const nlohmann::json& network = nullptr) {
-  if (network.is_object()) {  // every link's peak error against its nominal delay, the margin marked
-    std::vector<double> delay, peak;
-    for (const auto& l : network["links"]) {
-      delay.push_back(l["nominal_delay_s"].get<double>());
-      peak.push_back(std::max(l["peak_error_m"].get<double>(), 1e-9));
-    }
-    std::vector<std::pair<double, std::string>> marks;
-    if (network["link_margins"].is_object() && network["link_margins"]["delay_margin_s"].is_number())
-      marks.emplace_back(network["link_margins"]["delay_margin_s"].get<double>(), "delay margin");
-    plot_series(delay, {{"link's peak |d - filtered setpoint| [m]", peak}}, marks, "nominal delay of the link's samples [s]",
-                "peak link error [m]", true, scenario.name + ": each link against its delay", out.stage("network.png"));
-  }
+  if (network.is_object()) draw_network_delays(network, scenario.name, out);
   const int shown = std::min(kind.formation.vehicles - 1, 8);
   const bool vehicles = kind.follower != nullptr;
   std::vector<std::pair<std::string, std::string>> xy;
