@@ -73,10 +73,15 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
   if(TFC_SANITIZE)
     target_compile_options(tfc_riccati PRIVATE -O0)
   endif()
+  # The safe area's Boost.Geometry compiled once (TFC_PRECOMPILED_GEOMETRY,
+  # include/tfc/formation/safe_area.hpp); a consumer of the headers is not affected.
+  add_library(tfc_geometry STATIC src/safe_area.cpp)
+  target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE tfc_build_flags)
+  target_compile_definitions(tfc_geometry PUBLIC TFC_PRECOMPILED_GEOMETRY)
   # The scenario layer compiled once for tfc's own programs (TFC_PRECOMPILED_SCENARIOS,
   # include/tfc/io/run.hpp); a consumer of the headers is not affected.
   add_library(tfc_scenarios STATIC src/scenarios.cpp)
-  target_link_libraries(tfc_scenarios PUBLIC tfc::io tfc_riccati PRIVATE tfc_build_flags)
+  target_link_libraries(tfc_scenarios PUBLIC tfc::io tfc_riccati tfc_geometry PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_scenarios PUBLIC TFC_PRECOMPILED_SCENARIOS)
   # Paths of the checkout, kept out of the compile lines of every other unit (ccache).
   configure_file(src/paths.cpp.in ${PROJECT_BINARY_DIR}/tfc_paths.cpp @ONLY)

@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev          # Eigen 3.4
   libsundials-dev        # SUNDIALS 6 (CVODE)
   catch2                 # Catch2 v2
-  libgnuplot-iostream-dev libboost-iostreams-dev gnuplot-nox
+  libgnuplot-iostream-dev libboost-iostreams-dev libboost-dev gnuplot-nox
   libtomlplusplus-dev    # toml++ (scenario files)
   libcli11-dev           # CLI11 (command line)
   nlohmann-json3-dev     # JSON output

@@ -15,7 +15,7 @@ target_link_libraries(tfc_catch_main PUBLIC Catch2::Catch2 tfc_build_flags)
 function(tfc_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS} $<TARGET_OBJECTS:tfc_catch_main>)
-  target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_paths Catch2::Catch2 tfc_build_flags
+  target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_geometry tfc_paths Catch2::Catch2 tfc_build_flags
     ${ARG_LIBS})
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)
   set(spec)
@@ -58,7 +58,7 @@ endif()
 tfc_add_test(test_sim test_sim.cpp test_affine_flow.cpp LIBS tfc::sim)
 # Systems through their scenarios: chapters 3-5, the Mariner, the scenario files.
 set(system_tests test_scenarios.cpp test_formation.cpp test_exact_engine.cpp test_nxt.cpp test_output.cpp
-  test_followers.cpp test_network.cpp)
+  test_followers.cpp test_network.cpp test_safe_area.cpp)
 if(NOT TFC_SANITIZE)
   list(APPEND system_tests test_mariner.cpp)
 endif()

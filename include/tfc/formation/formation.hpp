@@ -26,6 +26,7 @@
 #include "tfc/control/limits.hpp"
 #include "tfc/formation/link_geometry.hpp"
 #include "tfc/formation/network.hpp"
+#include "tfc/formation/safe_area.hpp"
 #include "tfc/guidance/waypoints.hpp"
 #include "tfc/models/fixed_wing.hpp"
 #include "tfc/models/kinematics.hpp"
@@ -64,6 +65,20 @@ struct VehicleEvent {
   bool rejoin = false;
 };
 
+/// A force on one vehicle's link over [t, t + duration) (a gust), beside the disturbance
+/// every link sees.
+struct LinkGust {
+  int vehicle;
+  double t, duration, force;
+};
+
+/// A vehicle that starts outside the chain, at `position` (a vehicle follower also with
+/// `velocity`, coasting): it joins when it enters the safe area.
+struct Visitor {
+  int vehicle;
+  Point3 position, velocity;
+};
+
 struct FormationConfig {
   int vehicles = 4;
   VirtualVehicleConfig leader;
@@ -84,6 +99,20 @@ struct FormationConfig {
   /// The network through which each link's law sees its link (tfc/formation/network.hpp);
   /// none: every law sees its link's state as it is.
   std::optional<NetworkConfig> network;
+  /// The safe area (tfc/formation/safe_area.hpp): a follower that leaves it is rejected
+  /// (the chain re-forms without it, as on a failure); one outside the chain that enters it
+  /// joins, at the chain's end or in its old slot. Located events; none: no area.
+  std::optional<SafeArea> safe_area;
+  std::vector<Visitor> visitors;
+  std::vector<LinkGust> gusts;
+};
+
+/// A vehicle's crossing of the safe area's boundary, as it was acted on.
+struct AreaEvent {
+  double t;
+  int vehicle;
+  bool entered;  ///< entered (and joined), or left (and was rejected)
+  int parent;    ///< the vehicle it was hung on when it joined (0 when rejected)
 };
 
 class Formation final : public sim::HybridSystem {
@@ -113,6 +142,18 @@ class Formation final : public sim::HybridSystem {
       if (e.vehicle < 2 || e.vehicle > c_.vehicles)
         throw InputError(ErrorCode::invalid_argument,
                          detail::concat("formation: event for vehicle ", e.vehicle, ", which is not a follower (2..", c_.vehicles, ")"));
+    for (const auto& g : c_.gusts)
+      if (g.vehicle < 2 || g.vehicle > c_.vehicles || !(g.duration > 0))
+        throw InputError(ErrorCode::invalid_argument,
+                         detail::concat("formation: a gust needs a follower (2..", c_.vehicles, ") and a duration > 0, got vehicle ",
+                                        g.vehicle, ", ", g.duration, " s"));
+    for (const auto& v : c_.visitors) {
+      if (v.vehicle < 2 || v.vehicle > c_.vehicles)
+        throw InputError(ErrorCode::invalid_argument,
+                         detail::concat("formation: visitor ", v.vehicle, " is not a follower (2..", c_.vehicles, ")"));
+      if (!c_.safe_area)
+        throw InputError(ErrorCode::invalid_argument, "formation: visitors join on entering the safe area: give one");
+    }
     if (link_.law.states() > link_states - 3)
       throw InputError(ErrorCode::invalid_argument,
                        detail::concat("formation: a link's law may have at most ", link_states - 3, " states, this one has ",
@@ -155,8 +196,16 @@ class Formation final : public sim::HybridSystem {
     frozen_.assign(n, Point3{});
     law_.assign(n, link_.law);
     const double setpoint = c_.setpoints->value(0.0);
-    for (int i = 2; i <= c_.vehicles; ++i) {
-      parent_[std::size_t(i)] = i - 1;
+    outside_.assign(n, false);
+    area_events_.clear();
+    for (const auto& v : c_.visitors) {  // out of the chain, waiting where they are
+      active_[std::size_t(v.vehicle)] = false;
+      outside_[std::size_t(v.vehicle)] = true;
+      frozen_[std::size_t(v.vehicle)] = v.position;
+    }
+    for (int i = 2, last = 1; i <= c_.vehicles; ++i) {
+      parent_[std::size_t(i)] = last;  // the chain skips the visitors
+      if (active_[std::size_t(i)]) last = i;
       theta_[std::size_t(i)] = {designed_theta(i), designed_theta(i), 0.0};
       phi_[std::size_t(i)] = {designed_phi(i), designed_phi(i), 0.0};
       double* l = x + link_offset(i);
@@ -166,7 +215,13 @@ class Formation final : public sim::HybridSystem {
     if (c_.network) {  // every follower starts holding its link's true state
       network_.emplace(*c_.network, c_.vehicles);
       network_->start([&](int i) { return std::pair{x[link_offset(i)], x[link_offset(i) + 1]}; });
+      for (int i = 2; i <= c_.vehicles; ++i) {
+        if (parent_[std::size_t(i)] != i - 1) network_->rehang(i, parent_[std::size_t(i)], 0.0, x[link_offset(i)], 0.0);
+        network_->set_active(i, active_[std::size_t(i)]);
+      }
     }
+    reorder();
+    if (c_.safe_area) check_start_in_area(x);
     for (int i = 2; i <= c_.vehicles; ++i) {
       double* l = x + link_offset(i);
       double seen[2];
@@ -187,7 +242,7 @@ class Formation final : public sim::HybridSystem {
     for (int i = 2; i <= c_.vehicles; ++i) {
       double* dl = dx + link_offset(i);
       if (active_[std::size_t(i)])
-        link_derivatives(i, setpoint, w, x + link_offset(i), dl);
+        link_derivatives(i, setpoint, w + gust(i, t), x + link_offset(i), dl);
       else
         std::fill(dl, dl + link_states, 0.0);
     }
@@ -216,19 +271,29 @@ class Formation final : public sim::HybridSystem {
     } else if (link_.law.affine()) {
       out = link_jacobian_;
     } else {
-      const double setpoint = this->setpoint(t), w = disturbance(t);
+      const double setpoint = this->setpoint(t), w = disturbance(t) + gust(i, t);
       sim::difference_jacobian([&](const double* l, double* dl) { link_derivatives(i, setpoint, w, l, dl); },
                                x + link_offset(i), link_states, J);
     }
   }
 
-  int root_count() const override { return 1 + (link_.law.switching() ? links() : 0); }
+  /// The waypoint's, every relay's (a switching law), every follower's signed distance to
+  /// the safe area's boundary (with an area).
+  int root_count() const override { return area_root() + (c_.safe_area ? links() : 0); }
   void roots(double t, const double* x, double* g) const override {
     g[0] = waypoint_function(x);
-    if (!link_.law.switching()) return;
-    const double setpoint = this->setpoint(t);
-    for (int i = 2; i <= c_.vehicles; ++i)
-      g[i - 1] = active_[std::size_t(i)] ? link_switching_function(i, setpoint, x + link_offset(i)) : 1.0;
+    if (link_.law.switching()) {
+      const double setpoint = this->setpoint(t);
+      for (int i = 2; i <= c_.vehicles; ++i)
+        g[i - 1] = active_[std::size_t(i)] ? link_switching_function(i, setpoint, x + link_offset(i)) : 1.0;
+    }
+    if (!c_.safe_area) return;
+    const auto q = event_positions(t, x);
+    for (int i = 2; i <= c_.vehicles; ++i)  // a failed vehicle's crossings are not the area's to act on
+      g[area_root() + i - 2] = active_[std::size_t(i)]    ? c_.safe_area->signed_distance(q[std::size_t(i)])
+                               : outside_[std::size_t(i)] ? c_.safe_area->signed_distance(q[std::size_t(i)]) -
+                                                                c_.safe_area->join_margin()
+                                                          : 1.0;
   }
   std::vector<int> root_directions() const override {
     std::vector<int> directions(std::size_t(root_count()), 0);  // a relay's function changes with its state
@@ -241,6 +306,9 @@ class Formation final : public sim::HybridSystem {
     if (link_.law.switching())
       for (int i = 2; i <= c_.vehicles; ++i)
         if (crossed[i - 1]) switches += switch_link(i);
+    if (c_.safe_area)
+      for (int i = 2; i <= c_.vehicles; ++i)
+        if (const int c = crossed[area_root() + i - 2]) on_area_crossing(i, t, x, c > 0);
     return switches;
   }
 
@@ -295,6 +363,9 @@ class Formation final : public sim::HybridSystem {
     for (const auto& e : c_.events)
       if (e.t > t && !sim::same_instant(e.t, t)) next = std::min(next, e.t);
     if (network_) next = std::min(next, network_->next_tick(t));
+    for (const auto& g : c_.gusts)
+      for (double edge : {g.t, g.t + g.duration})
+        if (edge > t && !sim::same_instant(edge, t)) next = std::min(next, edge);
     return next;
   }
   int on_scheduled(double t, double* x) override {
@@ -348,7 +419,7 @@ class Formation final : public sim::HybridSystem {
     std::vector<Point3> q(std::size_t(c_.vehicles) + 1);
     const double gamma = c_.leader.aircraft ? x[FixedWingKinematics::gamma] : 0.0;
     q[1] = {x[3], x[4], c_.leader.aircraft ? x[FixedWingKinematics::h] : 0.0};
-    for (int i = 2; i <= c_.vehicles; ++i) {
+    for (int i : order_) {
       auto& qi = q[std::size_t(i)];
       const auto& parent = q[std::size_t(parent_[std::size_t(i)])];
       if (!active_[std::size_t(i)]) {
@@ -363,6 +434,13 @@ class Formation final : public sim::HybridSystem {
     return q;
   }
   bool active(int vehicle) const { return active_[std::size_t(vehicle)]; }
+  /// The safe area's crossings, as acted on.
+  const std::vector<AreaEvent>& area_events() const { return area_events_; }
+  /// True while vehicle i is out of the chain for being outside the safe area (rejected,
+  /// or a visitor not yet joined).
+  bool outside(int vehicle) const { return outside_[std::size_t(vehicle)]; }
+  /// The followers, every parent before its followers (the order positions are placed in).
+  const std::vector<int>& chain_order() const { return order_; }
   /// The network of the run (none without one).
   const FormationNetwork* network() const { return network_ ? &*network_ : nullptr; }
 
@@ -404,7 +482,7 @@ class Formation final : public sim::HybridSystem {
       *out++ = setpoint;
       *out++ = l[1];
       *out++ = active_[std::size_t(i)] ? link_force(i, l, setpoint) : 0.0;
-      *out++ = active_[std::size_t(i)] ? w : 0.0;
+      *out++ = active_[std::size_t(i)] ? w + gust(i, t) : 0.0;
       *out++ = active_[std::size_t(i)] ? 1.0 : 0.0;
     }
     if (network_)
@@ -449,6 +527,77 @@ class Formation final : public sim::HybridSystem {
   /// l2' = (setpoint - l2) / tau; the plant states [d, d'].
   LoopSignals link_signals(const double* l, double setpoint) const {
     return {l[2] - l[0], (setpoint - l[2]) / c_.setpoint_time_constant - l[1], l};
+  }
+  /// Every vehicle of the chain starts inside the safe area, every visitor outside.
+  void check_start_in_area(const double* x) const {
+    const auto q = positions(0.0, x);
+    for (int i = 2; i <= c_.vehicles; ++i) {
+      const double d = c_.safe_area->signed_distance(q[std::size_t(i)]);
+      if (active_[std::size_t(i)] && !(d > 0))
+        throw InputError(ErrorCode::invalid_argument,
+                         detail::concat("formation: vehicle ", i, " starts ", -d, " m outside the safe area"));
+      if (outside_[std::size_t(i)] && !(d < c_.safe_area->join_margin()))
+        throw InputError(ErrorCode::invalid_argument,
+                         detail::concat("formation: visitor ", i, " starts ", d,
+                                        " m inside the safe area (it would join at once): start it outside"));
+    }
+  }
+  /// Where the safe area's root functions start.
+  int area_root() const { return 1 + (link_.law.switching() ? links() : 0); }
+  /// The gusts' force on vehicle i's link at t.
+  double gust(int vehicle, double t) const {
+    double f = 0;
+    for (const auto& g : c_.gusts)
+      if (g.vehicle == vehicle && t >= g.t - sim::time_tolerance(g.t) &&
+          t < g.t + g.duration - sim::time_tolerance(g.t + g.duration))  // as a signal's edges: passed at the edge
+        f += g.force;
+    return f;
+  }
+  /// Every follower after its parent: the active chain from the virtual vehicle, then the
+  /// vehicles out of it (placed where they are, not by their links).
+  void reorder() {
+    order_.clear();
+    std::vector<int> next{1};
+    while (!next.empty()) {
+      std::vector<int> children;
+      for (int p : next)
+        for (int i = 2; i <= c_.vehicles; ++i)
+          if (active_[std::size_t(i)] && parent_[std::size_t(i)] == p) children.push_back(i);
+      order_.insert(order_.end(), children.begin(), children.end());
+      next = std::move(children);
+    }
+    for (int i = 2; i <= c_.vehicles; ++i)
+      if (!active_[std::size_t(i)]) order_.push_back(i);
+  }
+  /// The chain's last vehicle: from the virtual vehicle, down the followers.
+  int chain_tail() const {
+    int tail = 1;
+    for (int f = follower_of(tail); f; f = follower_of(tail)) tail = f;
+    return tail;
+  }
+  /// Vehicle i crossed the area's boundary at t: leaving, it is rejected (as on a
+  /// failure); entering from outside the chain, it joins at the end or in its old slot.
+  void on_area_crossing(int vehicle, double t, double* x, bool entered) {
+    const double setpoint = this->setpoint(t);
+    if (!entered && active_[std::size_t(vehicle)]) {
+      fail(vehicle, t, x, setpoint);
+      outside_[std::size_t(vehicle)] = true;
+      area_events_.push_back({t, vehicle, false, 0});
+    } else if (entered && outside_[std::size_t(vehicle)]) {
+      outside_[std::size_t(vehicle)] = false;
+      if (c_.safe_area->join() == SafeArea::Join::slot) {
+        rejoin(vehicle, t, x, setpoint);
+      } else {  // hung on the chain's last vehicle, at rest, at the bearing it joined at: coming
+                // from afar, a turn to its designed one would sweep its point through the outside
+        const auto q = event_positions(t, x);
+        const int tail = chain_tail();
+        active_[std::size_t(vehicle)] = true;
+        if (network_) network_->set_active(vehicle, true);
+        attach(vehicle, tail, t, x, q, setpoint, 0.0, false);
+      }
+      area_events_.push_back({t, vehicle, true, parent_[std::size_t(vehicle)]});
+    }
+    reorder();
   }
   /// What vehicle i's law sees: its link's signals, or through a network the distance and
   /// rate it last received (into `seen`, the plant states the law reads).
@@ -518,7 +667,7 @@ class Formation final : public sim::HybridSystem {
     parent_[std::size_t(vehicle)] = new_parent;
   }
   int follower_of(int vehicle) const {
-    for (int i = vehicle + 1; i <= c_.vehicles; ++i)
+    for (int i = 2; i <= c_.vehicles; ++i)
       if (active_[std::size_t(i)] && parent_[std::size_t(i)] == vehicle) return i;
     return 0;
   }
@@ -532,6 +681,7 @@ class Formation final : public sim::HybridSystem {
     active_[std::size_t(k)] = false;
     if (network_) network_->set_active(k, false);
     if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), false);
+    reorder();
   }
   void rejoin(int k, double t, double* x, double setpoint) {
     if (active_[std::size_t(k)]) return;
@@ -546,6 +696,7 @@ class Formation final : public sim::HybridSystem {
     if (network_) network_->set_active(k, true);
     attach(k, p, t, x, q, setpoint, 0.0, true);  // a vehicle re-joins at rest, not with the force it failed with
     if (f) attach(f, k, t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), true);
+    reorder();
   }
 
   FormationConfig c_;
@@ -561,6 +712,9 @@ class Formation final : public sim::HybridSystem {
   PositionSource positions_source_;
   bool spatial_ = false;
   std::optional<FormationNetwork> network_;
+  std::vector<bool> outside_;
+  std::vector<AreaEvent> area_events_;
+  std::vector<int> order_;
 };
 
 }  // namespace tfc

@@ -68,14 +68,17 @@ class VehicleFormation final : public sim::HybridSystem {
 
   std::size_t state_size() const override { return base_ + n_ * std::size_t(vehicles() - 1); }
 
-  /// Each follower starts at its tensegrity point, moving with it.
+  /// Each follower starts at its tensegrity point, moving with it; a visitor where it is
+  /// given, with its velocity.
   void initial_state(double* x) override {
     reference_.initial_state(x);
     double* dx = scratch_.data();
     reference_.derivatives(0.0, x, dx);
     poses_[1] = reference_.leader_pose(x, dx);
-    for (int i = 2; i <= vehicles(); ++i) {
-      const auto target = target_of(i, 0.0, x);
+    for (int i : reference_.chain_order()) {
+      auto target = reference_.active(i) ? target_of(i, 0.0, x) : TrackingTarget{};
+      for (const auto& v : c_.formation.visitors)
+        if (v.vehicle == i) target = {v.position, v.velocity};
       VehiclePose start = frame_of(i);
       start.position = target.position;
       start.velocity = target.velocity;
@@ -163,11 +166,11 @@ class VehicleFormation final : public sim::HybridSystem {
     const auto shape = reference_.link_shape(vehicle, t, x + Formation::link_offset(vehicle));
     return link_target(poses_[std::size_t(reference_.parent(vehicle))], frame_of(vehicle), shape);
   }
-  /// The followers in chain order (a parent's index is below its follower's): each one's
-  /// target from its parent's pose, its derivatives, its own pose.
+  /// The followers in chain order (every parent before its followers): each one's target
+  /// from its parent's pose, its derivatives, its own pose.
   void track(double t, const double* x, double* dx) const {
     poses_[1] = reference_.leader_pose(x, dx);
-    for (int i = 2; i <= vehicles(); ++i) {
+    for (int i : reference_.chain_order()) {
       auto& target = targets_[std::size_t(i)];
       const double* xi = x + follower_offset(i);
       double* dxi = dx + follower_offset(i);

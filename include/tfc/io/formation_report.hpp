@@ -13,6 +13,7 @@
 #include "tfc/io/follower_metrics.hpp"
 #include "tfc/io/formation_metrics.hpp"
 #include "tfc/io/network_metrics.hpp"
+#include "tfc/io/safe_area_metrics.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"
 #include "tfc/io/scenario.hpp"
@@ -78,8 +79,13 @@ inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Sce
   std::vector<std::pair<double, double>> marks;
   for (const auto& p : route.waypoints) marks.emplace_back(p.x, p.y);
   const bool spatial = table.has_column("uv1_z_m");
+  std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>> outlines;
+  if (const auto& area = kind.formation.safe_area) {
+    outlines.push_back({"safe area", {}});
+    for (const auto& v : area->vertices()) outlines.back().second.emplace_back(v.x, v.y);
+  }
   plot_trajectories(table, xy, titles, marks, scenario.name + (spatial ? ", top view" : ""),
-                    out.stage("trajectories.png"));
+                    out.stage("trajectories.png"), "x [m]", "y [m]", true, outlines);
   if (spatial) {  // in space: also seen from the side, and in perspective
     std::vector<std::array<std::string, 3>> xyz;
     std::vector<std::pair<std::string, std::string>> side;
@@ -140,6 +146,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       auto m = links.json(r.stats, t_end, scenario.output.link_metrics);
       m["followers"] = followers.json();
       if (kind.formation.network) m["network"] = network_json(formation.reference());
+      if (kind.formation.safe_area) m["safe_area"] = safe_area_json(formation.reference());
       return m;
     };
     const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
@@ -169,6 +176,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
   const auto metrics = [&](const sim::SimulationResult& r) {
     auto m = tracker.json(r.stats, t_end, scenario.output.link_metrics);
     if (kind.formation.network) m["network"] = network_json(formation);
+    if (kind.formation.safe_area) m["safe_area"] = safe_area_json(formation);
     return m;
   };
   const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
@@ -179,9 +187,11 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       tracker.add(row);
       write(row, size);
     };
-    if (kind.formation.network && options.engine != sim::Engine::monolithic)
-      throw ScenarioError(scenario.file + ": key 'simulation.engine': a formation with a [network] runs on the engine "
-                          "'monolithic' only (its laws see their links at the clocks' ticks, not by the exact flow)");
+    const auto& f = kind.formation;
+    if ((f.network || f.safe_area || !f.gusts.empty()) && options.engine != sim::Engine::monolithic)
+      throw ScenarioError(scenario.file + ": key 'simulation.engine': a formation with a [network], a [safe_area] or "
+                          "[[gusts]] runs on the engine 'monolithic' only (the other engines take the links apart "
+                          "from the chain's events)");
     switch (options.engine) {
       case sim::Engine::exact: return simulate_exact(formation, options);
       case sim::Engine::partitioned: return simulate_partitioned(formation, options);

@@ -90,6 +90,57 @@ inline void read_events(TableReader& root, FormationConfig& f) {
   });
 }
 
+/// [safe_area]: the polygon, in space its altitude band, and where an entering vehicle
+/// joins; a polygon Boost.Geometry finds invalid (self-intersecting) is refused by key.
+inline SafeArea read_safe_area(TableReader t) {
+  std::vector<Point> vertices;
+  for (const auto& [x, y] : t.pairs("polygon_m")) vertices.push_back({x, y});
+  const auto inf = std::numeric_limits<double>::infinity();
+  std::vector<double> band{-inf, inf};
+  if (t.has("altitude_m")) {
+    band = t.numbers("altitude_m", std::nullopt);
+    if (band.size() != 2 || !(band[0] < band[1])) t.fail("altitude_m", nullptr, "expected [floor, ceiling] with floor < ceiling");
+  }
+  const auto join = t.string("join", "end", {"end", "slot"}) == "slot" ? SafeArea::Join::slot : SafeArea::Join::end;
+  const double margin = t.number("join_margin_m", 1.0, 0.0, 1e6);
+  try {
+    SafeArea area(vertices, band[0], band[1], join, margin);
+    t.finish();
+    return area;
+  } catch (const InputError& e) {
+    t.fail("polygon_m", nullptr, e.what());
+  }
+}
+
+/// [[gusts]] (a force on one vehicle's link for a while) and [[visitors]] (vehicles that
+/// start outside the chain and join on entering the safe area).
+inline void read_gusts_and_visitors(TableReader& root, FormationConfig& f) {
+  root.tables("gusts", [&](TableReader& t) {
+    LinkGust g;
+    g.vehicle = int(t.integer("vehicle", std::nullopt, 2, f.vehicles));
+    g.t = t.number("t_s", std::nullopt, 0.0);
+    g.duration = t.number("duration_s", std::nullopt, 1e-9);
+    g.force = t.number("force_n", std::nullopt);
+    f.gusts.push_back(g);
+  });
+  root.tables("visitors", [&](TableReader& t) {
+    Visitor v;
+    v.vehicle = int(t.integer("vehicle", std::nullopt, 2, f.vehicles));
+    const auto point = [&](const std::string& key, std::optional<std::vector<double>> fallback) {
+      const auto p = t.numbers(key, std::move(fallback));
+      if (p.size() != 2 && p.size() != 3) t.fail(key, nullptr, "expected [x, y] or [x, y, z]");
+      return Point3{p[0], p[1], p.size() == 3 ? p[2] : 0.0};
+    };
+    v.position = point("start_m", std::nullopt);
+    v.velocity = point("velocity_m_s", std::vector<double>{0, 0});
+    for (const auto& other : f.visitors)
+      if (other.vehicle == v.vehicle) t.fail("vehicle", nullptr, detail::concat("vehicle ", v.vehicle, " is a visitor twice"));
+    f.visitors.push_back(v);
+  });
+  if (!f.visitors.empty() && !f.safe_area)
+    root.fail("visitors", nullptr, "visitors join on entering the safe area: give a [safe_area]");
+}
+
 /// [network]: how each link's law sees its link (tfc/formation/network.hpp); every
 /// default is the library's.
 inline NetworkConfig read_network(TableReader t) {
@@ -184,7 +235,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
 }
 
 /// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]],
-/// [network], [followers].
+/// [network], [safe_area], [[gusts]], [[visitors]], [followers].
 inline FormationScenario read_formation_scenario(TableReader& root) {
   FormationScenario s;
   auto& f = s.formation;
@@ -221,7 +272,15 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   f.disturbance = read_disturbance(root.table("disturbance"));
   read_events(root, f);
   if (root.has("network")) f.network = read_network(root.table("network"));
+  if (root.has("safe_area")) f.safe_area = read_safe_area(root.table("safe_area"));
+  read_gusts_and_visitors(root, f);
   read_followers(root.table("followers"), s);
+  if (!s.follower)
+    for (const auto& v : f.visitors)
+      if (norm(v.velocity) > 0)
+        root.fail("visitors", nullptr,
+                  detail::concat("visitor ", v.vehicle, " has a velocity, but kinematic followers out of the chain stay "
+                                 "where they are: give [followers] a model that moves"));
   return s;
 }
 

@@ -62,14 +62,16 @@ inline void plot_panels(const sim::Recorder& table, const std::vector<Panel>& pa
     throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
 }
 
-/// x-y trajectories (one per (x column, y column) pair) with optional marked points; equal
-/// axes by default (a map), or not (a side view).
+/// x-y trajectories (one per (x column, y column) pair) with optional marked points and
+/// outlines (titled polylines: a safe area, obstacles); equal axes by default (a map), or
+/// not (a side view).
 inline void plot_trajectories(const sim::Recorder& table,
                               const std::vector<std::pair<std::string, std::string>>& xy,
                               const std::vector<std::string>& titles,
                               const std::vector<std::pair<double, double>>& marks, const std::string& title,
                               const std::filesystem::path& png, const std::string& xlabel = "x [m]",
-                              const std::string& ylabel = "y [m]", bool equal_axes = true) {
+                              const std::string& ylabel = "y [m]", bool equal_axes = true,
+                              const std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>>& outlines = {}) {
   {
     Gnuplot gp("gnuplot");
     gp << "set terminal pngcairo noenhanced size 900," << (equal_axes ? 800 : 500) << " font 'Sans,10'\n"
@@ -78,6 +80,7 @@ inline void plot_trajectories(const sim::Recorder& table,
        << "set xlabel " << quoted(xlabel) << "\nset ylabel " << quoted(ylabel) << "\nplot ";
     for (std::size_t k = 0; k < xy.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title " << quoted(titles[k]);
     if (!marks.empty()) gp << ", '-' with points pt 7 ps 1.5 title 'waypoints'";
+    for (const auto& outline : outlines) gp << ", '-' with lines lw 2 dt 2 lc rgb 'black' title " << quoted(outline.first);
     gp << "\n";
     for (const auto& [xc, yc] : xy) {
       const auto x = table.column(xc), y = table.column(yc);
@@ -86,6 +89,7 @@ inline void plot_trajectories(const sim::Recorder& table,
       gp.send1d(points);
     }
     if (!marks.empty()) gp.send1d(marks);
+    for (const auto& outline : outlines) gp.send1d(outline.second);
     gp << "set output\n";
   }
   if (!std::filesystem::exists(png))
