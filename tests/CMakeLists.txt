@@ -34,7 +34,8 @@ endfunction()
 # the numerics-only tests (the Riccati solvers, the LQR designs, the Mariner's
 # manoeuvres), which run in the Release stage with every answer checked; the designs
 # themselves still run under the sanitizers inside every system test.
-set(core_tests test_state_space.cpp test_laws.cpp test_models.cpp test_geometry.cpp test_margins.cpp test_channel.cpp)
+set(core_tests test_state_space.cpp test_laws.cpp test_models.cpp test_geometry.cpp test_margins.cpp test_channel.cpp
+  test_small_qp.cpp)
 if(NOT TFC_SANITIZE)
   list(PREPEND core_tests test_care.cpp test_dare.cpp test_lqr.cpp)
 endif()
@@ -58,7 +59,7 @@ endif()
 tfc_add_test(test_sim test_sim.cpp test_affine_flow.cpp LIBS tfc::sim)
 # Systems through their scenarios: chapters 3-5, the Mariner, the scenario files.
 set(system_tests test_scenarios.cpp test_formation.cpp test_exact_engine.cpp test_nxt.cpp test_output.cpp
-  test_followers.cpp test_network.cpp test_safe_area.cpp)
+  test_followers.cpp test_network.cpp test_safe_area.cpp test_obstacles.cpp)
 if(NOT TFC_SANITIZE)
   list(APPEND system_tests test_mariner.cpp)
 endif()

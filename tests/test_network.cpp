@@ -166,7 +166,7 @@ TEST_CASE("margins: law_loop gives every law's loop on the link, as the closed f
   }
 }
 
-TEST_CASE("network: below the delay margin the formation holds; past it the run reports the diverged links") {
+TEST_CASE("network: below the delay margin the formation holds, past it the run reports the diverged links") {
   // The margin is 35.8 ms; the nominal delay of a broadcast is its latency and a period.
   const auto held = run_network(network(NetworkArchitecture::broadcast, 0.005, 0.025, true), 4, 40);
   CHECK(held.json["holds"] == true);
@@ -242,7 +242,7 @@ TEST_CASE("network: the scenarios' bad input is named", "[errors]") {
   CHECK_THROWS_WITH(tfc::io::run_scenario(tfc::io::read_scenario(tfc::paths::scenario("ch6_network_loss"),
                                                                  {"simulation.engine=\"exact\""}),
                                           dir, false),
-                    Catch::Matchers::Contains("a formation with a [network] runs on the engine 'monolithic' only"));
+                    Catch::Matchers::Contains("key 'simulation.engine': a formation with a [network], a [safe_area] or [[gusts]] runs on the engine 'monolithic' only"));
   REQUIRE_TFC_ERROR(FormationNetwork(network(NetworkArchitecture::sensor, 0.01, -1), 3), tfc::ErrorCode::invalid_argument,
                     "latency must be >= 0");
 }

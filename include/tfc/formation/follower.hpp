@@ -33,6 +33,16 @@ class Follower {
   virtual void actuators(const TrackingTarget& target, const double* x, double* out) const = 0;
   /// True while an actuator is held at its limit.
   virtual bool saturated(const TrackingTarget& target, const double* x) const = 0;
+
+  // A follower commanded by an acceleration (a double integrator) can have its command
+  // filtered for safety (tfc/guidance/safety_filter.hpp); the others cannot.
+  virtual bool commands_acceleration() const { return false; }
+  /// Its tracking command, within its bound; the bound [m/s^2].
+  virtual Point3 tracking_acceleration(const TrackingTarget& /*target*/, const double* /*x*/) const { return {}; }
+  virtual double acceleration_limit() const { return 0; }
+  /// x' under the acceleration a (filtered), and its actuators under it.
+  virtual void derivatives_under(const Point3& /*a*/, const double* /*x*/, double* /*dx*/) const {}
+  virtual void actuators_under(const Point3& /*a*/, const double* /*x*/, double* /*out*/) const {}
 };
 
 }  // namespace tfc

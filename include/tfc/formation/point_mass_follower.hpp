@@ -68,6 +68,18 @@ class PointMassFollower final : public Follower {
     return norm(f) >= c_.body.force_limit;
   }
 
+  bool commands_acceleration() const override { return true; }
+  Point3 tracking_acceleration(const TrackingTarget& target, const double* x) const override {
+    const Point3 f = force(target, x);
+    return (c_.body.force_scale(f.x, f.y, f.z) / c_.body.mass) * f;
+  }
+  double acceleration_limit() const override { return c_.body.force_limit / c_.body.mass; }
+  void derivatives_under(const Point3& a, const double* x, double* dx) const override {
+    const double F[] = {c_.body.mass * a.x, c_.body.mass * a.y, c_.body.mass * a.z};
+    c_.body.derivatives(x, F, dx);
+  }
+  void actuators_under(const Point3& a, const double*, double* out) const override { out[0] = c_.body.mass * norm(a); }
+
  private:
   Point3 force(const TrackingTarget& target, const double* x) const {
     return c_.body.mass * c_.tracking.acceleration(target, {x[0], x[1], x[2]}, {x[3], x[4], x[5]});

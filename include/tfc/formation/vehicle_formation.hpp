@@ -13,12 +13,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "tfc/formation/follower.hpp"
 #include "tfc/formation/formation.hpp"
+#include "tfc/guidance/safety_filter.hpp"
 
 namespace tfc {
 
@@ -27,6 +30,9 @@ struct VehicleFormationConfig {
   std::shared_ptr<const Follower> follower;  ///< every follower's vehicle and tracking law
   /// The frame a link is placed in: the virtual vehicle's (eq. 4.1) or its parent's.
   enum class Frame { leader, parent } frame = Frame::leader;
+  /// Obstacle avoidance: a safety filter on every follower's tracking command (followers
+  /// commanded by an acceleration); none: the commands as they are.
+  std::optional<SafetyFilterConfig> safety;
 };
 
 class VehicleFormation final : public sim::HybridSystem {
@@ -34,6 +40,13 @@ class VehicleFormation final : public sim::HybridSystem {
   explicit VehicleFormation(VehicleFormationConfig config)
       : c_(std::move(config)), reference_(c_.formation), follower_(c_.follower) {
     if (!follower_) throw InputError(ErrorCode::invalid_argument, "vehicle formation: no follower model");
+    if (c_.safety) {
+      if (!follower_->commands_acceleration())
+        throw InputError(ErrorCode::invalid_argument,
+                         "vehicle formation: the safety filter needs followers commanded by an acceleration "
+                         "('point_mass'), not '" + follower_->model() + "'");
+      filter_.emplace(*c_.safety);
+    }
     for (const auto& e : c_.formation.events)
       if (sim::same_instant(e.t, 0.0))
         throw InputError(ErrorCode::invalid_argument,
@@ -51,6 +64,7 @@ class VehicleFormation final : public sim::HybridSystem {
     const auto m = std::size_t(vehicles()) + 1;
     poses_.resize(m);
     targets_.resize(m);
+    filtered_.resize(m);
     scratch_.resize(state_size());
     reference_columns_ = reference_.output_names().size();
     actuators_ = follower_->actuator_names().size();
@@ -88,7 +102,11 @@ class VehicleFormation final : public sim::HybridSystem {
       follower_->derivatives(target, xi, dx + follower_offset(i));
       poses_[std::size_t(i)] = follower_->pose(xi, dx + follower_offset(i));
     }
+    if (filter_) check_safe_start();
   }
+
+  /// The safety filter (none without one).
+  const SafetyFilter* safety_filter() const { return filter_ ? &*filter_ : nullptr; }
 
   void derivatives(double t, const double* x, double* dx) const override {
     reference_.derivatives(t, x, dx);
@@ -116,6 +134,10 @@ class VehicleFormation final : public sim::HybridSystem {
     }
     for (int j = 1; j < vehicles(); ++j)
       for (const char* s : {"_measured_m", "_bearing_error_deg"}) names.push_back("link" + std::to_string(j) + s);
+    if (filter_)  // the safety filter: clearances, and what it did
+      for (int i = 2; i <= vehicles(); ++i)
+        for (const char* s : {"_clearance_m", "_separation_m", "_filtered", "_barriers", "_slack_m_s2"})
+          names.push_back("uv" + std::to_string(i) + s);
     return names;
   }
   void outputs(double t, const double* x, double* out) const override {
@@ -140,7 +162,9 @@ class VehicleFormation final : public sim::HybridSystem {
       *out++ = active ? norm(target.position - pose.position) : 0.0;
       *out++ = active ? (follower_->saturated(target, xi) ? 1.0 : 0.0) : 0.0;
       if (reference_.spatial()) *out++ = target.position.z;
-      if (active)
+      if (active && filter_)
+        follower_->actuators_under(filtered_[std::size_t(i)].acceleration, xi, out);
+      else if (active)
         follower_->actuators(target, xi, out);
       else  // coasting
         std::fill(out, out + actuators_, 0.0);
@@ -154,6 +178,20 @@ class VehicleFormation final : public sim::HybridSystem {
       *out++ = d;
       *out++ = rad2deg(std::acos(std::clamp(along, -1.0, 1.0)));
     }
+    if (filter_)
+      for (int i = 2; i <= vehicles(); ++i) {
+        const Point3 p = poses_[std::size_t(i)].position;
+        double nearest = std::numeric_limits<double>::infinity();
+        for (int j = 2; j <= vehicles(); ++j)
+          if (j != i) nearest = std::min(nearest, norm(p - poses_[std::size_t(j)].position));
+        const auto& r = filtered_[std::size_t(i)];
+        const bool active = reference_.active(i);
+        *out++ = filter_->clearance(p, reference_.spatial());
+        *out++ = nearest;
+        *out++ = active && r.modified ? 1.0 : 0.0;
+        *out++ = active ? r.active : 0.0;
+        *out++ = active ? r.slack : 0.0;
+      }
   }
 
  private:
@@ -170,17 +208,58 @@ class VehicleFormation final : public sim::HybridSystem {
   /// from its parent's pose, its derivatives, its own pose.
   void track(double t, const double* x, double* dx) const {
     poses_[1] = reference_.leader_pose(x, dx);
+    if (filter_)  // where every vehicle is, for the others' barriers
+      for (int i = 2; i <= vehicles(); ++i) poses_[std::size_t(i)] = follower_->pose(x + follower_offset(i), zeros());
     for (int i : reference_.chain_order()) {
       auto& target = targets_[std::size_t(i)];
       const double* xi = x + follower_offset(i);
       double* dxi = dx + follower_offset(i);
       if (reference_.active(i)) {
         target = target_of(i, t, x);
-        follower_->derivatives(target, xi, dxi);
+        if (filter_) {
+          auto& r = filtered_[std::size_t(i)];
+          r = filter_->filter(poses_[std::size_t(i)].position, poses_[std::size_t(i)].velocity,
+                              follower_->tracking_acceleration(target, xi), follower_->acceleration_limit(),
+                              neighbours_of(i), reference_.spatial());
+          follower_->derivatives_under(r.acceleration, xi, dxi);
+        } else {
+          follower_->derivatives(target, xi, dxi);
+        }
       } else {  // failed: no commands
         follower_->coast(xi, dxi);
       }
       poses_[std::size_t(i)] = follower_->pose(xi, dxi);
+    }
+  }
+
+  /// Every other follower, as vehicle i's filter sees it (from poses_).
+  std::vector<Neighbour> neighbours_of(int vehicle) const {
+    std::vector<Neighbour> out;
+    for (int j = 2; j <= vehicles(); ++j)
+      if (j != vehicle) out.push_back({poses_[std::size_t(j)].position, poses_[std::size_t(j)].velocity, reference_.active(j)});
+    return out;
+  }
+  const double* zeros() const {
+    zeros_.assign(std::size_t(n_), 0.0);
+    return zeros_.data();
+  }
+  /// Every follower starts clear of every obstacle by the margin, and of every other by the
+  /// separation (the barriers hold at the start, so they hold for ever).
+  void check_safe_start() const {
+    const auto& c = filter_->config();
+    for (int i = 2; i <= vehicles(); ++i) {
+      const Point3 p = poses_[std::size_t(i)].position;
+      for (std::size_t k = 0; k < c.obstacles.size(); ++k)
+        if (const double clear = c.obstacles[k].clearance(p, reference_.spatial()); clear < c.margin)
+          throw InputError(ErrorCode::invalid_argument,
+                           detail::concat("vehicle formation: obstacle ", k + 1, " overlaps the start of vehicle ", i,
+                                          " (clearance ", clear, " m, margin ", c.margin, " m)"));
+      for (int j = i + 1; j <= vehicles(); ++j)
+        if (const double d = norm(p - poses_[std::size_t(j)].position); d < c.separation)
+          throw InputError(ErrorCode::invalid_argument,
+                           detail::concat("vehicle formation: vehicles ", i, " and ", j, " start ", d,
+                                          " m apart, within the separation ", c.separation,
+                                          " m (start the links apart: initial_distance_m)"));
     }
   }
 
@@ -193,6 +272,9 @@ class VehicleFormation final : public sim::HybridSystem {
   mutable std::vector<VehiclePose> poses_;
   mutable std::vector<TrackingTarget> targets_;
   mutable std::vector<double> scratch_;
+  std::optional<SafetyFilter> filter_;
+  mutable std::vector<FilterResult> filtered_;  ///< each follower's filter at the last evaluation
+  mutable std::vector<double> zeros_;
 };
 
 }  // namespace tfc

@@ -14,6 +14,7 @@
 #include "tfc/io/formation_metrics.hpp"
 #include "tfc/io/network_metrics.hpp"
 #include "tfc/io/safe_area_metrics.hpp"
+#include "tfc/io/safety_metrics.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"
 #include "tfc/io/scenario.hpp"
@@ -84,6 +85,16 @@ inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Sce
     outlines.push_back({"safe area", {}});
     for (const auto& v : area->vertices()) outlines.back().second.emplace_back(v.x, v.y);
   }
+  if (kind.safety)
+    for (const auto& o : kind.safety->obstacles) {  // as seen from above
+      outlines.push_back({outlines.empty() || outlines.back().first != "obstacles" ? "obstacles" : "", {}});
+      auto& line = outlines.back().second;
+      if (o.polygon)
+        for (const auto& v : o.vertices) line.emplace_back(v.x, v.y);
+      else
+        for (int k = 0; k <= 48; ++k)
+          line.emplace_back(o.center.x + o.radius * std::cos(2 * pi * k / 48), o.center.y + o.radius * std::sin(2 * pi * k / 48));
+    }
   plot_trajectories(table, xy, titles, marks, scenario.name + (spatial ? ", top view" : ""),
                     out.stage("trajectories.png"), "x [m]", "y [m]", true, outlines);
   if (spatial) {  // in space: also seen from the side, and in perspective
@@ -142,11 +153,14 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     const auto columns = columns_of(outputs);
     FormationMetrics links(formation.reference(), columns, t_end);
     FollowerMetrics followers(formation, columns, t_end);
+    std::optional<SafetyMetrics> safety;
+    if (formation.safety_filter()) safety.emplace(formation, columns);
     const auto metrics = [&](const sim::SimulationResult& r) {
       auto m = links.json(r.stats, t_end, scenario.output.link_metrics);
       m["followers"] = followers.json();
       if (kind.formation.network) m["network"] = network_json(formation.reference());
       if (kind.formation.safe_area) m["safe_area"] = safe_area_json(formation.reference());
+      if (safety) m["obstacles"] = safety->json();
       return m;
     };
     const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
@@ -163,6 +177,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       options.on_sample = [&, write = options.on_sample](const double* row, std::size_t size) {
         links.add(row);
         followers.add(row);
+        if (safety) safety->add(row);
         write(row, size);
       };
       return sim::simulate(formation, options);

@@ -21,7 +21,8 @@ struct FormationScenario {
   /// Followers with dynamics of their own (chapter 6); null: the kinematic chain of eq. 4.1.
   std::shared_ptr<const Follower> follower;
   VehicleFormationConfig::Frame frame = VehicleFormationConfig::Frame::leader;
-  VehicleFormationConfig vehicles() const { return {formation, follower, frame}; }
+  std::optional<SafetyFilterConfig> safety;  ///< obstacle avoidance (vehicle followers only)
+  VehicleFormationConfig vehicles() const { return {formation, follower, frame, safety}; }
 };
 
 /// Every default is the library's (VirtualVehicleConfig's, FixedWingKinematics's).
@@ -141,6 +142,37 @@ inline void read_gusts_and_visitors(TableReader& root, FormationConfig& f) {
     root.fail("visitors", nullptr, "visitors join on entering the safe area: give a [safe_area]");
 }
 
+/// [safety_filter] and [[obstacles]]: obstacle avoidance by a barrier filter on each
+/// follower's command (tfc/guidance/safety_filter.hpp); every default is the library's.
+inline SafetyFilterConfig read_safety_filter(TableReader& root) {
+  SafetyFilterConfig c;
+  {
+    TableReader t = root.table("safety_filter");
+    c.margin = t.number("margin_m", c.margin, 0.0, 1e6);
+    c.separation = t.number("separation_m", c.separation, 0.0, 1e6);
+    c.k1 = t.number("k1", c.k1, 1e-9, 1e6);
+    c.k0 = t.number("k0", c.k0, 1e-9, 1e6);
+    t.finish();
+  }
+  root.tables("obstacles", [&](TableReader& t) {
+    if (t.has("polygon_m")) {
+      std::vector<Point> vertices;
+      for (const auto& [x, y] : t.pairs("polygon_m")) vertices.push_back({x, y});
+      try {
+        c.obstacles.push_back(Obstacle::polygon_of(vertices));
+      } catch (const InputError& e) {
+        t.fail("polygon_m", nullptr, e.what());
+      }
+      return;
+    }
+    const auto centre = t.numbers("center_m", std::nullopt);
+    if (centre.size() != 2 && centre.size() != 3) t.fail("center_m", nullptr, "expected [x, y] or [x, y, z]");
+    const double r = t.number("radius_m", std::nullopt, 1e-9, 1e9);
+    c.obstacles.push_back(Obstacle::circle({centre[0], centre[1], centre.size() == 3 ? centre[2] : 0.0}, r));
+  });
+  return c;
+}
+
 /// [network]: how each link's law sees its link (tfc/formation/network.hpp); every
 /// default is the library's.
 inline NetworkConfig read_network(TableReader t) {
@@ -235,7 +267,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
 }
 
 /// [formation], [virtual_vehicle], [controller], [setpoints], [disturbance], [[events]],
-/// [network], [safe_area], [[gusts]], [[visitors]], [followers].
+/// [network], [safe_area], [[gusts]], [[visitors]], [followers], [safety_filter], [[obstacles]].
 inline FormationScenario read_formation_scenario(TableReader& root) {
   FormationScenario s;
   auto& f = s.formation;
@@ -275,6 +307,12 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   if (root.has("safe_area")) f.safe_area = read_safe_area(root.table("safe_area"));
   read_gusts_and_visitors(root, f);
   read_followers(root.table("followers"), s);
+  if (root.has("safety_filter") || root.has("obstacles")) {
+    if (!s.follower || !s.follower->commands_acceleration())
+      root.fail("safety_filter", nullptr,
+                "obstacle avoidance filters an acceleration command: it needs [followers] model = 'point_mass'");
+    s.safety = read_safety_filter(root);
+  }
   if (!s.follower)
     for (const auto& v : f.visitors)
       if (norm(v.velocity) > 0)

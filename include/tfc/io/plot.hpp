@@ -80,7 +80,8 @@ inline void plot_trajectories(const sim::Recorder& table,
        << "set xlabel " << quoted(xlabel) << "\nset ylabel " << quoted(ylabel) << "\nplot ";
     for (std::size_t k = 0; k < xy.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title " << quoted(titles[k]);
     if (!marks.empty()) gp << ", '-' with points pt 7 ps 1.5 title 'waypoints'";
-    for (const auto& outline : outlines) gp << ", '-' with lines lw 2 dt 2 lc rgb 'black' title " << quoted(outline.first);
+    for (const auto& outline : outlines)
+      gp << ", '-' with lines lw 2 dt 2 lc rgb 'black' " << (outline.first.empty() ? "notitle" : "title " + quoted(outline.first));
     gp << "\n";
     for (const auto& [xc, yc] : xy) {
       const auto x = table.column(xc), y = table.column(yc);
