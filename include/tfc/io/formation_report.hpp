@@ -80,23 +80,34 @@ inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Sce
   std::vector<std::pair<double, double>> marks;
   for (const auto& p : route.waypoints) marks.emplace_back(p.x, p.y);
   const bool spatial = table.has_column("uv1_z_m");
-  std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>> outlines;
+  std::vector<Outline> outlines;
   if (const auto& area = kind.formation.safe_area) {
-    outlines.push_back({"safe area", {}});
-    for (const auto& v : area->vertices()) outlines.back().second.emplace_back(v.x, v.y);
+    outlines.push_back({"safe area", {}, true});
+    for (const auto& v : area->vertices()) outlines.back().points.emplace_back(v.x, v.y);
   }
   if (kind.safety)
     for (const auto& o : kind.safety->obstacles) {  // as seen from above
-      outlines.push_back({outlines.empty() || outlines.back().first != "obstacles" ? "obstacles" : "", {}});
-      auto& line = outlines.back().second;
+      Outline line{&o == &kind.safety->obstacles.front() ? "obstacles" : "", {}, false};
       if (o.polygon)
-        for (const auto& v : o.vertices) line.emplace_back(v.x, v.y);
+        for (const auto& v : o.vertices) line.points.emplace_back(v.x, v.y);
       else
         for (int k = 0; k <= 48; ++k)
-          line.emplace_back(o.center.x + o.radius * std::cos(2 * pi * k / 48), o.center.y + o.radius * std::sin(2 * pi * k / 48));
+          line.points.emplace_back(o.center.x + o.radius * std::cos(2 * pi * k / 48),
+                                   o.center.y + o.radius * std::sin(2 * pi * k / 48));
+      outlines.push_back(std::move(line));
     }
   plot_trajectories(table, xy, titles, marks, scenario.name + (spatial ? ", top view" : ""),
                     out.stage("trajectories.png"), "x [m]", "y [m]", true, outlines);
+  if (kind.safety && !kind.safety->obstacles.empty()) {  // the obstacles' neighbourhood, from above
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const auto& o : outlines)
+      for (const auto& [x, y] : o.points) {
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      }
+    const double pad = 60;
+    plot_trajectories(table, xy, titles, marks, scenario.name + ": the obstacles, from above", out.stage("obstacles.png"),
+                      "x [m]", "y [m]", false, outlines, std::array<double, 4>{x0 - pad, x1 + pad, y0 - pad, y1 + pad});
+  }
   if (spatial) {  // in space: also seen from the side, and in perspective
     std::vector<std::array<std::string, 3>> xyz;
     std::vector<std::pair<std::string, std::string>> side;

@@ -8,6 +8,7 @@
 #include <array>
 #include <filesystem>
 #include <tuple>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -62,26 +63,40 @@ inline void plot_panels(const sim::Recorder& table, const std::vector<Panel>& pa
     throw Error(ErrorCode::invalid_argument, "gnuplot did not write " + png.string());
 }
 
+/// A titled polyline drawn over trajectories (a safe area, an obstacle); no title: none in
+/// the key.
+struct Outline {
+  std::string title;
+  std::vector<std::pair<double, double>> points;
+  bool dashed = false;
+};
+
 /// x-y trajectories (one per (x column, y column) pair) with optional marked points and
 /// outlines (titled polylines: a safe area, obstacles); equal axes by default (a map), or
-/// not (a side view).
+/// not (a side view); the whole of them, or a window [x0, x1, y0, y1].
 inline void plot_trajectories(const sim::Recorder& table,
                               const std::vector<std::pair<std::string, std::string>>& xy,
                               const std::vector<std::string>& titles,
                               const std::vector<std::pair<double, double>>& marks, const std::string& title,
                               const std::filesystem::path& png, const std::string& xlabel = "x [m]",
                               const std::string& ylabel = "y [m]", bool equal_axes = true,
-                              const std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>>& outlines = {}) {
+                              const std::vector<Outline>& outlines = {},
+                              const std::optional<std::array<double, 4>>& window = std::nullopt) {
   {
     Gnuplot gp("gnuplot");
     gp << "set terminal pngcairo noenhanced size 900," << (equal_axes ? 800 : 500) << " font 'Sans,10'\n"
        << "set output '" << png.string() << "'\n"
        << "set title " << quoted(title) << "\nset grid\n" << (equal_axes ? "set size ratio -1\n" : "")
-       << "set xlabel " << quoted(xlabel) << "\nset ylabel " << quoted(ylabel) << "\nplot ";
+       << "set xlabel " << quoted(xlabel) << "\nset ylabel " << quoted(ylabel) << "\n";
+    if (window)
+      gp << "set xrange [" << (*window)[0] << ":" << (*window)[1] << "]\nset yrange [" << (*window)[2] << ":"
+         << (*window)[3] << "]\n";
+    gp << "plot ";
     for (std::size_t k = 0; k < xy.size(); ++k) gp << (k ? ", " : "") << "'-' with lines lw 1.5 title " << quoted(titles[k]);
     if (!marks.empty()) gp << ", '-' with points pt 7 ps 1.5 title 'waypoints'";
-    for (const auto& outline : outlines)
-      gp << ", '-' with lines lw 2 dt 2 lc rgb 'black' " << (outline.first.empty() ? "notitle" : "title " + quoted(outline.first));
+    for (const auto& o : outlines)
+      gp << ", '-' with lines lw 2 " << (o.dashed ? "dt 2 " : "") << "lc rgb 'black' "
+         << (o.title.empty() ? "notitle" : "title " + quoted(o.title));
     gp << "\n";
     for (const auto& [xc, yc] : xy) {
       const auto x = table.column(xc), y = table.column(yc);
@@ -90,7 +105,7 @@ inline void plot_trajectories(const sim::Recorder& table,
       gp.send1d(points);
     }
     if (!marks.empty()) gp.send1d(marks);
-    for (const auto& outline : outlines) gp.send1d(outline.second);
+    for (const auto& o : outlines) gp.send1d(o.points);
     gp << "set output\n";
   }
   if (!std::filesystem::exists(png))
