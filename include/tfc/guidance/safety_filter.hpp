@@ -11,8 +11,8 @@
 /// s^2 + k1 s + k0 is Hurwitz with h'(0) + k1' h(0) >= 0, h stays >= 0. The filter changes
 /// the command as little as possible:
 ///   minimise |a - a_track|^2  subject to the barriers and |a| within the bound,
-/// a small QP (tfc/linalg/small_qp.hpp). The bound, a ball, enters as the polygon
-/// inscribed in it (16 sides; in space a 16-sided prism inscribed in the ball). Where the
+/// a small QP (tfc/linalg/small_qp.hpp). The bound, a ball, enters as a polytope inscribed
+/// in it (a 16-gon, within 2 % of the ball; in space 32 faces, within 10 %). Where the
 /// barriers and the bound cannot all hold, one slack variable relaxes the barriers under an
 /// exact penalty (zero wherever they can hold), and the result says it was infeasible, by
 /// how much: never silently.
@@ -177,11 +177,9 @@ class SafetyFilter {
       const double S = c_.separation;
       barrier(d, dot(d, d) - S * S, 2 * dot(d, dv), 2 * dot(dv, dv), other.filters ? 0.5 : 1.0);
     }
-    // The bound's polygon inscribed in the ball: 16 sides in the plane; in space a prism of
-    // half-height and radius a_max / sqrt 2.
-    const int sides = 16;
-    const double inscribed = std::cos(pi / sides), radial = (spatial ? a_max / std::sqrt(2.0) : a_max) * inscribed;
-    const int barriers = int(rows.size()), limits = sides + (spatial ? 2 : 0);
+    // The bound's polytope inscribed in the ball: its faces n . a <= c a_max.
+    const auto& bound = bound_polytope(spatial);
+    const int barriers = int(rows.size()), limits = int(bound.normals.size());
     // Variables [a; s], the slack s >= 0 on every barrier, at the exact penalty
     // |a - a_track|^2 + (s + rho)^2: its slope 2 rho at s = 0 passes any barrier's
     // multiplier, so s stays 0 wherever the barriers can hold.
@@ -193,17 +191,9 @@ class SafetyFilter {
       A(k, n) = 1;
       b(k) = rhs[std::size_t(k)];
     }
-    for (int k = 0; k < sides; ++k) {
-      const double angle = 2 * pi * k / sides;
-      A(barriers + k, 0) = -std::cos(angle);
-      A(barriers + k, 1) = -std::sin(angle);
-      b(barriers + k) = -radial;
-    }
-    if (spatial) {
-      A(barriers + sides, 2) = -1;
-      b(barriers + sides) = -a_max / std::sqrt(2.0);
-      A(barriers + sides + 1, 2) = 1;
-      b(barriers + sides + 1) = -a_max / std::sqrt(2.0);
+    for (int k = 0; k < limits; ++k) {
+      A.row(barriers + k).head(n) = -bound.normals[std::size_t(k)].head(n).transpose();
+      b(barriers + k) = -bound.inscribed * a_max;
     }
     A(barriers + limits, n) = 1;  // s >= 0
     b(barriers + limits) = 0;
@@ -220,11 +210,58 @@ class SafetyFilter {
     const double scale = barriers > 0 ? 1 + b.head(barriers).cwiseAbs().maxCoeff() : 1.0;
     r.slack = qp.x(n) > 1e-8 * scale ? qp.x(n) : 0.0;  // past the rounding of s + rho (1e-10)
     for (int k : qp.active) r.active += k < barriers ? 1 : 0;
-    r.modified = (qp.x.head(n) - x0.head(n)).norm() > 1e-9 * (1 + x0.head(n).norm());
+    r.modified = r.active > 0;  // a barrier binds (not the bound's own facets)
     return r;
   }
 
  private:
+  /// The bound's polytope: the unit normals of its faces, and the distance of the faces
+  /// that puts its vertices on the unit sphere (inscribed: every command within it is
+  /// within the bound). In the plane a regular 16-gon; in space the 32 directions of the
+  /// icosahedron's vertices and the dodecahedron's, the faces' distance found from the
+  /// polytope's vertices (every feasible intersection of three faces).
+  struct Polytope {
+    std::vector<Eigen::Vector3d> normals;
+    double inscribed = 1;
+  };
+  static const Polytope& bound_polytope(bool spatial) {
+    static const Polytope plane = [] {
+      Polytope p;
+      const int sides = 16;
+      for (int k = 0; k < sides; ++k) p.normals.emplace_back(std::cos(2 * pi * k / sides), std::sin(2 * pi * k / sides), 0);
+      p.inscribed = std::cos(pi / sides);
+      return p;
+    }();
+    static const Polytope space = [] {
+      Polytope p;
+      const double g = (1 + std::sqrt(5.0)) / 2;
+      for (double s1 : {1.0, -1.0})
+        for (double s2 : {1.0, -1.0}) {
+          for (const Eigen::Vector3d& v : {Eigen::Vector3d(0, s1, s2 * g), Eigen::Vector3d(s1, s2 * g, 0), Eigen::Vector3d(s2 * g, 0, s1),
+                                          Eigen::Vector3d(0, s1 / g, s2 * g), Eigen::Vector3d(s1 / g, s2 * g, 0),
+                                          Eigen::Vector3d(s2 * g, 0, s1 / g)})
+            p.normals.push_back(v.normalized());
+          for (double s3 : {1.0, -1.0}) p.normals.push_back(Eigen::Vector3d(s1, s2, s3).normalized());
+        }
+      double farthest = 1;  // of the faces at distance 1
+      const auto m = p.normals.size();
+      for (std::size_t i = 0; i < m; ++i)
+        for (std::size_t j = i + 1; j < m; ++j)
+          for (std::size_t k = j + 1; k < m; ++k) {
+            Eigen::Matrix3d M;
+            M << p.normals[i].transpose(), p.normals[j].transpose(), p.normals[k].transpose();
+            if (std::abs(M.determinant()) < 1e-9) continue;
+            const Eigen::Vector3d x = M.partialPivLu().solve(Eigen::Vector3d::Ones());
+            bool inside = true;
+            for (const auto& nrm : p.normals) inside = inside && nrm.dot(x) <= 1 + 1e-9;
+            if (inside) farthest = std::max(farthest, x.norm());
+          }
+      p.inscribed = 1 / farthest;
+      return p;
+    }();
+    return spatial ? space : plane;
+  }
+
   SafetyFilterConfig c_;
 };
 
