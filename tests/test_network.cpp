@@ -260,3 +260,26 @@ TEST_CASE("network: a sweep runs each value as a scenario of its own, into its o
   CHECK(std::filesystem::exists(dir / "run2" / "timeseries.csv"));
   CHECK(summary["solver"]["steps"].get<long>() > 0);
 }
+
+TEST_CASE("margins: a relay's limit cycle by the describing function, and the chapter 4 SMC's") {
+  // K / (s + 1)^3 reaches -180 degrees at sqrt 3 with |L| = K / 8: a = 4 U K / (8 pi).
+  const double K = 2, U = 5;
+  const auto cycle = tfc::relay_limit_cycle([&](double w) { return K / std::pow(cd(1, w), 3); }, U);
+  REQUIRE(cycle);
+  CHECK(cycle->frequency == Approx(std::sqrt(3.0)).epsilon(1e-9));
+  CHECK(cycle->amplitude == Approx(4 * U * K / (8 * 3.14159265358979323846)).epsilon(1e-9));
+  // The relay's surface on the bare link never reaches -180 degrees: no loop cycle.
+  const tfc::SpringMassDamper link{};
+  const Eigen::RowVector2d C(1, 0);
+  CHECK_FALSE(tfc::relay_limit_cycle(tfc::relay_linear_part(tfc::RelaySmc({1, 1}, 1e4, 0.01), link.A(), link.B(), C), 1e4));
+  // Through the chapter 4 filter (300 rad/s, 0.9) it does; a delay lowers the frequency.
+  const tfc::RelaySmc smc({1, 1}, 1e4, 0.01, tfc::SecondOrderFilter{300, 0.9});
+  const auto L = tfc::relay_linear_part(smc, link.A(), link.B(), C);
+  const auto bare = tfc::relay_limit_cycle(L, 1e4), delayed = tfc::relay_limit_cycle(L, 1e4, 0.005);
+  REQUIRE(bare);
+  REQUIRE(delayed);
+  INFO("limit cycle " << bare->frequency << " rad/s, " << bare->amplitude << "; with 5 ms " << delayed->frequency
+                      << " rad/s, " << delayed->amplitude);
+  CHECK(delayed->frequency < bare->frequency);
+  CHECK(delayed->amplitude > bare->amplitude);
+}

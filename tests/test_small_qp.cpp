@@ -74,7 +74,7 @@ TEST_CASE("small QP: the projection onto random polytopes is the brute force's, 
   CHECK(infeasible > 0);
 }
 
-TEST_CASE("small QP: feasible x0 is its own answer; contradictions and dependent sets are handled") {
+TEST_CASE("small QP: feasible x0 is its own answer, contradictions and dependent sets are handled") {
   const Eigen::Vector2d x0(0.5, 0.5);
   Eigen::MatrixXd A(2, 2);
   A << 1, 0, 0, 1;

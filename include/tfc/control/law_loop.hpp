@@ -9,6 +9,10 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
+#include <complex>
+#include <optional>
+
 #include "tfc/control/law.hpp"
 #include "tfc/control/margins.hpp"
 #include "tfc/sim/affine_map.hpp"
@@ -62,6 +66,36 @@ inline FrequencyResponse law_loop(const Law& law, const Eigen::MatrixXd& A, cons
   Eigen::VectorXd G = Eigen::VectorXd::Zero(N);
   G.head(n) = B;
   return loop_response(F, G, -K);
+}
+
+/// The limit cycle a relay of amplitude U sets up on the linear part L(s) of its loop, by
+/// the describing function of the ideal relay, N(a) = 4 U / (pi a): where L's phase reaches
+/// -180 deg (with a delay, L e^{-j w tau}), at the amplitude a = 4 U |L(j w)| / pi of the
+/// relay's input. None where the phase never reaches -180 deg (the chatter is then the
+/// hysteresis's and the integrator's, not the loop's).
+struct LimitCycle {
+  double frequency = 0;  ///< [rad/s]
+  double amplitude = 0;  ///< of the relay's input (the sliding variable)
+};
+inline std::optional<LimitCycle> relay_limit_cycle(const FrequencyResponse& L, double amplitude, double delay = 0,
+                                                   double w_min = 1e-3, double w_max = 1e6) {
+  const auto m = margins(L, delay, w_min, w_max);
+  if (!std::isfinite(m.gain_margin)) return std::nullopt;
+  return LimitCycle{m.phase_crossover, 4 * amplitude / (pi * m.gain_margin)};
+}
+
+/// The linear part a sliding-mode relay sees on the plant (A, B, C): its surface
+/// lambda e + beta e' through the relay's filter, if it has one, on the plant (C B = 0).
+inline FrequencyResponse relay_linear_part(const RelaySmc& smc, const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
+                                           const Eigen::RowVectorXd& C) {
+  const auto G = loop_response(A, B, C);
+  return [G, smc](double w) {
+    const std::complex<double> s(0, w);
+    std::complex<double> L = (smc.surface.lambda + smc.surface.beta * s) * G(w);
+    if (smc.filter) L *= smc.filter->wn * smc.filter->wn / (s * s + 2 * smc.filter->zeta * smc.filter->wn * s +
+                                                            smc.filter->wn * smc.filter->wn);
+    return L;
+  };
 }
 
 }  // namespace tfc

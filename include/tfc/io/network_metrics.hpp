@@ -18,13 +18,28 @@ namespace tfc::io {
 /// for a relay, whose loop is not linear.
 inline nlohmann::json link_margins_json(const Formation& formation) {
   const auto& smd = formation.config().link_dynamics;
-  if (formation.link_law().switching()) return nullptr;
+  if (formation.link_law().switching()) return nullptr;  // a relay: relay_cycle_json
   const auto m = margins(law_loop(formation.link_law(), smd.A(), smd.B(), Eigen::RowVector2d(1, 0)), 0, 1e-4, 1e5);
   return {{"phase_margin_deg", finite_or_null(rad2deg(m.phase_margin))},
           {"gain_crossover_rad_s", finite_or_null(m.gain_crossover)},
           {"gain_margin", finite_or_null(m.gain_margin)},
           {"phase_crossover_rad_s", finite_or_null(m.phase_crossover)},
           {"delay_margin_s", finite_or_null(m.delay_margin)}};
+}
+
+/// A relay SMC's limit cycle on the link by the describing function, without a delay and
+/// with `delay`; null for any other law.
+inline nlohmann::json relay_cycle_json(const Formation& formation, double delay) {
+  const auto* smc = formation.link_law().get<RelaySmc>();
+  if (!smc) return nullptr;
+  const auto& smd = formation.config().link_dynamics;
+  const auto L = relay_linear_part(*smc, smd.A(), smd.B(), Eigen::RowVector2d(1, 0));
+  const auto json_of = [&](double tau) -> nlohmann::json {
+    const auto c = relay_limit_cycle(L, smc->relay.amplitude, tau);
+    if (!c) return nullptr;
+    return {{"delay_s", tau}, {"frequency_rad_s", c->frequency}, {"amplitude_on_s", c->amplitude}};
+  };
+  return {{"without_delay", json_of(0)}, {"with_nominal_delay", json_of(delay)}};
 }
 
 /// Null without a network.
@@ -66,6 +81,7 @@ inline nlohmann::json network_json(const Formation& formation) {
           {"ticks", s.ticks},
           {"max_sample_age_s", s.max_age},
           {"link_margins", margins},
+          {"relay_limit_cycle", relay_cycle_json(formation, latency + T)},
           {"links", links},
           {"diverged_links", diverged},
           {"peak_link_error_m", peak},
