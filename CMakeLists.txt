@@ -73,9 +73,10 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
   if(TFC_SANITIZE)
     target_compile_options(tfc_riccati PRIVATE -O0)
   endif()
-  # The safe area's Boost.Geometry compiled once (TFC_PRECOMPILED_GEOMETRY,
+  # Chapter 6's geometry compiled once: the safe area (Boost.Geometry), the safety filter and
+  # its QP (TFC_PRECOMPILED_GEOMETRY,
   # include/tfc/formation/safe_area.hpp); a consumer of the headers is not affected.
-  add_library(tfc_geometry STATIC src/safe_area.cpp)
+  add_library(tfc_geometry STATIC src/geometry.cpp)
   target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_geometry PUBLIC TFC_PRECOMPILED_GEOMETRY)
   # The scenario layer compiled once for tfc's own programs (TFC_PRECOMPILED_SCENARIOS,

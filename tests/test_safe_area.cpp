@@ -119,3 +119,19 @@ TEST_CASE("safe area: bad input is named", "[errors]") {
                     tfc::ErrorCode::invalid_argument, "vehicle 2 starts 14.1421");
   CHECK_THROWS_WITH(run({"simulation.engine=\"exact\""}), Catch::Matchers::Contains("on the engine 'monolithic' only"));
 }
+
+TEST_CASE("safe area in space: aircraft that climb out of the altitude band are rejected at its ceiling") {
+  const auto dir = tfc_test::scratch_dir("safe_area_3d");
+  const auto summary = tfc::io::run_scenario(
+      tfc::io::read_scenario(tfc::paths::scenario("ch6_3d_formation_lqr"),
+                             {"formation.initial_distance_m=26",
+                              "safe_area={polygon_m = [[-1000, -1000], [20000, -1000], [20000, 20000], [-1000, 20000]], "
+                              "altitude_m = [0, 260]}"}),
+      dir, false);
+  const auto& area = summary["metrics"]["safe_area"];
+  REQUIRE(area["rejected"].get<int>() >= 1);
+  for (const auto& e : area["events"]) {
+    CHECK(e["action"] == "rejected");
+    CHECK(e["t_s"].get<double>() > 150);  // in the climb from 200 m to 300 m, after the first turn
+  }
+}

@@ -555,17 +555,14 @@ class Formation final : public sim::HybridSystem {
   }
   /// Every follower after its parent: the active chain from the virtual vehicle, then the
   /// vehicles out of it (placed where they are, not by their links).
-  void reorder() {
+  void reorder() {  // breadth first from the virtual vehicle: O(m)
+    std::vector<std::vector<int>> followers(std::size_t(c_.vehicles) + 1);
+    for (int i = 2; i <= c_.vehicles; ++i)
+      if (active_[std::size_t(i)]) followers[std::size_t(parent_[std::size_t(i)])].push_back(i);
     order_.clear();
-    std::vector<int> next{1};
-    while (!next.empty()) {
-      std::vector<int> children;
-      for (int p : next)
-        for (int i = 2; i <= c_.vehicles; ++i)
-          if (active_[std::size_t(i)] && parent_[std::size_t(i)] == p) children.push_back(i);
-      order_.insert(order_.end(), children.begin(), children.end());
-      next = std::move(children);
-    }
+    for (int i : followers[1]) order_.push_back(i);
+    for (std::size_t k = 0; k < order_.size(); ++k)
+      for (int i : followers[std::size_t(order_[k])]) order_.push_back(i);
     for (int i = 2; i <= c_.vehicles; ++i)
       if (!active_[std::size_t(i)]) order_.push_back(i);
   }

@@ -7,7 +7,7 @@
 /// area) and its orientation corrected.
 ///
 /// Header-only by default. tfc's own programs compile the geometry once (CMake target
-/// tfc_geometry, src/safe_area.cpp, which defines TFC_PRECOMPILED_GEOMETRY for its users):
+/// tfc_geometry, src/geometry.cpp, which defines TFC_PRECOMPILED_GEOMETRY for its users):
 /// Boost.Geometry's instantiations cost seconds in every unit that sees them.
 
 #include <algorithm>

@@ -31,8 +31,22 @@ struct SmallQpResult {
 };
 
 /// `tolerance`: a constraint counts as violated below -tolerance (1 + |b|).
-inline SmallQpResult solve_small_qp(const Eigen::VectorXd& x0, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                                    double tolerance = 1e-10) {
+SmallQpResult solve_small_qp(const Eigen::VectorXd& x0, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                             double tolerance = 1e-10);
+
+}  // namespace tfc
+
+// Compiled once with the safe area's geometry (TFC_PRECOMPILED_GEOMETRY, src/geometry.cpp).
+#if !defined(TFC_PRECOMPILED_GEOMETRY) || defined(TFC_INSTANTIATE_GEOMETRY)
+#ifdef TFC_INSTANTIATE_GEOMETRY
+#define TFC_QP_INLINE
+#else
+#define TFC_QP_INLINE inline
+#endif
+namespace tfc {
+
+TFC_QP_INLINE SmallQpResult solve_small_qp(const Eigen::VectorXd& x0, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                           double tolerance) {
   const Eigen::Index n = x0.size(), m = A.rows();
   if (A.cols() != n || b.size() != m)
     throw InputError(ErrorCode::dimension_mismatch,
@@ -102,3 +116,5 @@ inline SmallQpResult solve_small_qp(const Eigen::VectorXd& x0, const Eigen::Matr
 }
 
 }  // namespace tfc
+#undef TFC_QP_INLINE
+#endif
