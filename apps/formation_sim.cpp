@@ -1,8 +1,9 @@
 // formation_sim: runs a scenario file and writes timeseries.csv, summary.json and,
 // with --plot, PNG figures. All logic lives in the library (tfc/io).
-// Exit status: 0 success, 1 usage, 2 invalid scenario (also found while the system is built:
-// a law without hysteresis, an impossible LQR design), 3 simulation failed, 4 output failed,
-// 5 the run differs from its answer file (--answer).
+// Exit status: 0 success, 1 usage, 2 invalid scenario (also found while the system is built
+// or run: a law without hysteresis, an impossible LQR design, an engine that cannot run the
+// system), 3 simulation failed, 4 output failed (the file named), 5 the run differs from its
+// answer file (--answer).
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -35,8 +36,13 @@ int main(int argc, char** argv) {
   }
 
   if (list) {
-    for (const auto& entry : tfc::io::list_scenarios(scenario_dir))
-      std::cout << entry.file << "  " << entry.description << "\n";
+    try {
+      for (const auto& entry : tfc::io::list_scenarios(scenario_dir))
+        std::cout << entry.file << "  " << entry.description << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "formation_sim: --scenario-dir: " << e.what() << "\n";
+      return 1;
+    }
     return 0;
   }
   if (scenario_file.empty()) {
@@ -55,6 +61,8 @@ int main(int argc, char** argv) {
     tfc::io::TerminalProgress progress(scenario.name);
     scenario.simulation.progress = progress.callback();
     const auto summary = tfc::io::run_scenario(scenario, out_dir, plot);
+    for (const auto& warning : summary.value("warnings", nlohmann::json::array()))
+      std::cerr << "formation_sim: warning: " << warning.get<std::string>() << "\n";
     std::cout << scenario.name << ": wrote " << out_dir << " (" << summary["solver"]["steps"] << " steps, "
               << summary["solver"]["switches"] << " switches, " << summary["solver"]["wall_time_s"] << " s)\n";
     if (!write_answer.empty()) tfc::io::write_answer_file(summary, write_answer);
@@ -71,14 +79,17 @@ int main(int argc, char** argv) {
   } catch (const tfc::InputError& e) {  // raised while the system is built from the scenario
     std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
     return 2;
+  } catch (const tfc::ScenarioError& e) {  // a key the run refuses (an engine that cannot run the system)
+    std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
+    return 2;
   } catch (const tfc::RiccatiError& e) {  // a design the scenario's weights make impossible
     std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
     return 2;
   } catch (const tfc::SolverError& e) {
     std::cerr << "formation_sim: simulation failed: " << e.what() << "\n";
     return 3;
-  } catch (const std::exception& e) {
-    std::cerr << "formation_sim: " << e.what() << "\n";
+  } catch (const std::exception& e) {  // tfc::OutputError, or a failure of the file system
+    std::cerr << "formation_sim: output failed: " << e.what() << "\n";
     return 4;
   }
   return 0;

@@ -121,6 +121,15 @@ tfc_add_refusal(formation_sim_requires_scenario 1 "--scenario FILE is required")
 tfc_add_refusal(formation_sim_refuses_unknown_option 1 "The following argument was not expected: --bogus|--bogus"
   --bogus)
 
+# formation_sim as a user can break it (tests/cli_faults.sh): scenario text that tries to run
+# commands, folders that are not tfc's, interrupted and concurrent runs, a full disk, a
+# missing gnuplot, oversized input. One test per case, so that they run in parallel.
+foreach(case injection user_folders failed_run_keeps_result interrupt concurrent no_gnuplot full_disk listing bounds)
+  add_test(NAME formation_sim_faults_${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faults.sh
+    $<TARGET_FILE:formation_sim> ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli_faults/${case} ${case})
+  set_tests_properties(formation_sim_faults_${case} PROPERTIES TIMEOUT 120 LABELS faults)
+endforeach()
+
 # Installs tfc into a temporary prefix and builds and runs an outside consumer against it.
 add_test(NAME install_and_consume
   COMMAND ${CMAKE_COMMAND}

@@ -290,3 +290,20 @@ TEST_CASE("NXT follower: the law is the one configured, a PID starts bumpless wi
   const auto second = program.step(in);
   CHECK(second.force < 0);  // the integral pulls towards the setpoint: e < 0
 }
+
+TEST_CASE("NXT follower: a sampled relay law switches at the ticks, as its switching function asks") {
+  tfc::nxt::FollowerProgramConfig c;
+  c.law = tfc::RelaySmc({1, 0}, 5, 0.01);  // S = e: the relay takes sign(e) beyond the band
+  tfc::nxt::FollowerProgram program(c);
+  tfc::nxt::FollowerInputs in;
+  in.setpoint = 0.5;
+  in.distance_cm = 30;  // e = r - d = +0.2 m
+  program.step(in);
+  CHECK(program.step(in).force == Approx(5));
+  in.distance_cm = 70;  // e = -0.2 m: the relay must switch (a frozen relay stays at +5)
+  program.step(in);
+  CHECK(program.step(in).force == Approx(-5));
+  in.distance_cm = 30;
+  program.step(in);
+  CHECK(program.step(in).force == Approx(5));
+}

@@ -158,8 +158,10 @@ TEST_CASE("obstacles: bad input is named", "[errors]") {
     const auto dir = tfc_test::scratch_dir("obstacles_refused");
     return tfc::io::run_scenario(tfc::io::read_scenario(tfc::paths::scenario("ch6_obstacles"), overrides), dir, false);
   };
-  REQUIRE_TFC_ERROR(run({"obstacles=[{center_m = [-20, 20], radius_m = 3}]"}), tfc::ErrorCode::invalid_argument,
-                    "obstacle 1 overlaps the start of vehicle 2");
-  REQUIRE_TFC_ERROR(run({"formation.initial_distance_m=0"}), tfc::ErrorCode::invalid_argument,
-                    "vehicles 2 and 3 start 0 m apart, within the separation 5 m");
+  REQUIRE_TFC_ERROR(run({"obstacles=[{center_m = [-20, 20], radius_m = 3}]"}), tfc::ErrorCode::scenario,
+                    "key 'obstacles': vehicle formation: obstacle 1 overlaps the start of vehicle 2");
+  REQUIRE_TFC_ERROR(run({"formation.initial_distance_m=0"}), tfc::ErrorCode::scenario,
+                    "key 'safety_filter.separation_m': vehicle formation: vehicles 2 and 3 start 0 m apart, within the "
+                    "separation 5 m");
+  refused({"obstacles=[{center_m = [80, 12, 5], radius_m = 3}]"}, "key 'obstacles[0].center_m': a third coordinate");
 }

@@ -113,10 +113,11 @@ TEST_CASE("safe area: bad input is named", "[errors]") {
     const auto dir = tfc_test::scratch_dir("safe_area_refused");
     return tfc::io::run_scenario(tfc::io::read_scenario(tfc::paths::scenario("ch6_safe_area"), overrides), dir, false);
   };
-  REQUIRE_TFC_ERROR(run({"visitors=[{vehicle = 5, start_m = [100, 0]}]"}), tfc::ErrorCode::invalid_argument,
-                    "visitor 5 starts 30 m inside the safe area");
+  REQUIRE_TFC_ERROR(run({"visitors=[{vehicle = 5, start_m = [100, 0]}]"}), tfc::ErrorCode::scenario,
+                    "key 'visitors': formation: visitor 5 starts 30 m inside the safe area");
   REQUIRE_TFC_ERROR(run({"safe_area.polygon_m=[[10, 10], [100, 10], [100, 100], [10, 100]]"}),
-                    tfc::ErrorCode::invalid_argument, "vehicle 2 starts 14.1421");
+                    tfc::ErrorCode::scenario, "key 'safe_area': formation: vehicle 2 starts 14.1421");
+  refused({"visitors=[{vehicle = 5, start_m = [150, -120, 3]}]"}, "key 'visitors[0].start_m': a third coordinate");
   CHECK_THROWS_WITH(run({"simulation.engine=\"exact\""}), Catch::Matchers::Contains("on the engine 'monolithic' only"));
 }
 
@@ -133,5 +134,34 @@ TEST_CASE("safe area in space: aircraft that climb out of the altitude band are 
   for (const auto& e : area["events"]) {
     CHECK(e["action"] == "rejected");
     CHECK(e["t_s"].get<double>() > 150);  // in the climb from 200 m to 300 m, after the first turn
+  }
+}
+
+TEST_CASE("safe area: a vehicle re-joining behind one that joined at the chain's end keeps the chain a chain") {
+  // m = 4, visitor UV2: UV4 fails, UV2 joins at the end (on UV3), UV4 re-joins on UV3 and
+  // takes UV2 on; when UV3 fails, UV4 is re-hung on UV1 and UV2 stays on UV4. A chain that
+  // became a tree would leave UV3 two followers, and one of them hanging on a lost vehicle.
+  auto scenario = tfc::io::read_scenario(
+      tfc::paths::scenario("ch6_safe_area"),
+      {"formation.vehicles=4", "formation.theta_deg=[135, 135, 135]", "gusts=[]",
+       "visitors=[{vehicle = 2, start_m = [150, -120], velocity_m_s = [0.8, 0.6]}]",
+       "events=[{vehicle = 4, t_s = 50, action = \"fail\"}, {vehicle = 4, t_s = 200, action = \"rejoin\"}, "
+       "{vehicle = 3, t_s = 250, action = \"fail\"}]",
+       "simulation.t_end_s=260"});
+  auto& kind = scenario.as<tfc::io::FormationScenario>();
+  tfc::VehicleFormation formation(kind.vehicles());
+  tfc::sim::simulate(formation, scenario.simulation);
+  const auto& f = formation.reference();
+  for (const auto& e : f.area_events()) UNSCOPED_INFO("area event: UV" << e.vehicle << " at " << e.t << (e.entered ? " in on " : " out ") << e.parent);
+  REQUIRE(f.area_events().size() == 1);
+  CHECK(f.area_events()[0].vehicle == 2);
+  CHECK(f.area_events()[0].parent == 3);  // joined at the end, before UV4 came back
+  CHECK_FALSE(f.active(3));
+  CHECK(f.parent(4) == 1);
+  CHECK(f.parent(2) == 4);
+  for (int i = 2; i <= 4; ++i) {
+    if (!f.active(i)) continue;
+    INFO("UV" << i);
+    CHECK((f.parent(i) == 1 || f.active(f.parent(i))));
   }
 }

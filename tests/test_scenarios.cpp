@@ -1,4 +1,7 @@
 // Chapter 3 scenarios end to end (SPEC section 3 table) and scenario-file validation.
+#include <atomic>
+#include <thread>
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <tfc/io/answer_file.hpp>
@@ -143,14 +146,21 @@ TEST_CASE("bad scenario files are refused with file, key and line") {
                     tfc::ErrorCode::scenario, "expected key=value");
 }
 
-TEST_CASE("outputs are all or nothing: a failed run leaves no output that looks finished") {
-  const fs::path dir = tfc_test::scratch_dir("partial") / "out";
+TEST_CASE("outputs are all or nothing, and tfc replaces only what it wrote") {
+  const fs::path root = tfc_test::scratch_dir("partial");
+  const fs::path dir = root / "out";
+  const auto staged = [&] {  // what is left beside the target but the target
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(root)) n += e.path() != dir;
+    return n;
+  };
   {
     tfc::io::OutputSet out(dir);
     std::ofstream(out.stage("timeseries.csv")) << "t\n0\n";
     // destroyed without commit(): a failed run
   }
   CHECK_FALSE(fs::exists(dir));
+  CHECK(staged() == 0);
   {
     tfc::io::OutputSet out(dir);
     std::ofstream(out.stage("timeseries.csv")) << "t\n0\n";
@@ -158,6 +168,7 @@ TEST_CASE("outputs are all or nothing: a failed run leaves no output that looks 
     out.commit();
   }
   CHECK(fs::exists(dir / "timeseries.csv"));
+  CHECK(fs::exists(dir / ".tfc-output"));
   {  // a second run replaces the folder as a whole: no file of the first survives
     tfc::io::OutputSet out(dir);
     std::ofstream(out.stage("summary.json")) << "{}\n";
@@ -166,12 +177,61 @@ TEST_CASE("outputs are all or nothing: a failed run leaves no output that looks 
   }
   CHECK(fs::exists(dir / "summary.json"));
   CHECK_FALSE(fs::exists(dir / "timeseries.csv"));
-  {  // a failed run removes the earlier run's output
+  {  // a failed run leaves the earlier result as it was
     tfc::io::OutputSet out(dir);
-    std::ofstream(out.stage("summary.json")) << "{}\n";
+    std::ofstream(out.stage("timeseries.csv")) << "t\n1\n";
   }
-  CHECK_FALSE(fs::exists(dir));
-  CHECK(fs::is_empty(dir.parent_path()));  // no staging folder left behind
+  CHECK(fs::exists(dir / "summary.json"));
+  CHECK(staged() == 0);  // no staging folder left behind
+
+  // A folder of the user's, even one holding a summary.json, is refused and kept.
+  const fs::path mine = root / "mine";
+  fs::create_directories(mine);
+  std::ofstream(mine / "precious.txt") << "keep\n";
+  std::ofstream(mine / "summary.json") << "{}\n";
+  REQUIRE_TFC_ERROR(tfc::io::OutputSet{mine}, tfc::ErrorCode::invalid_argument, "is not empty and not a tfc result");
+  CHECK(fs::exists(mine / "precious.txt"));
+  std::ofstream(root / "file") << "a file\n";
+  REQUIRE_TFC_ERROR(tfc::io::OutputSet{root / "file"}, tfc::ErrorCode::invalid_argument, "exists and is not a folder");
+  fs::remove(root / "file");
+  REQUIRE_TFC_ERROR(tfc::io::OutputSet{"."}, tfc::ErrorCode::invalid_argument, "is the working folder or holds it");
+  REQUIRE_TFC_ERROR(tfc::io::OutputSet{fs::current_path().parent_path()}, tfc::ErrorCode::invalid_argument,
+                    "is the working folder or holds it");
+  fs::remove_all(mine);
+
+  // A staging folder whose process is gone (a run killed) is removed by the next run; one of
+  // a process still running, or without tfc's mark, is not.
+  const fs::path dead = root / ".out.partial-999999999-0", alive = root / (".out.partial-" + std::to_string(::getppid()) + "-0"),
+                 foreign = root / ".out.partial-999999998-0";
+  for (const auto& d : {dead, alive, foreign}) fs::create_directories(d);
+  std::ofstream(dead / ".tfc-output") << "";
+  std::ofstream(alive / ".tfc-output") << "";
+  { tfc::io::OutputSet out(dir); }
+  CHECK_FALSE(fs::exists(dead));
+  CHECK(fs::exists(alive));
+  CHECK(fs::exists(foreign));
+}
+
+TEST_CASE("outputs: concurrent runs into one folder never lose a finished result") {
+  const fs::path dir = tfc_test::scratch_dir("concurrent") / "out";
+  std::vector<std::thread> runs;
+  std::atomic<int> missing{0};
+  for (int r = 0; r < 4; ++r)
+    runs.emplace_back([&, r] {
+      for (int k = 0; k < 40; ++k) {
+        {
+          tfc::io::OutputSet out(dir);
+          std::ofstream(out.stage("summary.json")) << "{\"run\": " << r << "}\n";
+          out.commit();
+        }
+        if (!fs::exists(dir / "summary.json")) ++missing;
+      }
+    });
+  for (auto& t : runs) t.join();
+  CHECK(missing == 0);
+  int left = 0;
+  for (const auto& e : fs::directory_iterator(dir.parent_path())) left += e.path() != dir;
+  CHECK(left == 0);
 }
 
 TEST_CASE("answer files: numbers within tolerance agree, every other difference is named by its pointer") {

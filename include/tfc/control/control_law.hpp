@@ -22,6 +22,8 @@
 ///   int    on_switch();                             at a located root; returns the switches
 ///   int    settle(const LoopSignals& s);            after a jump: the relay state s asks for
 
+#include "tfc/core/error.hpp"
+
 namespace tfc {
 
 /// What a law sees of its loop at one instant.
@@ -41,9 +43,13 @@ struct ContinuousLaw {
 
 namespace detail {
 /// Forward Euler on a law's own derivative: the default sampled-data update.
+inline constexpr int max_euler_states = 8;
 template <typename Law>
 void euler_sample(const Law& law, const LoopSignals& s, double* x, double dt) {
-  double dx[8];
+  if (law.states() > max_euler_states)
+    throw InputError(ErrorCode::dimension_mismatch,
+                     concat("euler_sample: a law of ", law.states(), " states, at most ", max_euler_states));
+  double dx[max_euler_states];
   law.derivatives(s, x, dx);
   for (int i = 0; i < law.states(); ++i) x[i] += dt * dx[i];
 }

@@ -27,6 +27,10 @@ inline FrequencyResponse law_loop(const Law& law, const Eigen::MatrixXd& A, cons
     throw InputError(ErrorCode::dimension_mismatch,
                      detail::concat("law_loop: A is ", A.rows(), " x ", A.cols(), ", B has ", B.size(), " rows, C ",
                                     C.size(), " columns"));
+  if (N > sim::max_difference_states)
+    throw InputError(ErrorCode::dimension_mismatch,
+                     detail::concat("law_loop: the plant's ", n, " states and the law's ", q, " make ", N,
+                                    ", more than the ", sim::max_difference_states, " it linearises"));
   if ((C * B)(0) != 0)
     throw InputError(ErrorCode::invalid_argument, "law_loop: needs C B = 0 (the law's e' reads the plant's states alone)");
   if (law.switching())

@@ -63,6 +63,12 @@ struct RiccatiError : Error {
 struct SolverError : Error {
   using Error::Error;
 };
+/// An output file could not be written whole (a full disk, a missing gnuplot, a folder
+/// that is not tfc's to replace).
+struct OutputError : Error {
+  using Error::Error;
+};
+
 /// A scenario file or command-line setting is invalid.
 struct ScenarioError : Error {
   explicit ScenarioError(const std::string& message) : Error(ErrorCode::scenario, message) {}

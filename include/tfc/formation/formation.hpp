@@ -685,10 +685,9 @@ class Formation final : public sim::HybridSystem {
     const auto q = event_positions(t, x);
     int p = k - 1;
     while (p > 1 && !active_[std::size_t(p)]) --p;
-    // k's old follower (now hanging on p) goes back onto k.
-    int f = 0;
-    for (int i = k + 1; i <= c_.vehicles && !f; ++i)
-      if (active_[std::size_t(i)] && parent_[std::size_t(i)] == p) f = i;
+    // Whoever hangs on p now (k's old follower, or a vehicle that joined at the chain's end)
+    // goes onto k: the chain stays a chain, every vehicle with one follower at most.
+    const int f = follower_of(p);
     active_[std::size_t(k)] = true;
     if (network_) network_->set_active(k, true);
     attach(k, p, t, x, q, setpoint, 0.0, true);  // a vehicle re-joins at rest, not with the force it failed with

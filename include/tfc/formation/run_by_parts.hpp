@@ -266,6 +266,21 @@ class IntegratedLinks {
 /// The formation by its parts: the virtual vehicle on an integrator of its own, the links
 /// by `Links` (ExactLinks, IntegratedLinks), each on its own between the synchronisations:
 /// the samples, where the geometry is assembled, and the scheduled events.
+/// The parts of a formation the engines by parts do not model: they run the links apart
+/// from the chain's located events and the network's ticks. Refused by name rather than
+/// dropped in silence.
+inline void require_by_parts(const Formation& formation, const char* engine) {
+  const auto& c = formation.config();
+  const char* part = !c.gusts.empty() ? "gusts ([[gusts]])"
+                     : c.safe_area    ? "a safe area ([safe_area])"
+                     : c.network      ? "a network ([network])"
+                                      : nullptr;
+  if (part)
+    throw InputError(ErrorCode::invalid_argument,
+                     concat("simulate: the engine '", engine, "' does not model ", part,
+                            " of this formation: run it on the engine 'monolithic' (sim::simulate)"));
+}
+
 template <typename Links>
 sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOptions& options) {
   sim::detail::require_span(options);
@@ -345,6 +360,7 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
 /// between events (Law::affine: an LQR servo or PID without a limit, the relay SMC with or
 /// without its filter); throws InputError otherwise, naming the engines to use instead.
 inline sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
+  detail::require_by_parts(formation, "exact");
   return detail::run_by_parts<detail::ExactLinks>(formation, options);
 }
 
@@ -352,6 +368,7 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
 /// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
 /// A switch or a step of one link's integrator is that link's alone.
 inline sim::SimulationResult simulate_partitioned(Formation& formation, const sim::SimulationOptions& options) {
+  detail::require_by_parts(formation, "partitioned");
   return detail::run_by_parts<detail::IntegratedLinks>(formation, options);
 }
 

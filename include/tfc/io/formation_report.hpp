@@ -148,6 +148,24 @@ inline void draw_formation(const sim::Recorder& table, OutputSet& out, const Sce
   plot_panels(table, actuator_panels, scenario.name, out.stage("actuators.png"));
 }
 
+/// Runs `run()`; a start the model refuses (a vehicle outside the safe area, an obstacle
+/// on a start position) is a ScenarioError naming the scenario's key.
+template <typename Run>
+sim::SimulationResult with_start_keys(const Scenario& scenario, Run run) {
+  try {
+    return run();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    static const std::pair<const char*, const char*> keys[] = {{"visitor", "visitors"},
+                                                               {"safe area", "safe_area"},
+                                                               {"obstacle", "obstacles"},
+                                                               {"within the separation", "safety_filter.separation_m"}};
+    for (const auto& [phrase, key] : keys)
+      if (what.find(phrase) != std::string::npos) throw ScenarioError(scenario.file + ": key '" + key + "': " + what);
+    throw;
+  }
+}
+
 /// Runs a scenario of this kind into `dir` (run_scenario dispatches here).
 inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario& kind, const std::filesystem::path& dir, bool plot) {
   const double t_end = scenario.simulation.t_end;
@@ -191,7 +209,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
         if (safety) safety->add(row);
         write(row, size);
       };
-      return sim::simulate(formation, options);
+      return with_start_keys(scenario, [&] { return sim::simulate(formation, options); });
     };
     return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot,
                          metrics, draw, extra);
@@ -218,11 +236,13 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       throw ScenarioError(scenario.file + ": key 'simulation.engine': a formation with a [network], a [safe_area] or "
                           "[[gusts]] runs on the engine 'monolithic' only (the other engines take the links apart "
                           "from the chain's events)");
-    switch (options.engine) {
-      case sim::Engine::exact: return simulate_exact(formation, options);
-      case sim::Engine::partitioned: return simulate_partitioned(formation, options);
-      default: return sim::simulate(formation, options);
-    }
+    return with_start_keys(scenario, [&] {
+      switch (options.engine) {
+        case sim::Engine::exact: return simulate_exact(formation, options);
+        case sim::Engine::partitioned: return simulate_partitioned(formation, options);
+        default: return sim::simulate(formation, options);
+      }
+    });
   };
   return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot, metrics,
                        draw, extra);

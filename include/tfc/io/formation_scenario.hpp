@@ -4,6 +4,7 @@
 /// setpoints, the disturbance and the vehicle events; and, for chapter 6, [followers]:
 /// followers that are vehicles tracking their tensegrity points (kinematic by default).
 
+#include <algorithm>
 #include <string>
 
 #include "tfc/formation/formation.hpp"
@@ -115,6 +116,11 @@ inline SafeArea read_safe_area(TableReader t) {
 
 /// [[gusts]] (a force on one vehicle's link for a while) and [[visitors]] (vehicles that
 /// start outside the chain and join on entering the safe area).
+/// A formation in space: an aircraft leads it, or a link has an elevation (as Formation decides).
+inline bool in_space(const FormationConfig& f) {
+  return f.leader.aircraft.has_value() || std::any_of(f.phi.begin(), f.phi.end(), [](double p) { return p != 0; });
+}
+
 inline void read_gusts_and_visitors(TableReader& root, FormationConfig& f) {
   root.tables("gusts", [&](TableReader& t) {
     LinkGust g;
@@ -128,8 +134,9 @@ inline void read_gusts_and_visitors(TableReader& root, FormationConfig& f) {
     Visitor v;
     v.vehicle = int(t.integer("vehicle", std::nullopt, 2, f.vehicles));
     const auto point = [&](const std::string& key, std::optional<std::vector<double>> fallback) {
-      const auto p = t.numbers(key, std::move(fallback));
+      const auto p = t.numbers(key, std::move(fallback), -1e9, 1e9);
       if (p.size() != 2 && p.size() != 3) t.fail(key, nullptr, "expected [x, y] or [x, y, z]");
+      if (p.size() == 3 && !in_space(f)) t.fail(key, t.raw(key), "a third coordinate, but the formation moves in a plane: give [x, y]");
       return Point3{p[0], p[1], p.size() == 3 ? p[2] : 0.0};
     };
     v.position = point("start_m", std::nullopt);
@@ -144,7 +151,7 @@ inline void read_gusts_and_visitors(TableReader& root, FormationConfig& f) {
 
 /// [safety_filter] and [[obstacles]]: obstacle avoidance by a barrier filter on each
 /// follower's command (tfc/guidance/safety_filter.hpp); every default is the library's.
-inline SafetyFilterConfig read_safety_filter(TableReader& root) {
+inline SafetyFilterConfig read_safety_filter(TableReader& root, bool spatial) {
   SafetyFilterConfig c;
   {
     TableReader t = root.table("safety_filter");
@@ -165,8 +172,10 @@ inline SafetyFilterConfig read_safety_filter(TableReader& root) {
       }
       return;
     }
-    const auto centre = t.numbers("center_m", std::nullopt);
+    const auto centre = t.numbers("center_m", std::nullopt, -1e9, 1e9);
     if (centre.size() != 2 && centre.size() != 3) t.fail("center_m", nullptr, "expected [x, y] or [x, y, z]");
+    if (centre.size() == 3 && !spatial)
+      t.fail("center_m", t.raw("center_m"), "a third coordinate, but the formation moves in a plane: give [x, y]");
     const double r = t.number("radius_m", std::nullopt, 1e-9, 1e9);
     c.obstacles.push_back(Obstacle::circle({centre[0], centre[1], centre.size() == 3 ? centre[2] : 0.0}, r));
   });
@@ -190,6 +199,11 @@ inline NetworkConfig read_network(TableReader t) {
   if (c.burst_length > 0 && c.burst_length < 1)
     t.fail("burst_length", nullptr, "the mean length of a loss burst is >= 1 message (0: independent losses)");
   if (c.burst_length > 0 && c.loss_probability >= 1) t.fail("loss_probability", nullptr, "bursts need a loss below 1");
+  if (c.burst_length > 0 && c.loss_probability > sim::ChannelConfig::max_burst_loss(c.burst_length))
+    t.fail("loss_probability", t.raw("loss_probability"),
+           detail::concat(c.loss_probability, " is more than bursts of burst_length = ", c.burst_length,
+                          " can lose: at most L / (L + 1) = ", sim::ChannelConfig::max_burst_loss(c.burst_length),
+                          " (the Gilbert model)"));
   c.bandwidth = t.number("bandwidth_msg_s", c.bandwidth, 1e-9);
   n.own_clocks = t.string("clocks", n.own_clocks ? "own" : "shared", {"own", "shared"}) == "own";
   n.distance_noise = t.number("distance_noise_m", n.distance_noise, 0.0, 1e6);
@@ -274,7 +288,7 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   {
     TableReader t = root.table("formation");
     // Every default is the library's (FormationConfig's), except theta's, which it needs given.
-    f.vehicles = int(t.integer("vehicles", f.vehicles, 2, 1000000));
+    f.vehicles = int(t.integer("vehicles", f.vehicles, 2, 100000));  // the largest chain a run can write
     auto theta = read_degrees(t, "theta_deg", std::vector<double>{135, 225, 315});
     if (theta.empty()) t.fail("theta_deg", nullptr, "needs at least one orientation");
     for (int j = 0; j < f.vehicles - 1; ++j) f.theta.push_back(theta[std::size_t(j) % theta.size()]);
@@ -311,7 +325,7 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
     if (!s.follower || !s.follower->commands_acceleration())
       root.fail("safety_filter", nullptr,
                 "obstacle avoidance filters an acceleration command: it needs [followers] model = 'point_mass'");
-    s.safety = read_safety_filter(root);
+    s.safety = read_safety_filter(root, in_space(f));
   }
   if (!s.follower)
     for (const auto& v : f.visitors)

@@ -25,6 +25,11 @@ class Hdf5Writer final : public TableWriter {
   Hdf5Writer(const std::filesystem::path& path, const std::vector<std::string>& columns,
              std::vector<std::size_t> kept = {})
       : TableWriter(columns, std::move(kept)), path_(path) {
+    // A file whose close failed (a full disk) stays in HDF5's tables, and HDF5's own exit
+    // handler then crashes closing it again (1.10, rc 139): the writer closes its files
+    // itself, so the handler is not needed. Effective only before HDF5 first starts.
+    static const bool no_exit_handler = (H5dont_atexit(), true);
+    (void)no_exit_handler;
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are thrown here, not printed by HDF5
     try {
       open();
@@ -42,7 +47,7 @@ class Hdf5Writer final : public TableWriter {
   void close() override {
     flush();
     const bool ok = release();
-    if (!ok) throw Error(ErrorCode::invalid_argument, "error while closing " + path_.string());
+    if (!ok) throw OutputError(ErrorCode::invalid_argument, "cannot write " + path_.string() + " (closing it failed)");
   }
 
  private:
@@ -63,7 +68,7 @@ class Hdf5Writer final : public TableWriter {
     buffer_.reserve(std::size_t(chunk_[0] * width));
   }
   hid_t check(hid_t id, const char* what) const {
-    if (id < 0) throw Error(ErrorCode::invalid_argument, std::string("HDF5: cannot ") + what + " " + path_.string());
+    if (id < 0) throw OutputError(ErrorCode::invalid_argument, std::string("HDF5: cannot ") + what + " " + path_.string());
     return id;
   }
   void write_names() {

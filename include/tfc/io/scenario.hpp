@@ -45,6 +45,21 @@ struct Scenario {
   }
 };
 
+/// The runs of one [sweep] at most: each is a whole scenario held until the sweep is done.
+inline constexpr std::size_t max_sweep_runs = 1000;
+
+/// A scenario's name names its output folder (out/NAME) and titles its figures: a name,
+/// not a path.
+inline void check_name(TableReader& root, const std::string& name) {
+  const auto fail = [&](const std::string& what) { root.fail("name", root.raw("name"), what); };
+  if (name.empty() || name == "." || name == "..") fail("'" + name + "' is not a name (it would name out/ itself or above)");
+  if (name.size() > 200) fail("is longer than 200 characters");
+  for (char c : name) {
+    if (c == '/' || c == '\\') fail("'" + name + "' holds a path separator: a name is not a path");
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) fail("holds a control character");
+  }
+}
+
 /// Reads and validates a scenario from its table (`path` names it in errors).
 inline Scenario read_scenario_table(toml::table source, const std::string& path) {
   Scenario s;
@@ -56,6 +71,10 @@ inline Scenario read_scenario_table(toml::table source, const std::string& path)
     s.sweep_key = t.string("key", std::nullopt);
     s.sweep_values = t.numbers("values", std::nullopt);
     if (s.sweep_values.empty()) t.fail("values", nullptr, "needs at least one value");
+    if (s.sweep_values.size() > max_sweep_runs)
+      t.fail("values", t.raw("values"),
+             detail::concat(s.sweep_values.size(), " values, more than a sweep's ", max_sweep_runs,
+                            " (each is a run of its own: split the study)"));
     t.finish();
     toml::table member = source;
     member.erase("sweep");
@@ -67,6 +86,7 @@ inline Scenario read_scenario_table(toml::table source, const std::string& path)
     }
   }
   s.name = root.string("name", std::nullopt);
+  check_name(root, s.name);
   s.description = root.string("description", "");
   s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation", "nxt", "manoeuvre"});
   // Banded Jacobians where the system offers a bandwidth (the formation's links, when the

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "tfc/io/gnuplot_process.hpp"
 #include "tfc/io/hdf5_writer.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/part_readers.hpp"
@@ -47,11 +48,20 @@ nlohmann::json summary_of(const ScenarioT& scenario, nlohmann::json metrics, con
           {"metrics", std::move(metrics)},     {"solver", solver_json(stats)}};
 }
 
+/// Whether figures can be drawn: without gnuplot on PATH, `plot` is turned off and the
+/// warning returned (for summary.json's "warnings"): the run's data is written all the same.
+inline nlohmann::json figures_possible(bool& plot) {
+  if (!plot || find_on_path("gnuplot")) return nlohmann::json::array();
+  plot = false;
+  return {"--plot: gnuplot is not on PATH, so no figures were drawn (install gnuplot-nox)"};
+}
+
 /// Writes the summary as DIR/summary.json through the output set.
 inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
   std::ofstream json(out.stage("summary.json"));
   json << summary.dump(2) << '\n';
-  if (!json) throw Error(ErrorCode::invalid_argument, "cannot write summary.json in " + out.dir().string());
+  json.close();
+  if (!json) throw OutputError(ErrorCode::invalid_argument, "cannot write " + out.stage("summary.json").string());
 }
 
 /// The writer of a run's samples: DIR/timeseries.csv, or DIR/timeseries.h5 (HDF5).
@@ -80,7 +90,8 @@ struct TableOutput {
 template <typename Run, typename Metrics, typename Draw>
 nlohmann::json run_and_write(const Scenario& scenario, const TableOutput& table, Run run, const std::filesystem::path& dir,
                              bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
-  OutputSet out(dir);  // before the run: a failed run removes an earlier run's output
+  OutputSet out(dir);  // before the run: a folder that is not tfc's to replace is refused at once
+  const auto warnings = figures_possible(plot);
   std::vector<std::string> columns{"t"};
   columns.insert(columns.end(), table.outputs.begin(), table.outputs.end());
   sim::require_output_size(table.kept.empty() ? columns.size() : table.kept.size(), scenario.simulation);
@@ -92,6 +103,7 @@ nlohmann::json run_and_write(const Scenario& scenario, const TableOutput& table,
   writer->close();
   auto summary = summary_of(scenario, metrics(result), result.stats);
   summary.update(extra);
+  if (!warnings.empty()) summary["warnings"] = warnings;
   write_summary(summary, out);
   if (plot) draw(result.table, out);
   out.commit();

@@ -52,6 +52,7 @@ inline void draw_network_sweep(const Scenario& scenario, const nlohmann::json& r
 template <typename RunOne>
 nlohmann::json run_sweep(const Scenario& scenario, const std::filesystem::path& dir, bool plot, RunOne run_one) {
   OutputSet out(dir);
+  const auto warnings = figures_possible(plot);
   nlohmann::json runs = nlohmann::json::array(), solver = nlohmann::json::object();
   for (std::size_t k = 0; k < scenario.sweep_runs.size(); ++k) {
     const std::string folder = "run" + std::to_string(k + 1);
@@ -66,6 +67,7 @@ nlohmann::json run_sweep(const Scenario& scenario, const std::filesystem::path& 
                             {"engine", sim::to_string(scenario.simulation.engine)},
                             {"metrics", {{"sweep", {{"key", scenario.sweep_key}, {"runs", runs}}}}},
                             {"solver", solver}};
+  if (!warnings.empty()) summary["warnings"] = warnings;
   write_summary(summary, out);
   if (plot && runs.front()["metrics"].contains("network")) detail::draw_network_sweep(scenario, runs, out.stage("sweep.png"));
   out.commit();

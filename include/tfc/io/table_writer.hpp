@@ -55,7 +55,7 @@ class CsvWriter final : public TableWriter {
   CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& columns,
             std::vector<std::size_t> kept = {})
       : TableWriter(columns, std::move(kept)), path_(path), out_(path) {
-    if (!out_) throw Error(ErrorCode::invalid_argument, "cannot open " + path.string() + " for writing");
+    if (!out_) throw OutputError(ErrorCode::invalid_argument, "cannot open " + path.string() + " for writing");
     for (std::size_t c = 0; c < names().size(); ++c) out_ << (c ? "," : "") << names()[c];
     out_ << '\n';
   }
@@ -70,9 +70,8 @@ class CsvWriter final : public TableWriter {
     out_.write(line_.data(), std::streamsize(line_.size()));
   }
   void close() override {
-    out_.flush();
-    if (!out_) throw Error(ErrorCode::invalid_argument, "error while writing " + path_.string());
     out_.close();
+    if (!out_) throw OutputError(ErrorCode::invalid_argument, "cannot write " + path_.string());
   }
 
  private:

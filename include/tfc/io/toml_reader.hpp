@@ -11,6 +11,10 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <set>
@@ -118,7 +122,10 @@ class TableReader {
       const toml::array* pair = item.as_array();
       if (!pair || pair->size() != 2 || !pair->get(0)->value<double>() || !pair->get(1)->value<double>())
         fail(key, &item, "every entry must be an [x, y] pair of numbers");
-      out.emplace_back(*pair->get(0)->value<double>(), *pair->get(1)->value<double>());
+      const double x = *pair->get(0)->value<double>(), y = *pair->get(1)->value<double>();
+      check_range(key, &item, x, -1e9, 1e9);
+      check_range(key, &item, y, -1e9, 1e9);
+      out.emplace_back(x, y);
     }
     return out;
   }
@@ -165,6 +172,7 @@ class TableReader {
     return *fallback;
   }
   void check_range(const std::string& key, const toml::node* node, double v, double min, double max) const {
+    if (!std::isfinite(v)) fail(key, node, detail::concat("value ", v, " is not a finite number"));
     if (!(v >= min && v <= max))
       fail(key, node, detail::concat("value ", v, " is out of range [", min, ", ", max, "]"));
   }
@@ -185,10 +193,105 @@ class TableReader {
   std::set<std::string> used_;
 };
 
-/// Parses a TOML file; a syntax error becomes a ScenarioError with file and line.
+/// What a scenario's text may hold, checked before it is parsed: a parser or a reader
+/// walking a deeper or larger text would take gigabytes and minutes, or overflow its stack.
+struct TomlBounds {
+  static constexpr std::size_t file_bytes = 1 << 20;  ///< a scenario file: 1 MiB
+  static constexpr int depth = 16;                     ///< arrays and inline tables nested
+  static constexpr int key_parts = 16;                 ///< parts of one dotted key or table header
+  static constexpr std::size_t array_items = 100000;   ///< entries of one array
+};
+
+/// Refuses a TOML text past TomlBounds, naming `where` and the line. A lexical pass: strings
+/// and comments are skipped, brackets and braces counted, dotted keys' parts counted (a
+/// run of bare words and quoted parts joined by dots, other than one number's point).
+inline void check_toml_bounds(const std::string& text, const std::string& where) {
+  int line = 1;
+  const auto refuse = [&](const std::string& what) { throw ScenarioError(where + ":" + std::to_string(line) + ": " + what); };
+  if (text.size() > TomlBounds::file_bytes)
+    refuse(detail::concat("the text is ", text.size(), " bytes, more than a scenario's ", TomlBounds::file_bytes));
+  struct Open {
+    char bracket;
+    std::size_t items;
+  };
+  std::vector<Open> open;
+  int parts = 1, dots_between_digits = 0;
+  bool in_key = false;
+  const auto end_key = [&] {
+    if (in_key && !(parts == 2 && dots_between_digits == 1) && parts > TomlBounds::key_parts)
+      refuse(detail::concat("a key of ", parts, " dotted parts, more than ", TomlBounds::key_parts));
+    in_key = false;
+    parts = 1;
+    dots_between_digits = 0;
+  };
+  const auto bare = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+'; };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      end_key();
+      ++line;
+    } else if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const bool triple = text.compare(i, 3, std::string(3, c)) == 0;
+      const std::string close = triple ? std::string(3, c) : std::string(1, c);
+      std::size_t j = i + close.size();
+      for (; j < text.size(); ++j) {
+        if (text[j] == '\n') {
+          if (!triple) break;  // the parser reports it
+          ++line;
+        }
+        if (c == '"' && text[j] == '\\') {
+          ++j;
+          continue;
+        }
+        if (text.compare(j, close.size(), close) == 0) break;
+      }
+      i = std::min(text.size(), j + close.size()) - 1;
+      in_key = true;
+    } else if (c == '.') {
+      if (in_key) {
+        ++parts;
+        if (i > 0 && i + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[i - 1])) &&
+            std::isdigit(static_cast<unsigned char>(text[i + 1])))
+          ++dots_between_digits;
+      }
+    } else if (c == '[' || c == '{') {
+      end_key();
+      if (!open.empty()) ++open.back().items;
+      open.push_back({c, 0});
+      if (int(open.size()) > TomlBounds::depth)
+        refuse(detail::concat("arrays and tables nested more than ", TomlBounds::depth, " deep"));
+    } else if (c == ']' || c == '}') {
+      end_key();
+      if (!open.empty()) open.pop_back();
+    } else if (c == ',' || c == '=') {
+      end_key();
+      if (c == ',' && !open.empty() && ++open.back().items >= TomlBounds::array_items)
+        refuse(detail::concat("an array of more than ", TomlBounds::array_items, " entries"));
+    } else if (bare(c)) {
+      in_key = true;
+    } else if (c != ' ' && c != '\t' && c != '\r') {
+      end_key();
+    }
+  }
+  end_key();
+}
+
+/// Parses a TOML file; a syntax error becomes a ScenarioError with file and line, a text
+/// past TomlBounds is refused before it is parsed.
 inline toml::table parse_toml_file(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw ScenarioError(path + ": cannot read: " + ec.message());
+  if (size > TomlBounds::file_bytes)
+    throw ScenarioError(detail::concat(path, ": the file is ", size, " bytes, more than a scenario's ", TomlBounds::file_bytes));
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) throw ScenarioError(path + ": cannot read");
+  check_toml_bounds(text, path);
   try {
-    return toml::parse_file(path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw ScenarioError(path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
   }
@@ -200,6 +303,10 @@ inline void apply_override(toml::table& root, const std::string& assignment) {
   if (eq == std::string::npos || eq == 0)
     throw ScenarioError("--set '" + assignment + "': expected key=value");
   const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  if (key.size() > 256 || std::count(key.begin(), key.end(), '.') >= TomlBounds::key_parts)
+    throw ScenarioError(detail::concat("--set '", key.substr(0, 40), key.size() > 40 ? "...'" : "'", ": a key of at most ",
+                                       TomlBounds::key_parts, " parts and 256 characters"));
+  check_toml_bounds("v = " + text, "--set " + key);
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + text);

@@ -107,6 +107,7 @@ class FollowerProgram {
     if (mode_ == FollowerMode::running) {
       smd_[0] = in.distance_cm / 100.0;  // the link's elongation is the measured distance
       const auto s = signals();
+      c_.law.settle(s);  // a sampled relay takes the level its switching function asks for at each tick
       out.force = c_.law.output(s, law_);
       c_.law.sample(s, law_, dt);
       double dsmd[2];

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <limits>
 
+#include "tfc/core/error.hpp"
+
 namespace tfc::sim {
 
 /// M of an affine f: R^N -> R^rows, f(const double* x, double* out). Column j is
@@ -34,10 +36,16 @@ Eigen::Matrix<double, Rows, N> linear_part(const F& f, Eigen::Index rows = Rows)
   return M;
 }
 
+/// The most states difference_jacobian takes (its vectors live on the stack).
+inline constexpr int max_difference_states = 16;
+
 /// The Jacobian of a smooth f: R^n -> R^n (n <= 16) at x by forward differences,
 /// column-major into J: increments sqrt(eps) max(|x_j|, 1), as CVODE's own.
 template <typename F>
 void difference_jacobian(const F& f, const double* x, int n, double* J) {
+  if (n < 0 || n > max_difference_states)
+    throw InputError(ErrorCode::dimension_mismatch,
+                     tfc::detail::concat("difference_jacobian: ", n, " states, at most ", max_difference_states));
   using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;  // on the stack
   Vector at = Eigen::Map<const Vector>(x, n), base(n), moved(n);
   f(at.data(), base.data());

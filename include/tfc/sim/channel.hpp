@@ -30,6 +30,8 @@ struct ChannelConfig {
   double bandwidth = std::numeric_limits<double>::infinity();  ///< [messages/s]
 
   /// Throws InputError naming the first value out of range.
+  /// The largest loss rate bursts of mean length L can give: L / (L + 1).
+  static double max_burst_loss(double burst_length) { return burst_length / (burst_length + 1); }
   void check() const {
     const auto fail = [](const char* what, double v) {
       throw InputError(ErrorCode::invalid_argument, detail::concat("channel: ", what, ", got ", v));
@@ -41,6 +43,13 @@ struct ChannelConfig {
     if (!(burst_length == 0 || burst_length >= 1) || !std::isfinite(burst_length))
       fail("burst_length must be 0 (independent losses) or >= 1 message", burst_length);
     if (burst_length > 0 && loss_probability >= 1) fail("bursts need a loss_probability below 1", loss_probability);
+    // Gilbert: entering the bad state w.p. p r / (1 - p) (r = 1 / L) is a probability only
+    // for p <= L / (L + 1); past it the loss rate would be 1 / (1 + r), not p.
+    if (burst_length > 0 && loss_probability > max_burst_loss(burst_length))
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("channel: loss_probability ", loss_probability, " with burst_length ", burst_length,
+                                      ": bursts of mean length L lose at most L / (L + 1) = ", max_burst_loss(burst_length),
+                                      " of the messages"));
     if (!(bandwidth > 0)) fail("bandwidth must be > 0", bandwidth);
   }
 };

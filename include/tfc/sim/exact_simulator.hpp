@@ -36,6 +36,7 @@ class ExactRun {
         options_(options),
         roots_(system.root_count()),
         t_(options.t_start),
+        x_(initial_state(system)),
         A_(linear_part<N, N>(derivatives())),
         C_(linear_part<Eigen::Dynamic, N>(root_functions(), roots_)),
         flow_(A_, options.output_interval),
@@ -43,8 +44,6 @@ class ExactRun {
         crossed_(std::size_t(roots_), 0),
         guard_(options.max_event_rate, options.event_window) {
     if (directions_.empty()) directions_.assign(std::size_t(roots_), 0);
-    x_.setZero();
-    system_.initial_state(x_.data());
     refresh();
   }
 
@@ -53,7 +52,7 @@ class ExactRun {
     Sampler sampler(result.table, options_);
     const auto record = [&] { sampler.take(t_, [&](double* out) { system_.outputs(t_, x_.data(), out); }); };
     record();
-    for (long k = 1; t_ < options_.t_end;) {
+    for (long k = 1; !reached(t_, options_.t_end);) {
       const double t_out = output_time(options_, k);
       const double scheduled = next_unapplied(system_, t_, applied_);
       const double target = std::min(t_out, scheduled);
@@ -69,6 +68,11 @@ class ExactRun {
   }
 
  private:
+  static Vector initial_state(HybridSystem& system) {
+    Vector x = Vector::Zero();
+    system.initial_state(x.data());
+    return x;
+  }
   // A system of fewer states than N runs padded: its functions see the first states, the
   // padding's derivatives are zero, so those states stay at zero.
   auto derivatives() const {
@@ -165,12 +169,13 @@ class ExactRun {
   const SimulationOptions& options_;
   int roots_;
   double t_;
+  Vector x_;  ///< set before A_ and C_: the system's functions are probed only once it is initialised
   typename Flow::Matrix A_;
   RootMatrix C_;
   Flow flow_;
   std::vector<int> directions_, crossed_;
   EventGuard guard_;
-  Vector x_, b_;
+  Vector b_;
   Eigen::VectorXd g0_;
   SimulationStats stats_;
   double applied_ = -std::numeric_limits<double>::infinity();  ///< a scheduled time applied at a root

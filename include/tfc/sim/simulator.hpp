@@ -101,6 +101,9 @@ class EventGuard {
 };
 
 inline bool close_in_time(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(a)); }
+/// A run has reached t_end at t: past it, or within rounding of it (a root located just
+/// before t_end ends the run there, where the engines would not move again).
+inline bool reached(double t, double t_end) { return t >= t_end || close_in_time(t, t_end); }
 
 inline void require_span(const SimulationOptions& options) {
   if (!(options.t_end > options.t_start) || !(options.output_interval > 0))
@@ -306,7 +309,7 @@ inline SimulationResult simulate(HybridSystem& system, const SimulationOptions& 
   detail::Sampler sampler(result.table, options);
   const auto record = [&](double t) { sampler.take(t, [&](double* out) { system.outputs(t, run.state(), out); }); };
   record(run.time());
-  for (long k = 1; run.time() < options.t_end; ++k) {
+  for (long k = 1; !detail::reached(run.time(), options.t_end); ++k) {
     const double t_out = detail::output_time(options, k);
     if (t_out <= sampler.last()) continue;  // a root past it was sampled
     run.advance_to(t_out);
