@@ -116,4 +116,19 @@ TEST_CASE("channel: bad input is named", "[errors]") {
   refused([](Config& c) { c.burst_length = 0.5; }, "burst_length must be 0 (independent losses) or >= 1 message");
   refused([](Config& c) { c.period = 0; }, "period must be > 0");
   refused([](Config& c) { c.bandwidth = 0; }, "bandwidth must be > 0");
+  // Bursts of mean length L lose at most L / (L + 1): p = 0.9 with L = 2 would give 2/3.
+  refused([](Config& c) { c.loss_probability = 0.9, c.burst_length = 2; },
+          "loss_probability 0.9 with burst_length 2: bursts of mean length L lose at most L / (L + 1) = 0.6666666667");
+}
+
+TEST_CASE("channel: bursts at the largest loss they can give still lose the share asked for") {
+  tfc::sim::ChannelConfig c;
+  c.burst_length = 2;
+  c.loss_probability = tfc::sim::ChannelConfig::max_burst_loss(2);  // 2/3: the bad state entered at every good message
+  tfc::sim::Channel<int> channel(c);
+  const int n = 200000;
+  const auto trace = run(channel, n);
+  long lost = 0;
+  for (int k = 0; k < n; ++k) lost += trace.lost[std::size_t(k)];
+  CHECK(double(lost) / n == Approx(2.0 / 3).margin(0.01));
 }

@@ -286,3 +286,20 @@ TEST_CASE("exact engine: a relay switching faster than the event guard stops the
   tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
   REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::solver_failure, "a cascade of events (Zeno)");
 }
+
+TEST_CASE("engines by parts: a network, a safe area or gusts are refused by name, not dropped", "[errors]") {
+  for (const auto& [name, part] : std::vector<std::pair<std::string, std::string>>{
+           {"ch6_network_loss", "a network ([network])"},
+           {"ch6_safe_area", "gusts ([[gusts]])"}}) {
+    auto s = tfc::io::read_scenario(tfc::paths::scenario(name), {"simulation.t_end_s=1"});
+    tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
+    REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
+                      "the engine 'exact' does not model " + part);
+    REQUIRE_TFC_ERROR(tfc::simulate_partitioned(f, s.simulation), tfc::ErrorCode::invalid_argument,
+                      "the engine 'partitioned' does not model " + part);
+  }
+  auto s = tfc::io::read_scenario(tfc::paths::scenario("ch6_safe_area"), {"gusts=[]", "simulation.t_end_s=1"});
+  tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
+  REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
+                    "the engine 'exact' does not model a safe area ([safe_area])");
+}

@@ -233,6 +233,9 @@ TEST_CASE("network: the scenarios' bad input is named", "[errors]") {
   refused({"network.architecture=\"mesh\""}, "key 'network.architecture': 'mesh' is not one of");
   refused({"network.burst_length=0.5"}, "key 'network.burst_length'");
   refused({"network.period_s=0"}, "key 'network.period_s'");
+  refused({"network.period_s=1e-6"}, "key 'network': period_s = 1e-06 with 3 clocks of their own ticks 3000000 times a second");
+  refused({"network.loss_probability=0.9", "network.burst_length=2"},
+          "key 'network.loss_probability': 0.9 is more than bursts of burst_length = 2 can lose: at most L / (L + 1) = 0.6666666667");
   refused({"network.clocks=\"gps\""}, "key 'network.clocks'");
   refused({"network.ttl=3"}, "key 'network.ttl': unknown key");
   refused({"sweep.key=\"network.latency\"", "sweep.values=[0.01]"}, "key 'network.latency': unknown key");

@@ -234,6 +234,51 @@ TEST_CASE("outputs: concurrent runs into one folder never lose a finished result
   CHECK(left == 0);
 }
 
+TEST_CASE("scenario values the models cannot use are refused when the file is read, naming the key", "[errors]") {
+  const auto refused = [](const std::string& name, const std::vector<std::string>& overrides, const std::string& text) {
+    INFO(name << " " << text);
+    REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario(name), overrides), tfc::ErrorCode::scenario, text);
+  };
+  for (const char* bad : {"nan", "inf", "-inf"}) {
+    refused("ch3_waypoint_lqr", {std::string("route.waypoints_m=[[") + bad + ", 0]]"}, "key 'route.waypoints_m': value");
+    refused("ch3_heading_lqr", {std::string("controller.R=") + bad}, "key 'controller.R': value");
+    refused("ch4_formation_lqr", {std::string("disturbance.pulse_amplitude_n=") + bad}, "key 'disturbance.pulse_amplitude_n': value");
+    refused("ch6_safe_area", {std::string("gusts=[{vehicle = 4, t_s = 100, duration_s = 20, force_n = ") + bad + "}]"},
+            "key 'gusts[0].force_n': value");
+  }
+  refused("ch3_heading_lqr", {"controller.R=1e400"}, "key 'controller.R'");  // inf as TOML reads it
+  refused("ch6_followers_nomoto_lqr", {"followers.T3=20"},
+          "key 'followers.T3': 20 is not below T1 + T2 = 8.04374: the heading PD is placed on the first-order Nomoto model");
+  refused("ch3_heading_lqr", {"name=\"a/b\""}, "key 'name': 'a/b' holds a path separator");
+  refused("ch3_heading_lqr", {"name=\"..\""}, "key 'name': '..' is not a name");
+  refused("ch3_heading_lqr", {"controller.R=\"five\""}, "key 'controller.R': expected a number, got a string");
+  refused("ch3_heading_lqr", {"controller.R=0"}, "key 'controller.R': value 0 is out of range");
+  refused("ch3_heading_lqr", {"controller.R=-1"}, "key 'controller.R': value -1 is out of range");
+  refused("ch4_formation_lqr", {"formation.vehicles=-3"}, "key 'formation.vehicles': value -3 is out of range");
+  refused("ch4_formation_lqr", {"formation.vehicles=1e12"}, "key 'formation.vehicles': value 1e+12 is out of range [2, 100000]");
+  refused("ch4_formation_lqr", {"formation.vehicles=true"}, "key 'formation.vehicles': expected a whole number, got a boolean");
+  refused("ch4_formation_lqr", {"simulation.t_end_s=nan"}, "key 'simulation.t_end_s'");
+  refused("ch4_formation_lqr", {"simulation.output_interval_s=0"}, "key 'simulation.output_interval_s'");
+}
+
+TEST_CASE("scenario texts past the bounds are refused before they are parsed", "[errors]") {
+  const auto refused = [](const std::string& text, const std::string& message) {
+    INFO(message);
+    REQUIRE_TFC_ERROR(tfc::io::check_toml_bounds(text, "s.toml"), tfc::ErrorCode::scenario, message);
+  };
+  std::string deep = "[a";
+  for (int i = 0; i < 20; ++i) deep += ".a";
+  refused(deep + "]\n", "s.toml:1: a key of 21 dotted parts, more than 16");
+  refused("x = " + std::string(17, '[') + std::string(17, ']') + "\n", "s.toml:1: arrays and tables nested more than 16 deep");
+  refused("x = {" + deep.substr(1) + " = 1}\n", "a key of 21 dotted parts");
+  std::string wide = "x = [";
+  for (int i = 0; i < 100000; ++i) wide += "1,";
+  refused(wide + "1]\n", "an array of more than 100000 entries");
+  // What the bounds let through: numbers, dates, strings with dots and brackets, comments.
+  CHECK_NOTHROW(tfc::io::check_toml_bounds("a.b.c = 1.5 # a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q.r\nd = \"a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q.r [[[[[[[[[[[[[[[[[[\"\n"
+                                           "t = 1979-05-27T07:32:00.999\n[[x.y]]\nz = [[1.5, 2.5], [3.5e-3, 4]]\n", "s.toml"));
+}
+
 TEST_CASE("answer files: numbers within tolerance agree, every other difference is named by its pointer") {
   const auto summary = nlohmann::json::parse(R"({"scenario": "s", "solver": {"switches": 10, "events": 3, "steps": 99},
       "metrics": {"a": 1.0, "steps": [{"t": 2.0}], "name": "x"}})");
@@ -258,7 +303,7 @@ TEST_CASE("answer files: numbers within tolerance agree, every other difference 
   answer["metrics"]["steps"][0]["t"] = 3.0;
   answer["metrics"]["name"] = "y";
   answer["metrics"]["gone"] = 1;
-  answer["counts"]["switches"] = 11;
+  answer["counts"]["switches"] = 12;  // 10 against 12: past the counts' 2 %
   d = tfc::io::compare_to_answer(summary, answer);
   REQUIRE(d.size() == 4);
   const auto all = [&] {
@@ -269,7 +314,19 @@ TEST_CASE("answer files: numbers within tolerance agree, every other difference 
   CHECK_THAT(all, Catch::Matchers::Contains("/metrics/steps/0/t: 2.0 differs from the answer 3.0"));
   CHECK_THAT(all, Catch::Matchers::Contains("/metrics/name: \"x\" where the answer has \"y\""));
   CHECK_THAT(all, Catch::Matchers::Contains("/metrics/gone: missing from the run"));
-  CHECK_THAT(all, Catch::Matchers::Contains("/counts/switches: 10 differs from the answer 11"));
+  CHECK_THAT(all, Catch::Matchers::Contains("/counts/switches: 10 differs from the answer 12"));
+  // Event counts agree within 2 %, whatever the file's "tolerance"; "tolerances" can name them.
+  const auto counted = nlohmann::json::parse(R"({"scenario": "s", "solver": {"switches": 196002, "events": 3},
+      "metrics": {"links": [{"relay_switches": 49000, "count": 3}]}})");
+  auto expected = tfc::io::answer_of(counted);
+  expected["counts"]["switches"] = 196002 * 1.019;
+  expected["metrics"]["links"][0]["relay_switches"] = 49000 * 0.981;
+  CHECK(tfc::io::compare_to_answer(counted, expected).empty());
+  expected["counts"]["switches"] = 196002 * 1.03;
+  expected["metrics"]["links"][0]["count"] = 4;  // a number of links, not of events: exact
+  CHECK(tfc::io::compare_to_answer(counted, expected).size() == 2);
+  expected["tolerances"] = {{"/counts/switches", {{"relative", 0.05}}}};
+  CHECK(tfc::io::compare_to_answer(counted, expected).size() == 1);
   answer = tfc::io::answer_of(summary);
   answer["metrics"].erase("name");
   CHECK(tfc::io::compare_to_answer(summary, answer) ==

@@ -1,5 +1,7 @@
 // Engine: CVODE and ARKODE wrappers, exact event location, signal sources, blocks and metrics.
 #include <tfc/control/filters.hpp>
+#include <tfc/control/law_loop.hpp>
+#include <tfc/sim/exact_simulator.hpp>
 #include <tfc/control/limits.hpp>
 #include <tfc/control/pid.hpp>
 #include <tfc/control/sliding_mode.hpp>
@@ -320,11 +322,73 @@ TEST_CASE("simulate: a run whose output would exceed the limit is refused before
 TEST_CASE("CVODE wrapper: a system without states is an input error, not a solver failure") {
   const auto rhs = [](double, const double*, double*) {};
   REQUIRE_TFC_ERROR(tfc::sim::Cvode(0, rhs, 0, nullptr), tfc::ErrorCode::invalid_argument, "the system has no states");
-  try {
-    tfc::sim::Cvode(0, rhs, 0, nullptr);
-  } catch (const tfc::InputError&) {
-    SUCCEED("an InputError");
+  CHECK_THROWS_AS(tfc::sim::Cvode(0, rhs, 0, nullptr), tfc::InputError);
+}
+
+namespace {
+// x' = 1 from 0 with a root at x = t_end (1 - 5e-13) (t_end): the engines stop at the root
+// within rounding of t_end, and must end the run there rather than sample it for ever.
+class RootAtEnd final : public tfc::sim::HybridSystem {
+ public:
+  explicit RootAtEnd(double at) : at_(at) {}
+  std::size_t state_size() const override { return 1; }
+  void initial_state(double* x) override {
+    x[0] = 0;
+    initialised = true;
   }
+  void derivatives(double, const double*, double* dx) const override {
+    if (!initialised) throw std::logic_error("derivatives before initial_state");
+    dx[0] = 1;
+  }
+  int root_count() const override { return 1; }
+  void roots(double, const double* x, double* g) const override { g[0] = x[0] - at_; }
+  int on_roots(double, double*, const int*) override { return 1; }
+  bool affine() const override { return true; }
+  std::vector<std::string> output_names() const override { return {"x"}; }
+  void outputs(double, const double* x, double* out) const override { out[0] = x[0]; }
+  bool initialised = false;
+
+ private:
+  double at_;
+};
+}  // namespace
+
+TEST_CASE("simulate, simulate_exact: a root within rounding of t_end ends the run, and the exact run starts initialised") {
+  const double t_end = 100;
+  for (const bool exact : {false, true}) {
+    INFO((exact ? "exact" : "monolithic"));
+    RootAtEnd system(t_end * (1 - 5e-13));
+    tfc::sim::SimulationOptions options(0, t_end, 10);
+    options.solver.relative_tolerance = 1e-12;
+    options.solver.absolute_tolerance = 1e-14;
+    std::size_t rows = 0;
+    options.on_sample = [&](const double*, std::size_t) {
+      if (++rows > 100) throw std::runtime_error("the run samples for ever");
+    };
+    const auto result = exact ? tfc::sim::simulate_exact(system, options) : tfc::sim::simulate(system, options);
+    CHECK(rows <= 13);
+    CHECK(result.stats.root_events <= 1);
+  }
+}
+
+TEST_CASE("stack-bounded helpers refuse what does not fit instead of overflowing") {
+  const auto f = [](const double*, double*) {};
+  std::vector<double> x(17, 0.0), J(17 * 17);
+  REQUIRE_TFC_ERROR(tfc::sim::difference_jacobian(f, x.data(), 17, J.data()), tfc::ErrorCode::dimension_mismatch,
+                    "difference_jacobian: 17 states, at most 16");
+  // A PID on a plant of 16 states: more than the 16 law_loop linearises.
+  Eigen::MatrixXd A = -Eigen::MatrixXd::Identity(16, 16);
+  Eigen::VectorXd B = Eigen::VectorXd::Unit(16, 15);
+  Eigen::RowVectorXd C = Eigen::RowVectorXd::Unit(16, 0);
+  const tfc::Law pid = tfc::Pid{2, 2.2, 0.5, 100};
+  REQUIRE_TFC_ERROR(tfc::law_loop(pid, A, B, C), tfc::ErrorCode::dimension_mismatch, "law_loop: the plant's 16 states and the law's");
+  struct WideLaw {  // a law of 9 states: more than euler_sample's buffer
+    int states() const { return 9; }
+    void derivatives(const tfc::LoopSignals&, const double*, double* dx) const { std::fill(dx, dx + 9, 1.0); }
+  };
+  std::vector<double> z(9, 0.0);
+  REQUIRE_TFC_ERROR(tfc::detail::euler_sample(WideLaw{}, tfc::LoopSignals{}, z.data(), 0.1),
+                    tfc::ErrorCode::dimension_mismatch, "euler_sample: a law of 9 states, at most 8");
 }
 
 namespace {

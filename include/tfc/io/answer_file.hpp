@@ -9,7 +9,9 @@
 ///    "tolerances": {"/metrics/links/0/force_tv_N": {"relative": 1e-3}},   (optional)
 ///    "metrics": {...}, "counts": {"switches": ..., "events": ...}}
 /// Numbers agree when |run - answer| <= absolute + relative |answer|; the most specific
-/// entry of "tolerances" (a JSON-pointer prefix) overrides "tolerance". Everything else
+/// entry of "tolerances" (a JSON-pointer prefix) overrides "tolerance", which event counts
+/// (switches, events, relay_switches...: is_event_count) do not take: they agree within
+/// event_count_tolerance (2 %) unless "tolerances" names them. Everything else
 /// (strings, booleans, nulls, array lengths, object keys) must match exactly.
 
 #include <nlohmann/json.hpp>
@@ -39,8 +41,21 @@ inline Tolerance tolerance_from(const nlohmann::json& j, Tolerance base) {
   return base;
 }
 
+/// The tolerance of an event count (the run's switches and events, a relay's switches):
+/// a relay switches at every crossing of its band, so the count follows every rounding of
+/// the integrator, and another SUNDIALS, compiler or libm moves it by a few in ten thousand.
+inline constexpr Tolerance event_count_tolerance{0.02, 0};
+inline bool is_event_count(const std::string& path) {
+  const std::string leaf = path.substr(path.rfind('/') + 1);
+  for (const char* key : {"switches", "events", "root_events", "scheduled_events", "relay_switches", "relay_switches_per_s"})
+    if (leaf == key) return true;
+  return false;
+}
+
 inline Tolerance tolerance_at(const nlohmann::json& answer, const std::string& path) {
-  const Tolerance base = answer.contains("tolerance") ? tolerance_from(answer["tolerance"], {}) : Tolerance{};
+  const Tolerance base = is_event_count(path)               ? event_count_tolerance
+                         : answer.contains("tolerance") ? tolerance_from(answer["tolerance"], {})
+                                                        : Tolerance{};
   if (!answer.contains("tolerances")) return base;
   Tolerance t = base;
   std::size_t best = 0;

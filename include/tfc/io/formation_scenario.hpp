@@ -116,6 +116,9 @@ inline SafeArea read_safe_area(TableReader t) {
 
 /// [[gusts]] (a force on one vehicle's link for a while) and [[visitors]] (vehicles that
 /// start outside the chain and join on entering the safe area).
+/// The most network clock ticks a second a formation run takes (each is an event).
+inline constexpr double max_network_ticks = 1e5;
+
 /// A formation in space: an aircraft leads it, or a link has an elevation (as Formation decides).
 inline bool in_space(const FormationConfig& f) {
   return f.leader.aircraft.has_value() || std::any_of(f.phi.begin(), f.phi.end(), [](double p) { return p != 0; });
@@ -230,6 +233,10 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     const auto& v = s.formation.leader.ship;
     c.ship = {t.number("K", v.K, 1e-9, 1e3), t.number("T1", v.T1, 1e-6, 1e6), t.number("T2", v.T2, 1e-6, 1e6),
               t.number("T3", v.T3, 0.0, 1e6)};
+    if (!(c.ship.T1 + c.ship.T2 - c.ship.T3 > 0))
+      t.fail("T3", t.raw("T3"),
+             detail::concat(c.ship.T3, " is not below T1 + T2 = ", c.ship.T1 + c.ship.T2,
+                            ": the heading PD is placed on the first-order Nomoto model, T = T1 + T2 - T3 > 0"));
     c.surge.top_speed = t.number("top_speed_m_s", c.surge.top_speed, 1e-6, 1e3);
     c.surge.time_constant = t.number("surge_time_constant_s", c.surge.time_constant, 1e-6, 1e6);
     c.speed_response_time = t.number("speed_response_time_s", c.speed_response_time, 1e-6, 1e6);
@@ -317,7 +324,17 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   }
   f.disturbance = read_disturbance(root.table("disturbance"));
   read_events(root, f);
-  if (root.has("network")) f.network = read_network(root.table("network"));
+  if (root.has("network")) {
+    f.network = read_network(root.table("network"));
+    // Every clock's tick is an event of the run: past some 1e5 a second the run takes
+    // millions of them and ends at the engine's event bound, blaming whatever switched last.
+    const double ticks = (f.network->own_clocks ? f.vehicles - 1 : 1) / f.network->channel.period;
+    if (ticks > max_network_ticks)
+      root.fail("network", root.raw("network"),
+                detail::concat("period_s = ", f.network->channel.period, " with ", f.vehicles - 1,
+                               f.network->own_clocks ? " clocks of their own" : " vehicles on one clock", " ticks ", ticks,
+                               " times a second, more than a run takes (", max_network_ticks, "): lengthen period_s"));
+  }
   if (root.has("safe_area")) f.safe_area = read_safe_area(root.table("safe_area"));
   read_gusts_and_visitors(root, f);
   read_followers(root.table("followers"), s);
