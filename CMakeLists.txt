@@ -39,11 +39,12 @@ target_include_directories(tfc INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(tfc INTERFACE Eigen3::Eigen)
-# The simulation engine and the systems on it (sim, systems, formation, nxt): adds CVODE.
+# The simulation engine and the systems on it (sim, systems, formation, nxt): adds CVODE,
+# and Boost's headers for the formation's safe area (Boost.Geometry).
 add_library(tfc_sim INTERFACE)
 add_library(tfc::sim ALIAS tfc_sim)
 set_target_properties(tfc_sim PROPERTIES EXPORT_NAME sim)
-target_link_libraries(tfc_sim INTERFACE tfc ${TFC_SUNDIALS_TARGETS})
+target_link_libraries(tfc_sim INTERFACE tfc ${TFC_SUNDIALS_TARGETS} Boost::headers)
 
 # Warnings and sanitizers for the project's own programs (never on the INTERFACE target).
 add_library(tfc_build_flags INTERFACE)
@@ -59,6 +60,7 @@ endif()
 
 # The Riccati stack's units: tfc_riccati here, tfc::riccati for an installed consumer.
 set(TFC_RICCATI_SOURCES src/riccati.cpp src/riccati_dare.cpp src/riccati_doubling.cpp src/decompositions.cpp)
+set(TFC_GEOMETRY_SOURCES src/geometry.cpp)
 if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPLES)
   include(cmake/tfcIo.cmake)
   # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
@@ -76,7 +78,7 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
   # Chapter 6's geometry compiled once: the safe area (Boost.Geometry), the safety filter and
   # its QP (TFC_PRECOMPILED_GEOMETRY,
   # include/tfc/formation/safe_area.hpp); a consumer of the headers is not affected.
-  add_library(tfc_geometry STATIC src/geometry.cpp)
+  add_library(tfc_geometry STATIC ${TFC_GEOMETRY_SOURCES})
   target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_geometry PUBLIC TFC_PRECOMPILED_GEOMETRY)
   # The scenario layer compiled once for tfc's own programs (TFC_PRECOMPILED_SCENARIOS,

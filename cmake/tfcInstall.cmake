@@ -5,10 +5,11 @@ install(TARGETS tfc tfc_sim EXPORT tfcTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN io EXCLUDE)
 # The shipped scenarios, where the installed formation_sim looks for them.
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tfc/scenarios FILES_MATCHING PATTERN "*.toml")
-# The Riccati stack's units, compiled by tfcConfig.cmake into the consumer's own build as
-# tfc::riccati (the consumer's compiler and flags, so no ABI to match).
+# The Riccati stack's units and the geometry's, compiled by tfcConfig.cmake into the
+# consumer's own build as tfc::riccati and tfc::geometry (the consumer's compiler and flags,
+# so no ABI to match).
 set(TFC_SRC_DIR ${CMAKE_INSTALL_DATADIR}/tfc/src)
-install(FILES ${TFC_RICCATI_SOURCES} DESTINATION ${TFC_SRC_DIR})
+install(FILES ${TFC_RICCATI_SOURCES} ${TFC_GEOMETRY_SOURCES} DESTINATION ${TFC_SRC_DIR})
 install(EXPORT tfcTargets NAMESPACE tfc:: DESTINATION ${TFC_CMAKE_DIR})
 configure_package_config_file(cmake/tfcConfig.cmake.in
   ${PROJECT_BINARY_DIR}/tfcConfig.cmake INSTALL_DESTINATION ${TFC_CMAKE_DIR} PATH_VARS TFC_SRC_DIR)

@@ -10,11 +10,17 @@ add_library(tfc_catch_main OBJECT catch_main.cpp)
 target_link_libraries(tfc_catch_main PUBLIC Catch2::Catch2 tfc_build_flags)
 
 # tfc_add_test(name source... [LIBS lib...]): one Catch2 program of several units whose
-# test cases are registered with ctest one by one. Tests are built at -O2, not -O3
-# (docs/development.md).
+# test cases are registered with ctest one by one. Tests are built at -O2, not -O3, and as
+# unity builds of TFC_TEST_BATCH files a unit: the files of a program instantiate the same
+# models and engines, once per unit (docs/development.md). Each file keeps its helpers in a
+# namespace of its own.
+set(TFC_TEST_BATCH 5 CACHE STRING "Test files compiled together in one unit (unity build); 1: each alone")
 function(tfc_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS} $<TARGET_OBJECTS:tfc_catch_main>)
+  if(TFC_TEST_BATCH GREATER 1)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${TFC_TEST_BATCH})
+  endif()
   target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_geometry tfc_paths Catch2::Catch2 tfc_build_flags
     ${ARG_LIBS})
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)

@@ -6,6 +6,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_affine_flow {
+
 using Catch::Matchers::Contains;
 using Flow1 = tfc::sim::AffineFlow<1>;
 using Flow2 = tfc::sim::AffineFlow<2>;
@@ -123,3 +126,5 @@ TEST_CASE("affine flow: a batch of oscillators, each its own force, as each on i
   CHECK_THROWS_WITH(batch.advance(wrong, 0.1), Contains("8 states for 7 inputs"));
   CHECK_THROWS_WITH(batch.advance(X, 0.2), Contains("outside [0, 0.1]"));
 }
+
+}  // namespace tfc_test_affine_flow

@@ -3,6 +3,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_care {
+
 using tfc::ErrorCode;
 
 namespace {
@@ -268,3 +271,5 @@ TEST_CASE("LQR with a cross weight N: K = R^-1 (B^T P + N^T), the CARE with (P B
   CHECK((tfc::lqr(A, B, Q, R, Eigen::Vector2d::Zero()).K - plain.K).norm() < 1e-13 * plain.K.norm());
   REQUIRE_TFC_ERROR(tfc::lqr(A, B, Q, R, Eigen::VectorXd::Ones(3)), tfc::ErrorCode::dimension_mismatch, "N");  // (a fixed 3-vector: a compile error)
 }
+
+}  // namespace tfc_test_care

@@ -4,6 +4,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_channel {
+
 namespace {
 /// Sends n samples (value k at t = k period) and delivers each one as soon as it is due.
 struct Trace {
@@ -132,3 +135,5 @@ TEST_CASE("channel: bursts at the largest loss they can give still lose the shar
   for (int k = 0; k < n; ++k) lost += trace.lost[std::size_t(k)];
   CHECK(double(lost) / n == Approx(2.0 / 3).margin(0.01));
 }
+
+}  // namespace tfc_test_channel

@@ -6,6 +6,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_dare {
+
 using tfc::ErrorCode;
 
 namespace {
@@ -219,3 +222,5 @@ TEST_CASE("CARE methods: the pencil and the doubling agree with the Hamiltonian,
   CHECK(s.method == tfc::RiccatiMethod::extended_pencil);
   CHECK(s.relative_residual <= 1e-12);
 }
+
+}  // namespace tfc_test_dare

@@ -10,6 +10,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_exact_engine {
+
 namespace {
 using tfc::sim::SimulationResult;
 
@@ -303,3 +306,5 @@ TEST_CASE("engines by parts: a network, a safe area or gusts are refused by name
   REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
                     "the engine 'exact' does not model a safe area ([safe_area])");
 }
+
+}  // namespace tfc_test_exact_engine

@@ -10,6 +10,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_followers {
+
 namespace {
 namespace fs = std::filesystem;
 
@@ -273,3 +276,5 @@ TEST_CASE("followers in space: bad input is named", "[errors]") {
   CHECK_THROWS_WITH(tfc::io::run_scenario(tfc::io::read_scenario((dir / "early.toml").string()), dir / "out", false),
                     Catch::Matchers::Contains("vehicle 3's event at t = 0"));
 }
+
+}  // namespace tfc_test_followers

@@ -5,6 +5,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_formation {
+
 namespace {
 
 struct Run {
@@ -231,3 +234,5 @@ TEST_CASE("formation defaults: one source, the library's, for the reader as for 
   CHECK(relay->filter->wn == 300);
   CHECK(relay->filter->zeta == 0.9);
 }
+
+}  // namespace tfc_test_formation

@@ -6,6 +6,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_geometry {
+
 TEST_CASE("link geometry: eq. 4.1 in the plane") {
   const tfc::Point p{10, -5};
   const auto q = tfc::link_end(p, 26, tfc::deg2rad(135), tfc::deg2rad(30));  // theta + psi = 165 deg
@@ -67,3 +70,5 @@ TEST_CASE("link geometry: the tensegrity point's velocity is the derivative of i
     CHECK(v.z == Approx((a.z - b.z) / (2 * h)).epsilon(1e-6));
   }
 }
+
+}  // namespace tfc_test_geometry

@@ -4,6 +4,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_laws {
+
 namespace {
 std::vector<tfc::Law> every_law() {
   tfc::LqrServoLaw lqr;
@@ -97,3 +100,5 @@ TEST_CASE("laws: design_law designs an LQR servo on the host's model and checks 
                     tfc::ErrorCode::dimension_mismatch, "my host: lqr Q needs 3 diagonal entries");
   CHECK_FALSE(tfc::design_law(tfc::Pid{}, A, Eigen::Vector2d(0, 1), Eigen::RowVector2d(1, 0), 0, "test").lqr);
 }
+
+}  // namespace tfc_test_laws

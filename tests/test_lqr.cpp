@@ -4,6 +4,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_lqr {
+
 namespace {
 Eigen::Matrix<double, 1, 1> scalar(double v) { return Eigen::Matrix<double, 1, 1>::Constant(v); }
 void check_gains(const Eigen::RowVector3d& K, const Eigen::RowVector3d& expected) {
@@ -83,3 +86,5 @@ TEST_CASE("state space: the rank tolerance of a dynamic-size model comes from it
   CHECK(sys.rank_tolerance() == Approx(tfc::default_rank_tolerance<double>(12)));
   CHECK(sys.rank_tolerance() > 11 * tfc::default_rank_tolerance<double>(1));
 }
+
+}  // namespace tfc_test_lqr

@@ -7,6 +7,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_margins {
+
 namespace {
 using cd = std::complex<double>;
 double deg(double rad) { return rad * 180 / tfc::pi; }
@@ -95,3 +98,5 @@ TEST_CASE("margins: bad input is named", "[errors]") {
   REQUIRE_TFC_ERROR(tfc::loop_response(Eigen::Matrix2d::Identity(), Eigen::Vector3d::Ones(), Eigen::RowVector2d::Ones()),
                     tfc::ErrorCode::dimension_mismatch, "B has 3 rows");
 }
+
+}  // namespace tfc_test_margins

@@ -5,6 +5,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_mariner {
+
 namespace {
 
 /// The Mariner with its rudder servo commanded to a fixed angle.
@@ -169,3 +172,5 @@ TEST_CASE("Manoeuvres side by side: the Nomoto models hold for small rudder only
   CHECK(zigzag["ships"]["nomoto1"]["first_overshoot_deg"].get<double>() >
         2 * zigzag["ships"]["mariner"]["first_overshoot_deg"].get<double>());
 }
+
+}  // namespace tfc_test_mariner

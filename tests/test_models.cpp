@@ -9,6 +9,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_models {
+
 TEST_CASE("second-order Nomoto: eq. 3.8 has the transfer function of eq. 3.1") {
   const auto ship = tfc::NomotoSecondOrder::mariner();
   // r/delta at s: C2 (sI - A)^-1 B with C2 = [0 1 0]; compare with K(1+T3 s)/((1+T1 s)(1+T2 s)).
@@ -168,3 +171,5 @@ TEST_CASE("point mass: the thrust is clipped to its limit, keeping its direction
   CHECK(dx[4] == Approx(8.0 / 2));
   CHECK(dx[5] == 0);
 }
+
+}  // namespace tfc_test_models

@@ -11,6 +11,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_network {
+
 namespace {
 using tfc::FormationNetwork;
 using tfc::NetworkArchitecture;
@@ -286,3 +289,5 @@ TEST_CASE("margins: a relay's limit cycle by the describing function, and the ch
   CHECK(delayed->frequency < bare->frequency);
   CHECK(delayed->amplitude > bare->amplitude);
 }
+
+}  // namespace tfc_test_network

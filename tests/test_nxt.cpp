@@ -8,6 +8,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_nxt {
+
 namespace {
 
 struct Run {
@@ -307,3 +310,5 @@ TEST_CASE("NXT follower: a sampled relay law switches at the ticks, as its switc
   program.step(in);
   CHECK(program.step(in).force == Approx(5));
 }
+
+}  // namespace tfc_test_nxt

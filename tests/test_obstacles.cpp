@@ -8,6 +8,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_obstacles {
+
 namespace {
 using tfc::Point3;
 
@@ -165,3 +168,5 @@ TEST_CASE("obstacles: bad input is named", "[errors]") {
                     "separation 5 m");
   refused({"obstacles=[{center_m = [80, 12, 5], radius_m = 3}]"}, "key 'obstacles[0].center_m': a third coordinate");
 }
+
+}  // namespace tfc_test_obstacles

@@ -10,6 +10,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_output {
+
 namespace {
 namespace fs = std::filesystem;
 
@@ -164,3 +167,5 @@ TEST_CASE("simulate: samples streamed without keeping the table") {
   CHECK(rows == std::size_t(scenario.simulation.t_end / scenario.simulation.output_interval + 1.5));
   CHECK(last == Approx(scenario.simulation.t_end));
 }
+
+}  // namespace tfc_test_output

@@ -8,6 +8,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_safe_area {
+
 namespace {
 tfc::SafeArea square(double half) { return tfc::SafeArea({{-half, -half}, {half, -half}, {half, half}, {-half, half}}); }
 
@@ -165,3 +168,5 @@ TEST_CASE("safe area: a vehicle re-joining behind one that joined at the chain's
     CHECK((f.parent(i) == 1 || f.active(f.parent(i))));
   }
 }
+
+}  // namespace tfc_test_safe_area

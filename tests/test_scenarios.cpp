@@ -9,6 +9,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_scenarios {
+
 namespace {
 namespace fs = std::filesystem;
 
@@ -341,3 +344,5 @@ TEST_CASE("answer files: numbers within tolerance agree, every other difference 
   REQUIRE_TFC_ERROR(tfc::io::read_answer_file(file.parent_path() / "none.json"), tfc::ErrorCode::invalid_argument,
                     "cannot open the answer file");
 }
+
+}  // namespace tfc_test_scenarios

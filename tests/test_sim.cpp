@@ -10,6 +10,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_sim {
+
 namespace {
 // x' = relay(-x): a relay with hysteresis h and amplitude U around an integrator.
 // From x = 0 with the relay high, it switches at t_k = h/U + 2 k h/U exactly.
@@ -433,3 +436,5 @@ TEST_CASE("block-diagonal Jacobian: each block factored on its own, the closed f
   RelayIntegrator unnamed;
   REQUIRE_TFC_ERROR(tfc::sim::simulate(unnamed, options), tfc::ErrorCode::invalid_argument, "names no blocks");
 }
+
+}  // namespace tfc_test_sim

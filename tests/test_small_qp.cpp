@@ -5,6 +5,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_small_qp {
+
 namespace {
 /// The projection of x0 onto {A x >= b} by trying every set of at most n constraints as
 /// equalities: the feasible candidate nearest x0 (infinite if none is feasible).
@@ -97,3 +100,5 @@ TEST_CASE("small QP: feasible x0 is its own answer, contradictions and dependent
   REQUIRE_TFC_ERROR(tfc::solve_small_qp(x0, Eigen::MatrixXd::Ones(2, 3), Eigen::Vector2d::Zero()),
                     tfc::ErrorCode::dimension_mismatch, "A is 2 x 3");
 }
+
+}  // namespace tfc_test_small_qp

@@ -3,6 +3,9 @@
 
 #include "test_helpers.hpp"
 
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_state_space {
+
 using tfc::ErrorCode;
 
 TEST_CASE("first-order Nomoto: controllability matrix of eq. 3.21") {
@@ -66,3 +69,5 @@ TEST_CASE("state-space construction refuses bad matrices") {
   C(0, 1) = INFINITY;
   REQUIRE_TFC_ERROR(tfc::make_state_space(A, B, C, D), ErrorCode::non_finite, "C(0,1)");
 }
+
+}  // namespace tfc_test_state_space

@@ -1,6 +1,7 @@
 # An outside project: finds the installed tfc. The design program links tfc::tfc, which
 # needs Eigen alone; the closed loop links tfc::sim, which adds CVODE. Both link
-# tfc::riccati, the Riccati solvers compiled once for the two.
+# tfc::riccati, the Riccati solvers compiled once for the two; the formation program adds
+# tfc::geometry.
 cmake_minimum_required(VERSION 3.16)
 project(tfc_consumer LANGUAGES CXX)
 find_package(tfc 0.1 CONFIG REQUIRED)
@@ -8,3 +9,6 @@ add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE tfc::tfc tfc::riccati)
 add_executable(consumer_loop closed_loop.cpp)
 target_link_libraries(consumer_loop PRIVATE tfc::sim tfc::riccati)
+# The formation and guidance headers: tfc::sim with the geometry compiled once.
+add_executable(consumer_formation formation.cpp)
+target_link_libraries(consumer_formation PRIVATE tfc::sim tfc::riccati tfc::geometry)

@@ -13,6 +13,13 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${CMAKE_G
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
 run(${WORK_DIR}/build/consumer_loop)
+run(${WORK_DIR}/build/consumer_formation)
+# tfc::tfc alone, where neither SUNDIALS nor Boost can be found.
+run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR}/core_only -B ${WORK_DIR}/core_only -G ${CMAKE_GENERATOR}
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+    -DCMAKE_DISABLE_FIND_PACKAGE_SUNDIALS=ON -DCMAKE_DISABLE_FIND_PACKAGE_Boost=ON)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/core_only)
+run(${WORK_DIR}/core_only/core_only)
 # The installed program finds the installed scenarios beside it.
 execute_process(COMMAND ${WORK_DIR}/prefix/bin/formation_sim --list OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0 OR NOT listing MATCHES "share/tfc/scenarios/ch3_heading_smc.toml")
