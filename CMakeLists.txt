@@ -65,22 +65,47 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
   include(cmake/tfcIo.cmake)
   # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
   # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
-  add_library(tfc_riccati STATIC ${TFC_RICCATI_SOURCES})
-  target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
-  target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
-  # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).
-  target_compile_options(tfc_riccati PRIVATE $<$<CONFIG:Release>:-O2>)
-  # Under the sanitizers -O0: a fifth less compile time for the largest units of the
-  # sanitizer stage; their own tests run in Release (tests/CMakeLists.txt).
-  if(TFC_SANITIZE)
-    target_compile_options(tfc_riccati PRIVATE -O0)
+  # TFC_NUMERICS_FROM: a Release build folder of this checkout whose tfc_riccati and
+  # tfc_geometry a sanitizer build links instead of compiling them again (.ci/run; about 400 s
+  # of compile time under the sanitizers). Those two stay uninstrumented there, and their
+  # own tests run in the Release build; every unit must then allocate as they do:
+  # AddressSanitizer turns Eigen's plain aligned malloc into its hand-made one
+  # (EIGEN_MALLOC_ALREADY_ALIGNED), and a block allocated by one and freed by the other fails.
+  set(TFC_NUMERICS_FROM "" CACHE PATH "Build folder whose tfc_riccati and tfc_geometry to link (sanitizer builds)")
+  if(TFC_NUMERICS_FROM)
+    if(NOT TFC_SANITIZE)
+      message(FATAL_ERROR "TFC_NUMERICS_FROM is for a sanitizer build (TFC_SANITIZE)")
+    endif()
+    foreach(lib riccati geometry)
+      if(NOT EXISTS ${TFC_NUMERICS_FROM}/libtfc_${lib}.a)
+        message(FATAL_ERROR "TFC_NUMERICS_FROM: ${TFC_NUMERICS_FROM}/libtfc_${lib}.a not found (build it there first)")
+      endif()
+      add_library(tfc_${lib} STATIC IMPORTED)
+      set_target_properties(tfc_${lib} PROPERTIES IMPORTED_LOCATION ${TFC_NUMERICS_FROM}/libtfc_${lib}.a)
+    endforeach()
+    target_link_libraries(tfc_riccati INTERFACE tfc::tfc)
+    target_compile_definitions(tfc_riccati INTERFACE TFC_PRECOMPILED_RICCATI)
+    target_link_libraries(tfc_geometry INTERFACE tfc::tfc Boost::headers)
+    target_compile_definitions(tfc_geometry INTERFACE TFC_PRECOMPILED_GEOMETRY)
+    target_compile_definitions(tfc_build_flags INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  else()
+    add_library(tfc_riccati STATIC ${TFC_RICCATI_SOURCES})
+    target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
+    target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
+    # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).
+    target_compile_options(tfc_riccati PRIVATE $<$<CONFIG:Release>:-O2>)
+    # Under the sanitizers -O0: a fifth less compile time for the largest units of the
+    # sanitizer stage; their own tests run in Release (tests/CMakeLists.txt).
+    if(TFC_SANITIZE)
+      target_compile_options(tfc_riccati PRIVATE -O0)
+    endif()
+    # Chapter 6's geometry compiled once: the safe area (Boost.Geometry), the safety filter and
+    # its QP (TFC_PRECOMPILED_GEOMETRY,
+    # include/tfc/formation/safe_area.hpp); a consumer of the headers is not affected.
+    add_library(tfc_geometry STATIC ${TFC_GEOMETRY_SOURCES})
+    target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE tfc_build_flags)
+    target_compile_definitions(tfc_geometry PUBLIC TFC_PRECOMPILED_GEOMETRY)
   endif()
-  # Chapter 6's geometry compiled once: the safe area (Boost.Geometry), the safety filter and
-  # its QP (TFC_PRECOMPILED_GEOMETRY,
-  # include/tfc/formation/safe_area.hpp); a consumer of the headers is not affected.
-  add_library(tfc_geometry STATIC ${TFC_GEOMETRY_SOURCES})
-  target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE tfc_build_flags)
-  target_compile_definitions(tfc_geometry PUBLIC TFC_PRECOMPILED_GEOMETRY)
   # The scenario layer compiled once for tfc's own programs (TFC_PRECOMPILED_SCENARIOS,
   # include/tfc/io/run.hpp); a consumer of the headers is not affected.
   add_library(tfc_scenarios STATIC src/scenarios.cpp)

@@ -5,6 +5,8 @@
 # Environment: BUILD_DIR (default build); TFC_SANITIZE (e.g. address,undefined) builds
 # at -O1 with the sanitizers, without benchmarks, examples, the numerics-only tests and the
 # long scenario runs (tests/CMakeLists.txt);
+# TFC_NUMERICS_FROM (with TFC_SANITIZE): a Release build folder whose Riccati and geometry
+# libraries the sanitizer build links instead of compiling them (.ci/run);
 # CI=true turns warnings into errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,6 +31,7 @@ if [ -n "${TFC_SANITIZE:-}" ]; then
          -DTFC_BUILD_BENCHMARKS=OFF -DTFC_BUILD_EXAMPLES=OFF -DTFC_LONG_TESTS=OFF)
   exclude='benchmark|smoke|long|packaging'
   label="sanitizer "
+  [ -n "${TFC_NUMERICS_FROM:-}" ] && args+=(-DTFC_NUMERICS_FROM="$TFC_NUMERICS_FROM")
 fi
 stage "${label}configure" cmake -S . -B "$build" -G Ninja "${args[@]}"
 stage "${label}build" cmake --build "$build" --parallel 2

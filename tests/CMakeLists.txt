@@ -7,23 +7,28 @@ option(TFC_LONG_TESTS "Register the long scenario runs with ctest" ON)
 
 # One Catch2 main shared by every test program.
 add_library(tfc_catch_main OBJECT catch_main.cpp)
-target_link_libraries(tfc_catch_main PUBLIC Catch2::Catch2 tfc_build_flags)
+target_link_libraries(tfc_catch_main PUBLIC Catch2::Catch2)
+# Catch2's own runtime is not tfc's code: left uninstrumented under the sanitizers (71 s
+# of compile time there).
+if(NOT TFC_SANITIZE)
+  target_link_libraries(tfc_catch_main PRIVATE tfc_build_flags)
+endif()
 
-# tfc_add_test(name source... [LIBS lib...]): one Catch2 program of several units whose
-# test cases are registered with ctest one by one. Tests are built at -O2, not -O3, and as
+# tfc_add_test(name source... [SEPARATE] [LIBS lib...]): one Catch2 program of several units whose
+# test cases are registered with ctest one by one. Tests are built at -O1, not -O3, and as
 # unity builds of TFC_TEST_BATCH files a unit: the files of a program instantiate the same
 # models and engines, once per unit (docs/development.md). Each file keeps its helpers in a
 # namespace of its own.
 set(TFC_TEST_BATCH 5 CACHE STRING "Test files compiled together in one unit (unity build); 1: each alone")
 function(tfc_add_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SEPARATE" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS} $<TARGET_OBJECTS:tfc_catch_main>)
-  if(TFC_TEST_BATCH GREATER 1)
+  if(TFC_TEST_BATCH GREATER 1 AND NOT ARG_SEPARATE)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${TFC_TEST_BATCH})
   endif()
   target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_geometry tfc_paths Catch2::Catch2 tfc_build_flags
     ${ARG_LIBS})
-  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   set(spec)
   if(NOT TFC_LONG_TESTS)
     set(spec TEST_SPEC "~[long]")
@@ -34,18 +39,18 @@ function(tfc_add_test name)
 endfunction()
 
 # Core: Riccati solver, state space, LQR, control laws, models; Eigen alone (tfc::tfc).
-# The sanitizer build (CI budget, docs/development.md) runs the tests of the code with
-# pointers, buffers and lifetimes: the engine, its callbacks, signals and tables, the
-# systems, the scenario files and their error paths, the laws and models. It leaves out
-# the numerics-only tests (the Riccati solvers, the LQR designs, the Mariner's
-# manoeuvres), which run in the Release stage with every answer checked; the designs
-# themselves still run under the sanitizers inside every system test.
-set(core_tests test_state_space.cpp test_laws.cpp test_models.cpp test_geometry.cpp test_margins.cpp test_channel.cpp
-  test_small_qp.cpp)
+# SEPARATE: the Riccati tests instantiate the solvers at many sizes; one unit of five files
+# took 167 s against some 130 s on two cores apart.
+# The sanitizer build (CI budget, docs/development.md) runs the engine's tests (test_sim),
+# the refusals and the output faults, and every shipped scenario through formation_sim:
+# the code with pointers, buffers and lifetimes, on the paths of real runs. It leaves out
+# the core's unit tests and test_systems, whose answers the Release stage checks; the
+# laws, models, channels and designs they test run under the sanitizers inside every
+# scenario.
 if(NOT TFC_SANITIZE)
-  list(PREPEND core_tests test_care.cpp test_dare.cpp test_lqr.cpp)
+  tfc_add_test(test_core test_care.cpp test_dare.cpp test_lqr.cpp test_state_space.cpp test_laws.cpp test_models.cpp
+    test_geometry.cpp test_margins.cpp test_channel.cpp test_small_qp.cpp SEPARATE)
 endif()
-tfc_add_test(test_core ${core_tests})
 # The doubling method and the heap-free fixed-size path; its own program, since it counts
 # every malloc (not under AddressSanitizer, which owns malloc).
 if(NOT TFC_SANITIZE)
@@ -69,7 +74,21 @@ set(system_tests test_scenarios.cpp test_formation.cpp test_exact_engine.cpp tes
 if(NOT TFC_SANITIZE)
   list(APPEND system_tests test_mariner.cpp)
 endif()
-tfc_add_test(test_systems ${system_tests} LIBS tfc_scenarios)
+if(NOT TFC_SANITIZE)
+  tfc_add_test(test_systems ${system_tests} LIBS tfc_scenarios)
+else()
+  # Under the sanitizers the systems run through formation_sim instead: every shipped
+  # scenario for its first 60 s, each model, engine, network, area and writer on the paths
+  # of the real runs, at no compile cost beyond formation_sim's (test_systems' units took
+  # some 300 s to compile there). The Release stage runs test_systems and the answers.
+  file(GLOB scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
+  foreach(file ${scenario_files})
+    get_filename_component(scenario ${file} NAME_WE)
+    add_test(NAME scenario_${scenario} COMMAND formation_sim --scenario ${file} --set simulation.t_end_s=60
+      --out ${CMAKE_CURRENT_BINARY_DIR}/sanitized/${scenario})
+    set_tests_properties(scenario_${scenario} PROPERTIES LABELS sanitized)
+  endforeach()
+endif()
 
 # Every shipped scenario against its committed answer file (tests/answers, regenerated by
 # scripts/answers.sh): the SUNDIALS practice, so that drift inside the test bands shows.
@@ -144,4 +163,5 @@ add_test(NAME install_and_consume
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_consume
     -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-set_tests_properties(install_and_consume PROPERTIES LABELS packaging)
+# The longest test (the consumers compile the Riccati stack): started first (COST), beside the rest.
+set_tests_properties(install_and_consume PROPERTIES LABELS packaging COST 10000)

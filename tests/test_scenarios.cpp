@@ -264,6 +264,46 @@ TEST_CASE("scenario values the models cannot use are refused when the file is re
   refused("ch4_formation_lqr", {"simulation.output_interval_s=0"}, "key 'simulation.output_interval_s'");
 }
 
+namespace {
+/// The dotted keys of a table's numbers and arrays of numbers (arrays of tables left out:
+/// --set cannot name their entries), with whether each is an array.
+void numeric_keys(const toml::table& table, const std::string& prefix, std::vector<std::pair<std::string, bool>>& out) {
+  for (const auto& [k, node] : table) {
+    const std::string key = prefix + std::string(k.str());
+    if (const auto* sub = node.as_table()) {
+      numeric_keys(*sub, key + ".", out);
+    } else if (node.is_number()) {
+      out.emplace_back(key, false);
+    } else if (const auto* array = node.as_array(); array && !array->empty() && array->get(0)->is_number()) {
+      out.emplace_back(key, true);
+    }
+  }
+}
+}  // namespace
+
+TEST_CASE("every number of every shipped scenario refuses nan, inf and a string, naming its key", "[errors][long]") {
+  long checked = 0;
+  for (const auto& entry : fs::directory_iterator(tfc::paths::scenario_dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    std::vector<std::pair<std::string, bool>> keys;
+    numeric_keys(tfc::io::parse_toml_file(entry.path().string()), "", keys);
+    for (const auto& [key, array] : keys) {
+      for (const std::string bad : {"nan", "inf", "-inf", "\"text\""}) {
+        const std::string value = array ? "[" + bad + "]" : bad;
+        INFO(entry.path().filename().string() << ": --set " << key << "=" << value);
+        try {
+          (void)tfc::io::read_scenario(entry.path().string(), {key + "=" + value});
+          FAIL("accepted");
+        } catch (const tfc::ScenarioError& e) {
+          CHECK_THAT(std::string(e.what()), Catch::Matchers::Contains("key '" + key + "'"));
+        }
+        ++checked;
+      }
+    }
+  }
+  CHECK(checked > 1000);
+}
+
 TEST_CASE("scenario texts past the bounds are refused before they are parsed", "[errors]") {
   const auto refused = [](const std::string& text, const std::string& message) {
     INFO(message);

@@ -60,8 +60,22 @@ inline void check_name(TableReader& root, const std::string& name) {
   }
 }
 
+// Header-only by default; tfc's own programs read scenarios through tfc_scenarios
+// (TFC_PRECOMPILED_SCENARIOS, src/scenarios.cpp): a unit that reads one then compiles none of
+// the kinds' readers (formation_sim's unit took 116 s under the sanitizers).
+#if defined(TFC_PRECOMPILED_SCENARIOS) && !defined(TFC_INSTANTIATE_SCENARIOS)
 /// Reads and validates a scenario from its table (`path` names it in errors).
-inline Scenario read_scenario_table(toml::table source, const std::string& path) {
+Scenario read_scenario_table(toml::table source, const std::string& path);
+/// Reads and validates a scenario file, applying `overrides` (key=value) first.
+Scenario read_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+#else
+#ifdef TFC_INSTANTIATE_SCENARIOS
+#define TFC_SCENARIO_READER
+#else
+#define TFC_SCENARIO_READER inline
+#endif
+/// Reads and validates a scenario from its table (`path` names it in errors).
+TFC_SCENARIO_READER Scenario read_scenario_table(toml::table source, const std::string& path) {
   Scenario s;
   s.file = path;
   s.parameters = to_json(source);
@@ -109,10 +123,13 @@ inline Scenario read_scenario_table(toml::table source, const std::string& path)
 }
 
 /// Reads and validates a scenario file, applying `overrides` (key=value) first.
-inline Scenario read_scenario(const std::string& path, const std::vector<std::string>& overrides = {}) {
+TFC_SCENARIO_READER Scenario read_scenario(const std::string& path, const std::vector<std::string>& overrides = {}) {
   toml::table source = parse_toml_file(path);
   for (const auto& o : overrides) apply_override(source, o);
   return read_scenario_table(std::move(source), path);
 }
+
+#undef TFC_SCENARIO_READER
+#endif
 
 }  // namespace tfc::io
