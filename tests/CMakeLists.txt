@@ -28,7 +28,9 @@ function(tfc_add_test name)
   endif()
   target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_geometry tfc_paths Catch2::Catch2 tfc_build_flags
     ${ARG_LIBS})
-  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  # GCC 12 at -O1 reports -Wmaybe-uninitialized inside Eigen's and std::variant's copies
+  # (false positives, as under the sanitizers); the programs at -O3 keep the warning.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1 $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>>)
   set(spec)
   if(NOT TFC_LONG_TESTS)
     set(spec TEST_SPEC "~[long]")
