@@ -16,6 +16,7 @@
 /// each law sees its link as last received, at its vehicle's clock ticks; a link that
 /// diverges under the delay is stopped, and the run goes on.
 
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -107,6 +108,11 @@ struct FormationConfig {
   std::vector<LinkGust> gusts;
 };
 
+/// A formation moves in space when an aircraft leads it or a link has an elevation.
+inline bool in_space(const FormationConfig& c) {
+  return c.leader.aircraft.has_value() || std::any_of(c.phi.begin(), c.phi.end(), [](double phi) { return phi != 0; });
+}
+
 /// A vehicle's crossing of the safe area's boundary, as it was acted on.
 struct AreaEvent {
   double t;
@@ -133,8 +139,7 @@ class Formation final : public sim::HybridSystem {
       c_.leader.aircraft->speed = c_.leader.route.speed;
       c_.leader.aircraft->check();
     }
-    spatial_ = c_.leader.aircraft.has_value();
-    for (double phi : c_.phi) spatial_ = spatial_ || phi != 0;
+    spatial_ = in_space(c_);
     if (!c_.setpoints) throw InputError(ErrorCode::invalid_argument, "formation: no setpoints");
     if (c_.leader.route.waypoints.empty())
       throw InputError(ErrorCode::invalid_argument, "formation: the virtual vehicle has no waypoints");

@@ -4,7 +4,7 @@
 /// setpoints, the disturbance and the vehicle events; and, for chapter 6, [followers]:
 /// followers that are vehicles tracking their tensegrity points (kinematic by default).
 
-#include <algorithm>
+#include <optional>
 #include <string>
 
 #include "tfc/formation/formation.hpp"
@@ -119,9 +119,12 @@ inline SafeArea read_safe_area(TableReader t) {
 /// The most network clock ticks a second a formation run takes (each is an event).
 inline constexpr double max_network_ticks = 1e5;
 
-/// A formation in space: an aircraft leads it, or a link has an elevation (as Formation decides).
-inline bool in_space(const FormationConfig& f) {
-  return f.leader.aircraft.has_value() || std::any_of(f.phi.begin(), f.phi.end(), [](double p) { return p != 0; });
+/// A point [x, y], or [x, y, z] where the formation moves in space.
+inline Point3 read_point(TableReader& t, const std::string& key, std::optional<std::vector<double>> fallback, bool spatial) {
+  const auto p = t.numbers(key, std::move(fallback), -1e9, 1e9);
+  if (p.size() != 2 && p.size() != 3) t.fail(key, nullptr, "expected [x, y] or [x, y, z]");
+  if (p.size() == 3 && !spatial) t.fail(key, t.raw(key), "a third coordinate, but the formation moves in a plane: give [x, y]");
+  return {p[0], p[1], p.size() == 3 ? p[2] : 0.0};
 }
 
 inline void read_gusts_and_visitors(TableReader& root, FormationConfig& f) {
@@ -136,14 +139,8 @@ inline void read_gusts_and_visitors(TableReader& root, FormationConfig& f) {
   root.tables("visitors", [&](TableReader& t) {
     Visitor v;
     v.vehicle = int(t.integer("vehicle", std::nullopt, 2, f.vehicles));
-    const auto point = [&](const std::string& key, std::optional<std::vector<double>> fallback) {
-      const auto p = t.numbers(key, std::move(fallback), -1e9, 1e9);
-      if (p.size() != 2 && p.size() != 3) t.fail(key, nullptr, "expected [x, y] or [x, y, z]");
-      if (p.size() == 3 && !in_space(f)) t.fail(key, t.raw(key), "a third coordinate, but the formation moves in a plane: give [x, y]");
-      return Point3{p[0], p[1], p.size() == 3 ? p[2] : 0.0};
-    };
-    v.position = point("start_m", std::nullopt);
-    v.velocity = point("velocity_m_s", std::vector<double>{0, 0});
+    v.position = read_point(t, "start_m", std::nullopt, in_space(f));
+    v.velocity = read_point(t, "velocity_m_s", std::vector<double>{0, 0}, in_space(f));
     for (const auto& other : f.visitors)
       if (other.vehicle == v.vehicle) t.fail("vehicle", nullptr, detail::concat("vehicle ", v.vehicle, " is a visitor twice"));
     f.visitors.push_back(v);
@@ -175,12 +172,9 @@ inline SafetyFilterConfig read_safety_filter(TableReader& root, bool spatial) {
       }
       return;
     }
-    const auto centre = t.numbers("center_m", std::nullopt, -1e9, 1e9);
-    if (centre.size() != 2 && centre.size() != 3) t.fail("center_m", nullptr, "expected [x, y] or [x, y, z]");
-    if (centre.size() == 3 && !spatial)
-      t.fail("center_m", t.raw("center_m"), "a third coordinate, but the formation moves in a plane: give [x, y]");
+    const Point3 centre = read_point(t, "center_m", std::nullopt, spatial);
     const double r = t.number("radius_m", std::nullopt, 1e-9, 1e9);
-    c.obstacles.push_back(Obstacle::circle({centre[0], centre[1], centre.size() == 3 ? centre[2] : 0.0}, r));
+    c.obstacles.push_back(Obstacle::circle(centre, r));
   });
   return c;
 }

@@ -77,9 +77,7 @@ class GnuplotProcess {
   explicit GnuplotProcess(std::filesystem::path png) : png_(std::move(png)) {
     const auto program = find_on_path("gnuplot");
     if (!program) throw OutputError(ErrorCode::invalid_argument, "gnuplot is not on PATH: cannot draw " + png_.string());
-    sigset_t pipe_only;
-    sigemptyset(&pipe_only);
-    sigaddset(&pipe_only, SIGPIPE);
+    const sigset_t pipe_only = pipe_signal();
     pthread_sigmask(SIG_BLOCK, &pipe_only, &saved_mask_);
     int fds[2];
     if (::pipe(fds) != 0) {
@@ -137,14 +135,18 @@ class GnuplotProcess {
   }
 
  private:
+  static sigset_t pipe_signal() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGPIPE);
+    return set;
+  }
   int close_and_wait() {
     stream_.reset();  // flushes and closes the pipe: gnuplot reads its end of input
     int status = 0;
     while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
     }
-    sigset_t pipe_only;
-    sigemptyset(&pipe_only);
-    sigaddset(&pipe_only, SIGPIPE);
+    const sigset_t pipe_only = pipe_signal();
     const timespec now{0, 0};
     while (sigtimedwait(&pipe_only, nullptr, &now) == SIGPIPE) {  // the SIGPIPEs of failed writes
     }

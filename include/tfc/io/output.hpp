@@ -199,8 +199,7 @@ class OutputSet {
           return;
         }
         ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, dir_.c_str(), RENAME_EXCHANGE);  // put it back
-        throw OutputError(ErrorCode::invalid_argument, "output folder '" + dir_.string() +
-                                                           "' was filled by something else during the run: not replaced");
+        refuse_filled();
       }
       if (errno == EINVAL || errno == ENOSYS) return commit_by_two_renames();
     }
@@ -214,6 +213,11 @@ class OutputSet {
     std::error_code ec;
     return std::filesystem::is_empty(dir, ec) || std::filesystem::exists(dir / detail::output_marker, ec);
   }
+  /// The target became a folder that is not tfc's while the run was writing.
+  [[noreturn]] void refuse_filled() const {
+    throw OutputError(ErrorCode::invalid_argument,
+                      "output folder '" + dir_.string() + "' was filled by something else during the run: not replaced");
+  }
   std::string prefix() const { return "." + dir_.filename().string() + ".partial-"; }
   /// Staging folders of this target whose process is gone.
   void remove_stale() const {
@@ -226,6 +230,7 @@ class OutputSet {
   }
   /// Where the file system cannot exchange two names: the target aside, the new one in.
   void commit_by_two_renames() {
+    if (!is_own(dir_)) refuse_filled();  // as the exchange checks what it took out
     const auto old = parent_ / ("." + dir_.filename().string() + ".old-" + std::to_string(::getpid()));
     std::error_code ec;
     std::filesystem::rename(dir_, old, ec);

@@ -204,25 +204,21 @@ struct TomlBounds {
 
 /// Refuses a TOML text past TomlBounds, naming `where` and the line. A lexical pass: strings
 /// and comments are skipped, brackets and braces counted, dotted keys' parts counted (a
-/// run of bare words and quoted parts joined by dots, other than one number's point).
+/// run of bare words and quoted parts joined by dots; a number's point makes two parts,
+/// far below the bound).
 inline void check_toml_bounds(const std::string& text, const std::string& where) {
   int line = 1;
   const auto refuse = [&](const std::string& what) { throw ScenarioError(where + ":" + std::to_string(line) + ": " + what); };
   if (text.size() > TomlBounds::file_bytes)
     refuse(detail::concat("the text is ", text.size(), " bytes, more than a scenario's ", TomlBounds::file_bytes));
-  struct Open {
-    char bracket;
-    std::size_t items;
-  };
-  std::vector<Open> open;
-  int parts = 1, dots_between_digits = 0;
+  std::vector<std::size_t> open;  // the entries of each array or inline table still open
+  int parts = 1;
   bool in_key = false;
   const auto end_key = [&] {
-    if (in_key && !(parts == 2 && dots_between_digits == 1) && parts > TomlBounds::key_parts)
+    if (in_key && parts > TomlBounds::key_parts)
       refuse(detail::concat("a key of ", parts, " dotted parts, more than ", TomlBounds::key_parts));
     in_key = false;
     parts = 1;
-    dots_between_digits = 0;
   };
   const auto bare = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+'; };
   for (std::size_t i = 0; i < text.size(); ++i) {
@@ -250,16 +246,11 @@ inline void check_toml_bounds(const std::string& text, const std::string& where)
       i = std::min(text.size(), j + close.size()) - 1;
       in_key = true;
     } else if (c == '.') {
-      if (in_key) {
-        ++parts;
-        if (i > 0 && i + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[i - 1])) &&
-            std::isdigit(static_cast<unsigned char>(text[i + 1])))
-          ++dots_between_digits;
-      }
+      if (in_key) ++parts;
     } else if (c == '[' || c == '{') {
       end_key();
-      if (!open.empty()) ++open.back().items;
-      open.push_back({c, 0});
+      if (!open.empty()) ++open.back();
+      open.push_back(0);
       if (int(open.size()) > TomlBounds::depth)
         refuse(detail::concat("arrays and tables nested more than ", TomlBounds::depth, " deep"));
     } else if (c == ']' || c == '}') {
@@ -267,7 +258,7 @@ inline void check_toml_bounds(const std::string& text, const std::string& where)
       if (!open.empty()) open.pop_back();
     } else if (c == ',' || c == '=') {
       end_key();
-      if (c == ',' && !open.empty() && ++open.back().items >= TomlBounds::array_items)
+      if (c == ',' && !open.empty() && ++open.back() >= TomlBounds::array_items)
         refuse(detail::concat("an array of more than ", TomlBounds::array_items, " entries"));
     } else if (bare(c)) {
       in_key = true;
