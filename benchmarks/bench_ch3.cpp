@@ -2,7 +2,7 @@
 // the nonlinear Mariner, and the chattering-free SMC variants), and the SMC's cost per
 // located relay switch, on the scenario's engine (and the relay SMC on both).
 #include <tfc/io/scenario.hpp>
-#include <tfc/sim/exact_simulator.hpp>
+#include <tfc/sim/engine.hpp>
 
 #include "bench_main.hpp"
 
@@ -24,9 +24,7 @@ void register_all(tfc::bench::Registry& reg) {
       tfc::sim::SimulationStats stats;
       for (auto _ : state) {
         tfc::HeadingAutopilot system(scenario.as<tfc::io::HeadingScenario>().autopilot);
-        stats = (scenario.simulation.engine == tfc::sim::Engine::exact ? tfc::sim::simulate_exact(system, scenario.simulation)
-                                                                       : tfc::sim::simulate(system, scenario.simulation))
-                    .stats;
+        stats = tfc::sim::simulate_on_engine(system, scenario.simulation).stats;
       }
       state.counters["steps"] = double(stats.solver.steps);
       state.counters["rhs"] = double(stats.solver.rhs_evaluations);

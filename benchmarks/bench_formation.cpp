@@ -1,8 +1,10 @@
 // Chapter 4: wall time of the 4-vehicle LQR, PID and SMC runs, and of the LQR formation
 // for m = 10 ... 10 000 vehicles, on the engines in the same run (the monolithic CVODE
 // run, the partitioned and the exact engines, tfc/formation/run_by_parts.hpp), so that their
-// ratios hold on a noisy machine. Google Benchmark fits the growth in m (linear expected).
+// ratios hold on a noisy machine; and the ship-follower formation for m = 32 ... 1000.
+// Google Benchmark fits the growth in m (linear expected).
 #include <tfc/formation/run_by_parts.hpp>
+#include <tfc/formation/vehicle_formation.hpp>
 #include <tfc/io/scenario.hpp>
 
 #include "bench_main.hpp"
@@ -63,6 +65,23 @@ void register_all(tfc::bench::Registry& reg) {
       {"ch4_scaling_smc/exact", Engine::exact, 0, "ch4_scaling_smc", reg.sizes<int>({10, 100, 1000}, {4})},
       {"ch4_scaling/partitioned", Engine::partitioned, 0, "ch4_scaling", reg.sizes<int>({10, 100, 1000}, {10})},
   };
+  // Followers that are vehicles: ships behind the LQR chain (chapter 6), on the monolithic
+  // engine with the sparse Jacobian the formation declares (each follower coupled to its
+  // link, its parent and the virtual vehicle): linear in m, where a dense Newton matrix grew
+  // some 8x per doubling. The large cases run once each (m = 1000: minutes).
+  auto* ships = reg.add("ch6_followers_nomoto_lqr/monolithic", [](benchmark::State& state) {
+    const auto m = state.range(0);
+    const auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"),
+                                                 {"formation.vehicles=" + std::to_string(m)});
+    tfc::VehicleFormation formation(scenario.as<tfc::io::FormationScenario>().vehicles());
+    tfc::sim::SimulationStats stats;
+    for (auto _ : state) stats = tfc::sim::simulate(formation, scenario.simulation).stats;
+    count(state, stats, scenario.simulation.t_end);
+    state.counters["s_per_vehicle"] = tfc::bench::per_unit(double(m));
+    state.SetComplexityN(m);
+  }, 1);
+  for (const int m : reg.sizes<int>({32, 64, 128, 256, 512, 1000}, {8})) ships->Arg(m);
+  if (!reg.smoke) ships->Complexity(benchmark::oN);
   for (const auto& chain : chains) {
     auto* b = reg.add(chain.label, [chain](benchmark::State& state) {
       const auto m = state.range(0);

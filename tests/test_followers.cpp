@@ -7,6 +7,8 @@
 #include <map>
 #include <sstream>
 #include <tfc/io/run.hpp>
+#include <tfc/sim/sparse_jacobian.hpp>
+#include <tfc/formation/vehicle_formation.hpp>
 
 #include "test_helpers.hpp"
 
@@ -141,6 +143,45 @@ TEST_CASE("followers: NXT robots hold the chapter 4 formation at 1/50 scale") {
   CHECK(f["tracking_error_settled_max_m"].get<double>() < 0.005);
   CHECK(f["saturation_time_max_s"].get<double>() == 0);
   CHECK(f["top_speed_m_s"].get<double>() == Approx(170 * 2 * tfc::pi / 60 * 0.028));
+}
+
+TEST_CASE("followers: the declared Jacobian pattern holds every entry of the Jacobian, and the sparse run agrees") {
+  // Ships (their pose from their states): every entry of a difference Jacobian of the whole
+  // system, away from the start, lies inside the groups VehicleFormation declares.
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"), {"formation.vehicles=6"});
+  tfc::VehicleFormation formation(scenario.as<tfc::io::FormationScenario>().vehicles());
+  const auto n = formation.state_size();
+  std::vector<double> x(n), dx(n), moved(n), f(n);
+  formation.initial_state(x.data());
+  formation.derivatives(0, x.data(), dx.data());
+  for (std::size_t i = 0; i < n; ++i) x[i] += 5 * dx[i];  // 5 s on: the links and the ships moving
+  const auto pattern = formation.jacobian_pattern();
+  REQUIRE(pattern.depends.size() == 11);  // the virtual vehicle, 5 links, 5 followers
+  const auto s = tfc::sim::SparseStructure::of(pattern, n);
+  CHECK(s.colours < int(n) / 2);
+  std::vector<std::vector<char>> inside(n, std::vector<char>(n, 0));
+  for (std::size_t j = 0; j < n; ++j)
+    for (auto k = s.column_starts[j]; k < s.column_starts[j + 1]; ++k) inside[std::size_t(s.rows[std::size_t(k)])][j] = 1;
+  formation.derivatives(5, x.data(), dx.data());
+  int outside = 0, entries = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    moved = x;
+    moved[j] += 1e-6 * std::max(1.0, std::abs(x[j]));
+    formation.derivatives(5, moved.data(), f.data());
+    for (std::size_t i = 0; i < n; ++i)
+      if (f[i] != dx[i]) ++entries, outside += inside[i][j] ? 0 : 1;
+  }
+  CHECK(entries > int(n));
+  CHECK(outside == 0);
+  // The run on the sparse Jacobian (the default) and on the dense one agree.
+  scenario.simulation.t_end = 60;
+  auto dense = scenario.simulation;
+  dense.solver.jacobian = tfc::sim::Jacobian::dense;
+  const auto a = tfc::sim::simulate(formation, scenario.simulation), b = tfc::sim::simulate(formation, dense);
+  for (const char* column : {"uv6_x_m", "uv6_y_m", "link5_measured_m"}) {
+    const auto u = a.table.column(column), v = b.table.column(column);
+    for (std::size_t k = 0; k < u.size(); k += 50) CHECK(u[k] == Approx(v[k]).margin(1e-3));
+  }
 }
 
 TEST_CASE("followers: bad input is named", "[errors]") {

@@ -1,12 +1,16 @@
 #pragma once
 /// \file
 /// Umbrella header of the simulation engine (needs SUNDIALS CVODE): the CVODE
-/// wrapper, hybrid systems, feedback loops from parts (plant, law, reference), signal
+/// wrapper, the exact engine, hybrid systems, blocks and diagrams of them (a diagram run
+/// as a BlockSystem), feedback loops from parts (plant, law, reference), signal
 /// sources, random stream, recorder and metrics. The
 /// systems built on it have headers of their own: tfc/systems/heading_autopilot.hpp,
 /// tfc/formation/formation.hpp, tfc/nxt/experiment.hpp.
 
+#include "tfc/sim/block_system.hpp"
 #include "tfc/sim/cvode.hpp"
+#include "tfc/sim/diagram.hpp"
+#include "tfc/sim/exact_simulator.hpp"
 #include "tfc/sim/feedback.hpp"
 #include "tfc/sim/hybrid_system.hpp"
 #include "tfc/sim/metrics.hpp"

@@ -17,3 +17,4 @@
 #include "tfc/control/law.hpp"
 #include "tfc/control/law_design.hpp"
 #include "tfc/control/lqr.hpp"
+#include "tfc/control/state_feedback.hpp"

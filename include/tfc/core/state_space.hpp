@@ -2,7 +2,10 @@
 /// \file
 /// Linear time-invariant state-space model x' = A x + B u, y = C x + D u, with
 /// the structural checks a designer needs before an LQR: controllability matrix
-/// and rank, and the PBH (Hautus) stabilisability test naming the offending mode.
+/// and rank, and the PBH (Hautus) stabilisability test naming the offending mode. It is a
+/// block (tfc/sim/block.hpp): input port "u", output ports "y" and "x" (the state, for a
+/// state feedback), its A, B, C, D declared, so that a diagram of StateSpace blocks is
+/// known to be linear.
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
@@ -13,6 +16,7 @@
 
 #include "tfc/core/checks.hpp"
 #include "tfc/core/types.hpp"
+#include "tfc/sim/block.hpp"
 
 namespace tfc {
 
@@ -74,15 +78,16 @@ Eigen::Index numerical_rank(const DynamicMatrix<Scalar>& W, Scalar tol) {
 
 /// x' = A x + B u, y = C x + D u. Nx, Nu, Ny are compile-time sizes or Eigen::Dynamic.
 template <typename Scalar, int Nx, int Nu, int Ny>
-struct StateSpace {
+struct StateSpace : sim::Block {
   Matrix<Scalar, Nx, Nx> A;
   Matrix<Scalar, Nx, Nu> B;
   Matrix<Scalar, Ny, Nx> C;
   Matrix<Scalar, Ny, Nu> D;
+  Vector<Scalar, Nx> x0;  ///< the initial state when simulated as a block (zeros)
 
   StateSpace(Matrix<Scalar, Nx, Nx> a, Matrix<Scalar, Nx, Nu> b, Matrix<Scalar, Ny, Nx> c,
              Matrix<Scalar, Ny, Nu> d)
-      : A(std::move(a)), B(std::move(b)), C(std::move(c)), D(std::move(d)) {
+      : A(std::move(a)), B(std::move(b)), C(std::move(c)), D(std::move(d)), x0(Vector<Scalar, Nx>::Zero(A.rows())) {
     const auto n = A.rows(), m = B.cols(), p = C.rows();
     detail::require_shape("A", A, n, n, "A must be square");
     detail::require_shape("B", B, n, m, "B needs one row per state");
@@ -131,6 +136,37 @@ struct StateSpace {
 
   bool is_stabilisable(Scalar tol = 0) const {
     return !unstabilisable_mode(tol).has_value();
+  }
+
+  // The block: x' = A x + B u, outputs y = C x + D u and x, in double.
+  std::vector<sim::PortInfo> input_ports() const override {
+    if (inputs() == 0) return {};
+    return {{"u", inputs()}};
+  }
+  std::vector<sim::PortInfo> output_ports() const override { return {{"y", outputs()}, {"x", states()}}; }
+  Eigen::Index state_size() const override { return states(); }
+  bool feeds_through() const override { return inputs() > 0 && !D.isZero(Scalar(0)); }
+  void initial_state(double* x, double*) const override {
+    Eigen::Map<Vector<double, Nx>>(x, states()) = x0.template cast<double>();
+  }
+  void output(const sim::BlockContext& c, double* y) const override {
+    auto out = Eigen::Map<Vector<double, Ny>>(y, outputs());
+    out.noalias() = C.template cast<double>() * Eigen::Map<const Vector<double, Nx>>(c.x, states());
+    if (inputs() > 0) out.noalias() += D.template cast<double>() * Eigen::Map<const Vector<double, Nu>>(c.u[0], inputs());
+    std::copy_n(c.x, states(), y + outputs());
+  }
+  void derivatives(const sim::BlockContext& c, double* dx) const override {
+    auto out = Eigen::Map<Vector<double, Nx>>(dx, states());
+    out.noalias() = A.template cast<double>() * Eigen::Map<const Vector<double, Nx>>(c.x, states());
+    if (inputs() > 0) out.noalias() += B.template cast<double>() * Eigen::Map<const Vector<double, Nu>>(c.u[0], inputs());
+  }
+  std::optional<sim::LinearModel> linear() const override {
+    const auto n = states(), m = inputs(), p = outputs();
+    sim::LinearModel model{A.template cast<double>(), B.template cast<double>(), Eigen::MatrixXd(p + n, n),
+                           Eigen::MatrixXd::Zero(p + n, m)};
+    model.C << C.template cast<double>(), Eigen::MatrixXd::Identity(n, n);
+    model.D.topRows(p) = D.template cast<double>();
+    return model;
   }
 };
 

@@ -26,6 +26,11 @@ class Follower {
   /// x' without commands (a vehicle that has failed coasts: the ship with its rudder
   /// amidships and no thrust, the robot unpowered, the point mass without thrust).
   virtual void coast(const double* x, double* dx) const = 0;
+  /// True when pose() depends on the vehicle's own states alone (not on x', which depends
+  /// on its target and so on its parent's): each follower's derivatives then depend only
+  /// on its own states, its link's, its parent's and the virtual vehicle's, a sparse
+  /// Jacobian (VehicleFormation::jacobian_pattern).
+  virtual bool pose_from_states() const { return false; }
   /// The pose at x; dx = x' (for the rates).
   virtual VehiclePose pose(const double* x, const double* dx) const = 0;
   /// The actuator signals, as written to the table (names with their units).

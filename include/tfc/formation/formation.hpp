@@ -450,6 +450,8 @@ class Formation final : public sim::HybridSystem {
   const FormationNetwork* network() const { return network_ ? &*network_ : nullptr; }
 
   int parent(int vehicle) const { return parent_[std::size_t(vehicle)]; }
+  /// Whether initial_state has laid out the chain (parent() is known).
+  bool started() const { return !parent_.empty(); }
 
   std::vector<std::string> output_names() const override {
     std::vector<std::string> names;

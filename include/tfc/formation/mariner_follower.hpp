@@ -68,6 +68,7 @@ class MarinerFollower final : public Follower {
     c_.ship.derivatives(x, 0.0, dx);
     std::fill(dx + M::states(), dx + states(), 0.0);
   }
+  bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone
   VehiclePose pose(const double* x, const double* dx) const override {
     VehiclePose p;
     p.position = {x[M::x], x[M::y], 0};

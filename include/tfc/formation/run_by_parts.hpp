@@ -364,6 +364,37 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
   return detail::run_by_parts<detail::ExactLinks>(formation, options);
 }
 
+/// What Engine::automatic picks for a formation: the exact engine where every link's law
+/// is linear between its events; the partitioned one for the other laws (a boundary layer
+/// or a super-twisting SMC: each link's steps and switches its own); CVODE on the whole
+/// where the formation has a part the engines by parts do not model.
+inline sim::EngineChoice choose_engine(const Formation& formation) {
+  const auto& c = formation.config();
+  if (c.network) return {sim::Engine::monolithic, "a [network]: its ticks and the chain's events couple the links; CVODE on the whole"};
+  if (c.safe_area) return {sim::Engine::monolithic, "a [safe_area]: its crossings are located on the whole; CVODE on the whole"};
+  if (!c.gusts.empty()) return {sim::Engine::monolithic, "[[gusts]]: CVODE on the whole"};
+  if (formation.link_law().affine())
+    return {sim::Engine::exact, "every link's law is linear between its events: the links by their exact flow, "
+                                "the virtual vehicle on CVODE"};
+  return {sim::Engine::partitioned, "the links' law is not linear between its events: each link on an integrator "
+                                    "of its own, the virtual vehicle on another"};
+}
+
+/// sim::simulate, simulate_exact or simulate_partitioned as options.engine says
+/// (automatic: choose_engine; the statistics then say which ran and why).
+inline sim::SimulationResult simulate_formation(Formation& formation, const sim::SimulationOptions& options) {
+  sim::EngineChoice choice{options.engine, ""};
+  if (options.engine == sim::Engine::automatic) choice = choose_engine(formation);
+  auto result = choice.engine == sim::Engine::exact         ? simulate_exact(formation, options)
+                : choice.engine == sim::Engine::partitioned ? simulate_partitioned(formation, options)
+                                                            : sim::simulate(formation, options);
+  if (options.engine == sim::Engine::automatic) {
+    result.stats.engine = to_string(choice.engine);
+    result.stats.engine_reason = std::move(choice.reason);
+  }
+  return result;
+}
+
 /// Runs the formation on the partitioned engine: the virtual vehicle and every link each
 /// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
 /// A switch or a step of one link's integrator is that link's alone.

@@ -89,6 +89,7 @@ class ShipFollower final : public Follower {
     dx[u] = c_.surge.acceleration(x[u], 0.0);
     std::fill(dx + law, dx + states(), 0.0);  // the autopilot holds its states
   }
+  bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone
   VehiclePose pose(const double* x, const double* dx) const override {
     VehiclePose p;
     p.position = {x[px], x[py], 0};

@@ -113,6 +113,31 @@ class VehicleFormation final : public sim::HybridSystem {
     track(t, x, dx);
   }
 
+  /// Groups: the virtual vehicle, each link, each follower. A follower depends on its own
+  /// states, its link's, its parent's and the virtual vehicle's, where its parent's pose is
+  /// a function of the parent's states (Follower::pose_from_states); unknown otherwise,
+  /// and with a safety filter (every follower sees every other).
+  sim::JacobianPattern jacobian_pattern() const override {
+    if (filter_ || !follower_->pose_from_states()) return {};
+    const int m = vehicles();
+    sim::JacobianPattern p;
+    p.offsets.push_back(0);
+    p.offsets.push_back(int(Formation::link_offset(2)));
+    for (int i = 2; i <= m; ++i) p.offsets.push_back(int(Formation::link_offset(i + 1)));
+    for (int i = 2; i <= m; ++i) p.offsets.push_back(int(follower_offset(i + 1)));
+    const auto follower_group = [m](int vehicle) { return m + vehicle - 2; };
+    p.depends.assign(std::size_t(2 * m - 1), {});
+    for (int i = 2; i <= m; ++i) {
+      auto& d = p.depends[std::size_t(follower_group(i))];
+      d = {0, i - 1};
+      // Before the start, the chain as configured (each on the one before); a superset
+      // would do as well: the pattern is asked again at every Jacobian.
+      if (const int parent = reference_.started() ? reference_.parent(i) : i - 1; parent >= 2)
+        d.push_back(follower_group(parent));
+    }
+    return p;
+  }
+
   // The formation's events: the waypoints, the relays' switches, the scheduled steps.
   int root_count() const override { return reference_.root_count(); }
   void roots(double t, const double* x, double* g) const override { reference_.roots(t, x, g); }

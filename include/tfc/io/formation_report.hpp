@@ -200,7 +200,8 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     // pursuit feeds a relay link's chattering d' forward, so an integrator of the vehicles
     // alone must resolve every switch as the whole one does (docs/future-work.md).
     const auto run = [&](sim::SimulationOptions options) {
-      if (options.engine != sim::Engine::monolithic)
+      const bool chosen = options.engine == sim::Engine::automatic;
+      if (!chosen && options.engine != sim::Engine::monolithic)
         throw ScenarioError(scenario.file + ": key 'simulation.engine': followers with dynamics run on the engine "
                             "'monolithic' only (each follower is coupled to its parent)");
       options.on_sample = [&, write = options.on_sample](const double* row, std::size_t size) {
@@ -209,7 +210,15 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
         if (safety) safety->add(row);
         write(row, size);
       };
-      return with_start_keys(scenario, [&] { return sim::simulate(formation, options); });
+      return with_start_keys(scenario, [&] {
+        auto result = sim::simulate(formation, options);
+        if (chosen) {
+          result.stats.engine = "monolithic";
+          result.stats.engine_reason = "followers with dynamics, each coupled to its parent: CVODE on the whole, its "
+                                       "Jacobian as sparse as the formation declares";
+        }
+        return result;
+      });
     };
     return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot,
                          metrics, draw, extra);
@@ -232,17 +241,12 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       write(row, size);
     };
     const auto& f = kind.formation;
-    if ((f.network || f.safe_area || !f.gusts.empty()) && options.engine != sim::Engine::monolithic)
+    if ((f.network || f.safe_area || !f.gusts.empty()) && options.engine != sim::Engine::monolithic &&
+        options.engine != sim::Engine::automatic)
       throw ScenarioError(scenario.file + ": key 'simulation.engine': a formation with a [network], a [safe_area] or "
                           "[[gusts]] runs on the engine 'monolithic' only (the other engines take the links apart "
                           "from the chain's events)");
-    return with_start_keys(scenario, [&] {
-      switch (options.engine) {
-        case sim::Engine::exact: return simulate_exact(formation, options);
-        case sim::Engine::partitioned: return simulate_partitioned(formation, options);
-        default: return sim::simulate(formation, options);
-      }
-    });
+    return with_start_keys(scenario, [&] { return simulate_formation(formation, options); });
   };
   return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot, metrics,
                        draw, extra);

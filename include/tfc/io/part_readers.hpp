@@ -27,10 +27,13 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   o.solver.absolute_tolerance = t.number("atol", 1e-8, 1e-16, 1.0);
   o.solver.max_step = t.number("max_step_s", 0.0, 0.0, 1e7);
   o.max_output_values = t.number("max_output_values", o.max_output_values, 1.0, 1e12);
-  // Banded or block-diagonal Jacobians where the system has them (the formation).
-  const auto jacobian = t.string("jacobian", bandwidth >= 0 ? "block" : "dense", {"dense", "band", "block"});
-  if (jacobian != "dense" && bandwidth < 0)
+  // automatic: block-diagonal where the system names blocks (the formation), sparse where
+  // it declares a pattern (vehicle formations), else dense.
+  const auto jacobian = t.string("jacobian", "automatic", {"automatic", "dense", "band", "block", "sparse"});
+  if ((jacobian == "band" || jacobian == "block") && bandwidth < 0)
     t.fail("jacobian", nullptr, "'" + jacobian + "' is only available for formation scenarios with kinematic followers");
+  if (jacobian == "dense") o.solver.jacobian = sim::Jacobian::dense;
+  if (jacobian == "sparse") o.solver.jacobian = sim::Jacobian::sparse;
   if (jacobian == "band") {
     o.solver.jacobian = sim::Jacobian::band;
     o.solver.upper_bandwidth = o.solver.lower_bandwidth = bandwidth;
@@ -39,10 +42,14 @@ inline sim::SimulationOptions read_simulation(TableReader t, long bandwidth = -1
   // The exact engine: a formation's links, or a system linear between its events, by
   // their exact flow (tfc/formation/run_by_parts.hpp, tfc/sim/exact_simulator.hpp); the
   // system refuses it at the start of the run when it is not linear.
-  const auto engine = t.string("engine", "monolithic", {"monolithic", "exact", "partitioned"});
+  // automatic: the fastest of them that runs the system exactly (summary.json says which and why).
+  const auto engine = t.string("engine", "automatic", {"automatic", "monolithic", "exact", "partitioned"});
   if (engine == "partitioned" && bandwidth < 0)
     t.fail("engine", nullptr, "'partitioned' runs a formation's links apart: only for formation scenarios with kinematic followers");
-  o.engine = engine == "exact" ? sim::Engine::exact : engine == "partitioned" ? sim::Engine::partitioned : sim::Engine::monolithic;
+  o.engine = engine == "exact"         ? sim::Engine::exact
+             : engine == "partitioned" ? sim::Engine::partitioned
+             : engine == "monolithic"  ? sim::Engine::monolithic
+                                       : sim::Engine::automatic;
   o.threads = int(t.integer("threads", 0, 0, 1024));
   t.finish();
   return o;

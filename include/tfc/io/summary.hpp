@@ -14,8 +14,7 @@
 #include "tfc/io/output.hpp"
 #include "tfc/io/part_readers.hpp"
 #include "tfc/io/scenario.hpp"
-#include "tfc/sim/exact_simulator.hpp"
-#include "tfc/sim/simulator.hpp"
+#include "tfc/sim/engine.hpp"
 
 namespace tfc::io {
 
@@ -44,7 +43,8 @@ template <typename ScenarioT>
 nlohmann::json summary_of(const ScenarioT& scenario, nlohmann::json metrics, const sim::SimulationStats& stats) {
   return {{"scenario", scenario.name},         {"description", scenario.description},
           {"kind", scenario.kind},             {"parameters", scenario.parameters},
-          {"engine", sim::to_string(scenario.simulation.engine)},
+          {"engine", stats.engine.empty() ? sim::to_string(scenario.simulation.engine) : stats.engine},
+          {"engine_reason", stats.engine_reason.empty() ? "as the scenario's simulation.engine names" : stats.engine_reason},
           {"metrics", std::move(metrics)},     {"solver", solver_json(stats)}};
 }
 
@@ -116,7 +116,7 @@ template <typename Metrics, typename Draw>
 nlohmann::json simulate_and_write(const Scenario& scenario, sim::HybridSystem& system, const std::filesystem::path& dir,
                                   bool plot, Metrics metrics, Draw draw, const nlohmann::json& extra = nlohmann::json::object()) {
   const auto run = [&](const sim::SimulationOptions& options) {
-    return options.engine == sim::Engine::exact ? sim::simulate_exact(system, options) : sim::simulate(system, options);
+    return sim::simulate_on_engine(system, options);
   };
   return run_and_write(scenario, {system.output_names(), {}, true}, run, dir, plot, metrics, draw, extra);
 }

@@ -53,18 +53,20 @@ template <typename RunOne>
 nlohmann::json run_sweep(const Scenario& scenario, const std::filesystem::path& dir, bool plot, RunOne run_one) {
   OutputSet out(dir);
   const auto warnings = figures_possible(plot);
-  nlohmann::json runs = nlohmann::json::array(), solver = nlohmann::json::object();
+  nlohmann::json runs = nlohmann::json::array(), solver = nlohmann::json::object(), engine, reason;
   for (std::size_t k = 0; k < scenario.sweep_runs.size(); ++k) {
     const std::string folder = "run" + std::to_string(k + 1);
     const auto summary = run_one(scenario.sweep_runs[k], out.stage(folder));
     runs.push_back({{"value", scenario.sweep_values[k]}, {"folder", folder}, {"metrics", summary["metrics"]}});
     detail::add_counts(solver, summary["solver"]);
+    if (k == 0) engine = summary["engine"], reason = summary["engine_reason"];  // every run's: one model
   }
   nlohmann::json summary = {{"scenario", scenario.name},
                             {"description", scenario.description},
                             {"kind", scenario.kind},
                             {"parameters", scenario.parameters},
-                            {"engine", sim::to_string(scenario.simulation.engine)},
+                            {"engine", engine},
+                            {"engine_reason", reason},
                             {"metrics", {{"sweep", {{"key", scenario.sweep_key}, {"runs", runs}}}}},
                             {"solver", solver}};
   if (!warnings.empty()) summary["warnings"] = warnings;

@@ -2,7 +2,7 @@
 /// \file
 /// RAII wrapper over SUNDIALS 6 or 7 CVODE: owns the SUNContext, the N_Vector over
 /// storage it owns, the solver memory, and the matrix and linear solver. Supports
-/// BDF or Adams, dense or banded Jacobians, root functions, stop times and restarts
+/// BDF or Adams, dense, banded, block-diagonal or sparse Jacobians, root functions, stop times and restarts
 /// (CVodeReInit keeps every allocation) after discontinuities; a restart begins again
 /// at order 1 with a small step (keeping the last step instead made the NXT runs take
 /// 7 % more steps and twice the error-test failures).
@@ -78,6 +78,12 @@ class Cvode final : public Integrator {
                            tfc::detail::concat("CVODE: Jacobian blocks of ", total, " states for a system of ", size));
         matrix_.reset(SUNBandMatrix(n, largest - 1, largest - 1, ctx));
         linear_.reset(block_diagonal_solver(options.blocks, ctx));
+      } else if (options.jacobian == Jacobian::sparse) {
+        if (!options.pattern)
+          throw InputError(ErrorCode::invalid_argument, "CVODE: a sparse Jacobian without a pattern");
+        const auto first = SparseStructure::of(options.pattern(), size);
+        matrix_.reset(SUNSparseMatrix(n, n, sunindextype(std::max<std::size_t>(first.nonzeros(), 1)), CSC_MAT, ctx));
+        linear_.reset(sparse_lu_solver(ctx));
       } else if (options.jacobian == Jacobian::band) {
         matrix_.reset(SUNBandMatrix(n, options.upper_bandwidth, options.lower_bandwidth, ctx));
         linear_.reset(SUNLinSol_Band(state_.vector(), matrix_.get(), ctx));
@@ -91,6 +97,10 @@ class Cvode final : public Integrator {
         callbacks_.block_jacobian = options.block_jacobian;
         callbacks_.block_sizes = options.blocks;
         check(CVodeSetJacFn(mem, &detail::SundialsCallbacks::block_jacobian_trampoline), "CVodeSetJacFn", 0.0);
+      }
+      if (options.jacobian == Jacobian::sparse) {
+        callbacks_.pattern = options.pattern;
+        check(CVodeSetJacFn(mem, &detail::SundialsCallbacks::sparse_jacobian_trampoline), "CVodeSetJacFn", 0.0);
       }
     }
   }

@@ -4,15 +4,18 @@
 /// (HybridSystem::affine): x' = A x + b, root functions g = C x + g0, with b and g0
 /// changing only at events. The system is propagated by its closed form
 /// (tfc/sim/affine_flow.hpp) and its roots are located on it: no integrator, no step-size
-/// control, no restart at an event, so a relay switch costs one root search. A, C, b and
-/// g0 are read off the system's own functions (tfc/sim/affine_map.hpp). At every event A
-/// and C are read again and f and g compared with the model at the state of the moment: a
-/// system that is not affine after all stops the run rather than being answered wrongly. Same table and statistics as simulate()
+/// control, no restart at an event, so a relay switch costs one root search. A is the one
+/// the system declares (HybridSystem::state_matrix: a diagram of linear blocks), else it
+/// and C, b and g0 are read off the system's own functions (tfc/sim/affine_map.hpp). At
+/// every event A (unless declared) and C are read again and f and g compared with the
+/// model at the state of the moment: a system that is not affine after all stops the run
+/// rather than being answered wrongly. Same table and statistics as simulate()
 /// (the solver's counters stay zero).
 
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "tfc/sim/affine_flow.hpp"
@@ -37,7 +40,8 @@ class ExactRun {
         roots_(system.root_count()),
         t_(options.t_start),
         x_(initial_state(system)),
-        A_(linear_part<N, N>(derivatives())),
+        declared_(declared_matrix(system)),
+        A_(declared_ ? *declared_ : linear_part<N, N>(derivatives())),
         C_(linear_part<Eigen::Dynamic, N>(root_functions(), roots_)),
         flow_(A_, options.output_interval),
         directions_(system.root_directions()),
@@ -68,6 +72,15 @@ class ExactRun {
   }
 
  private:
+  /// A as the system declares it (its blocks' matrices), padded; none: read off f.
+  static std::optional<typename Flow::Matrix> declared_matrix(const HybridSystem& system) {
+    const auto n = Eigen::Index(system.state_size());
+    Eigen::MatrixXd A(n, n);
+    if (!system.state_matrix(A.data())) return std::nullopt;
+    typename Flow::Matrix padded = Flow::Matrix::Zero();
+    padded.topLeftCorner(n, n) = A;
+    return padded;
+  }
   static Vector initial_state(HybridSystem& system) {
     Vector x = Vector::Zero();
     system.initial_state(x.data());
@@ -94,14 +107,15 @@ class ExactRun {
       return then.size() > 0 && (now - then).cwiseAbs().maxCoeff() > 1e-9 * then.cwiseAbs().maxCoeff();
     };
     const auto off_model = [](const auto& value, const auto& M, const Vector& x, const auto& m) {
+      if (m.size() == 0) return false;  // no root functions: nothing to compare (nor a max of nothing)
       const double scale = (M.cwiseAbs() * x.cwiseAbs() + m.cwiseAbs()).maxCoeff();
-      return m.size() > 0 && (value - (M * x + m)).cwiseAbs().maxCoeff() > 1e-8 * scale;
+      return (value - (M * x + m)).cwiseAbs().maxCoeff() > 1e-8 * scale;
     };
     Vector f;
     derivatives()(x_.data(), f.data());
     Eigen::VectorXd g(roots_);
     system_.roots(t_, x_.data(), g.data());
-    if (changed(linear_part<N, N>(derivatives()), A_) || changed(linear_part<Eigen::Dynamic, N>(root_functions(), roots_), C_) ||
+    if ((!declared_ && changed(linear_part<N, N>(derivatives()), A_)) || changed(linear_part<Eigen::Dynamic, N>(root_functions(), roots_), C_) ||
         off_model(f, A_, x_, b_) || off_model(g, C_, x_, g0_))
       throw SolverError(ErrorCode::solver_failure,
                         tfc::detail::concat("simulate: at t = ", t_, " s the system is not affine in its states with "
@@ -170,6 +184,7 @@ class ExactRun {
   int roots_;
   double t_;
   Vector x_;  ///< set before A_ and C_: the system's functions are probed only once it is initialised
+  std::optional<typename Flow::Matrix> declared_;
   typename Flow::Matrix A_;
   RootMatrix C_;
   Flow flow_;

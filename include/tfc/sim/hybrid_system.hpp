@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "tfc/sim/integrator.hpp"
 #include "tfc/sim/signals.hpp"
 
 namespace tfc::sim {
@@ -46,11 +47,20 @@ class HybridSystem {
   /// Block k of the Jacobian (jacobian_blocks()[k] square) at (t, x), column-major into J.
   virtual void jacobian_block(double /*t*/, const double* /*x*/, std::size_t /*block*/, double* /*J*/) const {}
 
+  /// The Jacobian's pattern by groups of states (which groups' states each group's
+  /// derivatives depend on), for CvodeOptions::jacobian = sparse; empty: not known. It may
+  /// change at events (a link re-hung on another parent).
+  virtual JacobianPattern jacobian_pattern() const { return {}; }
+
   /// True when, between events, x' = A x + b with A the same for the whole run and b
   /// constant (it changes only at events), and every root function is c x + g0 with c
   /// the same for the whole run: the exact engine (tfc/sim/exact_simulator.hpp) then
   /// propagates the system by its closed form.
   virtual bool affine() const { return false; }
+  /// Where the system declares that A itself (an affine system built of blocks that give
+  /// their matrices, tfc/sim/block_system.hpp): writes it, column-major, and returns true;
+  /// false: an engine that needs A reads it off derivatives().
+  virtual bool state_matrix(double* /*A*/) const { return false; }
 
   /// Names of the recorded signals, then their values at (t, x).
   virtual std::vector<std::string> output_names() const = 0;

@@ -14,22 +14,46 @@ namespace tfc::sim {
 /// Dormand-Prince 5(4) pair, a one-step method: it keeps no history, so a restart after an
 /// event costs nothing and keeps its step size; for non-stiff systems with many events.
 enum class Method { bdf, adams, rk45 };
-/// The Newton matrix of BDF: dense, banded, or block diagonal (blocks named by the system,
-/// HybridSystem::jacobian_blocks; each factored on its own, tfc/sim/block_solver.hpp).
-enum class Jacobian { dense, band, block };
+/// The Newton matrix of BDF: dense, banded, block diagonal (blocks named by the system,
+/// HybridSystem::jacobian_blocks; each factored on its own, tfc/sim/block_solver.hpp) or
+/// sparse (a pattern the system declares, HybridSystem::jacobian_pattern; coloured
+/// differences and a sparse LU, tfc/sim/sparse_jacobian.hpp); automatic: block where the
+/// system names blocks, sparse where it declares a pattern, else dense.
+enum class Jacobian { dense, band, block, sparse, automatic };
+inline const char* to_string(Jacobian j) {
+  switch (j) {
+    case Jacobian::band: return "band";
+    case Jacobian::block: return "block";
+    case Jacobian::sparse: return "sparse";
+    case Jacobian::automatic: return "automatic";
+    default: return "dense";
+  }
+}
+
+/// A Jacobian's pattern by groups of states: group k is the states offsets[k] to
+/// offsets[k + 1] - 1, and its derivatives depend on the states of the groups depends[k]
+/// (and its own). Empty: not known.
+struct JacobianPattern {
+  std::vector<int> offsets;
+  std::vector<std::vector<int>> depends;
+  bool empty() const { return depends.empty(); }
+};
 
 /// Block k of a block-diagonal Jacobian at (t, x), column-major into J.
 using BlockJacobian = std::function<void(double t, const double* x, std::size_t block, double* J)>;
 
 struct CvodeOptions {
   Method method = Method::bdf;
-  Jacobian jacobian = Jacobian::dense;
+  Jacobian jacobian = Jacobian::automatic;
   long upper_bandwidth = 0, lower_bandwidth = 0;  ///< for Jacobian::band
   std::vector<int> blocks;  ///< for Jacobian::block: the blocks' sizes along the diagonal
   /// For Jacobian::block: the blocks' values, where the system gives them
   /// (HybridSystem::jacobian_block); empty: CVODE's difference quotients of the whole
   /// right-hand side (one evaluation per column of the band).
   BlockJacobian block_jacobian;
+  /// For Jacobian::sparse: the pattern at present (asked again at every Jacobian, as events
+  /// may change it).
+  std::function<JacobianPattern()> pattern;
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;
   double max_step = 0;  ///< 0: unlimited

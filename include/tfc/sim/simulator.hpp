@@ -24,10 +24,21 @@ namespace tfc::sim {
 /// the links each on an integrator of its own (partitioned) or by their exact flow; or a
 /// system linear between events by its exact flow (tfc/formation/run_by_parts.hpp,
 /// tfc/sim/exact_simulator.hpp).
-enum class Engine { monolithic, exact, partitioned };
+/// automatic: the fastest engine that runs the system exactly, from what it declares
+/// (tfc/sim/engine.hpp, tfc/formation/run_by_parts.hpp).
+enum class Engine { monolithic, exact, partitioned, automatic };
 inline const char* to_string(Engine e) {
-  return e == Engine::exact ? "exact" : e == Engine::partitioned ? "partitioned" : "monolithic";
+  return e == Engine::exact         ? "exact"
+         : e == Engine::partitioned ? "partitioned"
+         : e == Engine::automatic   ? "automatic"
+                                    : "monolithic";
 }
+
+/// The engine chosen for a system, and why (summary.json says both).
+struct EngineChoice {
+  Engine engine = Engine::monolithic;
+  std::string reason;
+};
 
 struct SimulationOptions {
   double t_start = 0;
@@ -64,6 +75,8 @@ struct SimulationStats {
   long switches = 0;          ///< discrete switches reported by the system
   long scheduled_events = 0;
   double wall_time_s = 0;
+  /// The engine that ran, where it was chosen (Engine::automatic), and why; empty otherwise.
+  std::string engine, engine_reason;
 };
 
 struct SimulationResult {
@@ -221,6 +234,13 @@ class Simulation {
   /// The options completed by the system: its root directions, its Jacobian's blocks.
   static CvodeOptions with_directions(CvodeOptions o, const HybridSystem& system) {
     if (o.root_directions.empty()) o.root_directions = system.root_directions();
+    o.jacobian = resolved(o.jacobian, system);
+    if (o.jacobian == Jacobian::sparse && !o.pattern) {
+      if (system.jacobian_pattern().empty())
+        throw InputError(ErrorCode::invalid_argument,
+                         "simulate: a sparse Jacobian for a system that declares no pattern (jacobian_pattern)");
+      o.pattern = [&system] { return system.jacobian_pattern(); };
+    }
     if (o.jacobian == Jacobian::block && o.blocks.empty()) o.blocks = system.jacobian_blocks();
     if (o.jacobian == Jacobian::block && o.blocks.empty())
       throw InputError(ErrorCode::invalid_argument,
@@ -230,6 +250,15 @@ class Simulation {
         system.jacobian_block(t, x, k, J);
       };
     return o;
+  }
+  /// Jacobian::automatic: block where the system names blocks, sparse where it declares a
+  /// pattern and is large enough for it to pay (a dense LU of 50 states costs less than the
+  /// colouring), else dense.
+  static Jacobian resolved(Jacobian j, const HybridSystem& system) {
+    if (j != Jacobian::automatic) return j;
+    if (!system.jacobian_blocks().empty()) return Jacobian::block;
+    if (system.state_size() > 50 && !system.jacobian_pattern().empty()) return Jacobian::sparse;
+    return Jacobian::dense;
   }
   void apply_scheduled() {
     pending_ = false;

@@ -11,6 +11,7 @@
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <exception>
+#include <functional>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -18,6 +19,7 @@
 
 #include "tfc/core/error.hpp"
 #include "tfc/sim/integrator.hpp"
+#include "tfc/sim/sparse_jacobian.hpp"
 #include "tfc/sim/sundials_compat.hpp"
 
 namespace tfc::sim::detail {
@@ -70,6 +72,32 @@ struct SundialsCallbacks {
           for (int i = 0; i < n; ++i) SM_ELEMENT_B(J, o + i, o + j) = self->block[std::size_t(i + n * j)];
         o += n;
       }
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+  std::function<JacobianPattern()> pattern;  ///< for a sparse matrix
+  std::vector<double> sparse_work;
+  SparseStructure sparse;
+  JacobianPattern sparse_of;  ///< the pattern `sparse` was built from
+  /// CVLsJacFn: J by coloured difference quotients on the pattern at present.
+  static int sparse_jacobian_trampoline(sunrealtype t, N_Vector x, N_Vector fx, SUNMatrix J, void* data, N_Vector,
+                                        N_Vector, N_Vector) {
+    auto* self = static_cast<SundialsCallbacks*>(data);
+    try {
+      auto now = self->pattern();
+      const auto n = std::size_t(N_VGetLength(x));
+      if (self->sparse.column_starts.empty() || now.offsets != self->sparse_of.offsets || now.depends != self->sparse_of.depends) {
+        self->sparse = SparseStructure::of(now, n);
+        self->sparse_of = std::move(now);
+      }
+      const auto f = [self](double s, const double* y, double* dy) {
+        ++self->rhs_evaluations;
+        self->rhs(s, y, dy);
+      };
+      coloured_jacobian(self->sparse, f, t, N_VGetArrayPointer(x), N_VGetArrayPointer(fx), J, self->sparse_work);
       return 0;
     } catch (...) {
       self->pending = std::current_exception();

@@ -1,0 +1,39 @@
+#pragma once
+/// \file
+/// Runs a system on the engine its options name; Engine::automatic, the scenarios'
+/// default, picks the fastest engine that runs it exactly: the exact engine where the
+/// system is linear between its events (HybridSystem::affine) and small enough for it,
+/// else CVODE. The result's statistics say which engine ran and why. Formations have a
+/// choice of their own (tfc/formation/run_by_parts.hpp: simulate_formation).
+
+#include "tfc/sim/exact_simulator.hpp"
+#include "tfc/sim/simulator.hpp"
+
+namespace tfc::sim {
+
+/// What Engine::automatic picks for `system`.
+inline EngineChoice choose_engine(const HybridSystem& system) {
+  if (!system.affine()) return {Engine::monolithic, "not linear between its events: CVODE"};
+  if (system.state_size() > std::size_t(detail::exact_states))
+    return {Engine::monolithic, tfc::detail::concat("linear between its events, but ", system.state_size(),
+                                                    " states, more than the exact engine's ", detail::exact_states,
+                                                    ": CVODE")};
+  return {Engine::exact, "linear between its events: its exact flow, the switches located on it"};
+}
+
+/// simulate() or simulate_exact() as options.engine says (automatic: choose_engine).
+inline SimulationResult simulate_on_engine(HybridSystem& system, const SimulationOptions& options) {
+  EngineChoice choice{options.engine, ""};
+  if (options.engine == Engine::automatic) choice = choose_engine(system);
+  if (choice.engine == Engine::partitioned)
+    throw InputError(ErrorCode::invalid_argument,
+                     "simulate: the engine 'partitioned' runs a formation's links apart: only for formations");
+  auto result = choice.engine == Engine::exact ? simulate_exact(system, options) : simulate(system, options);
+  if (options.engine == Engine::automatic) {
+    result.stats.engine = to_string(choice.engine);
+    result.stats.engine_reason = std::move(choice.reason);
+  }
+  return result;
+}
+
+}  // namespace tfc::sim

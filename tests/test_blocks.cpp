@@ -1,0 +1,289 @@
+// The block layer: diagrams (ports checked by name and size, algebraic loops, nesting,
+// the composed linear model, independent parts), and diagrams run on every engine.
+#include <tfc/control/lqr.hpp>
+#include <tfc/control/state_feedback.hpp>
+#include <tfc/core/state_space.hpp>
+#include <tfc/sim/block_system.hpp>
+#include <tfc/sim/exact_simulator.hpp>
+#include <tfc/sim/simulator.hpp>
+
+#include "test_helpers.hpp"
+
+// A namespace of its own: the test programs compile their files as unity builds.
+namespace tfc_test_blocks {
+
+using tfc::ErrorCode;
+using tfc::sim::BlockContext;
+using tfc::sim::DiagramBuilder;
+using tfc::sim::PortInfo;
+
+using Scalar1 = Eigen::Matrix<double, 1, 1>;
+tfc::StateSpace<double, 1, 1, 1> integrator(double x0 = 0) {
+  tfc::StateSpace<double, 1, 1, 1> s(Scalar1::Zero(), Scalar1::Ones(), Scalar1::Ones(), Scalar1::Zero());
+  s.x0 << x0;
+  return s;
+}
+tfc::StateSpace<double, 0, 1, 1> gain(double k) {
+  return {Eigen::Matrix<double, 0, 0>(), Eigen::Matrix<double, 0, 1>(), Eigen::Matrix<double, 1, 0>(), Scalar1::Constant(k)};
+}
+
+/// A zero-order hold: samples its input every `period` s and holds it (a discrete state).
+class Hold final : public tfc::sim::Block {
+ public:
+  explicit Hold(double period) : period_(period) {}
+  std::vector<PortInfo> input_ports() const override { return {{"u", 1}}; }
+  std::vector<PortInfo> output_ports() const override { return {{"y", 1}}; }
+  Eigen::Index discrete_size() const override { return 1; }
+  double period() const override { return period_; }
+  bool feeds_through() const override { return false; }
+  void initial_state(double*, double* xd) const override { xd[0] = 1; }  // the sample at t = 0
+  void output(const BlockContext& c, double* y) const override { y[0] = c.xd[0]; }
+  void update(const BlockContext& c, double* next) const override { next[0] = c.u[0][0]; }
+  std::optional<tfc::sim::LinearModel> linear() const override {  // y = xd: the constant of the output
+    return tfc::sim::LinearModel{Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, 1), Eigen::MatrixXd(1, 0),
+                                 Eigen::MatrixXd::Zero(1, 1)};
+  }
+
+ private:
+  double period_;
+};
+
+/// A relay with hysteresis: +1 until its input rises through 1, then -1 until it falls
+/// through -1 (root functions u - 1 rising, u + 1 falling).
+class Relay final : public tfc::sim::Block {
+ public:
+  std::vector<PortInfo> input_ports() const override { return {{"u", 1}}; }
+  std::vector<PortInfo> output_ports() const override { return {{"y", 1}}; }
+  Eigen::Index discrete_size() const override { return 1; }
+  bool feeds_through() const override { return false; }
+  void initial_state(double*, double* xd) const override { xd[0] = 1; }
+  void output(const BlockContext& c, double* y) const override { y[0] = c.xd[0]; }
+  int root_count() const override { return 2; }
+  void roots(const BlockContext& c, double* g) const override {
+    g[0] = c.u[0][0] - 1;
+    g[1] = c.u[0][0] + 1;
+  }
+  std::vector<int> root_directions() const override { return {1, -1}; }
+  int on_roots(const BlockContext&, double*, double* xd, const int* crossed) override {
+    xd[0] = crossed[0] ? -1 : crossed[1] ? 1 : xd[0];
+    return 1;
+  }
+  std::optional<tfc::sim::LinearModel> linear() const override {
+    return tfc::sim::LinearModel{Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, 1), Eigen::MatrixXd(1, 0),
+                                 Eigen::MatrixXd::Zero(1, 1)};
+  }
+};
+
+TEST_CASE("diagram: ports are checked by name and size where they are connected") {
+  DiagramBuilder b;
+  b.add("plant", tfc::StateSpace<double, 2, 1, 1>(Eigen::Matrix2d::Zero(), Eigen::Vector2d::Ones(),
+                                                   Eigen::RowVector2d::Ones(), Scalar1::Zero()));
+  b.add("law", gain(2));
+  REQUIRE_TFC_ERROR(b.connect("plant.x", "law.u"), ErrorCode::dimension_mismatch,
+                    "'plant.x' gives 2 values, 'law.u' takes 1");
+  REQUIRE_TFC_ERROR(b.connect("plant.z", "law.u"), ErrorCode::invalid_argument,
+                    "block 'plant' has no output port 'z' (its outputs: 'y', 'x')");
+  REQUIRE_TFC_ERROR(b.connect("pump.y", "law.u"), ErrorCode::invalid_argument, "no block 'pump'");
+  REQUIRE_TFC_ERROR(b.connect("plant", "law.u"), ErrorCode::invalid_argument, "'plant' names no port");
+  REQUIRE_TFC_ERROR(b.add("law", gain(1)), ErrorCode::invalid_argument, "two blocks named 'law'");
+  REQUIRE_TFC_ERROR(b.add("a.b", gain(1)), ErrorCode::invalid_argument, "letters, digits");
+  b.connect("plant.y", "law.u");
+  REQUIRE_TFC_ERROR(b.connect("plant.y", "law.u"), ErrorCode::invalid_argument, "'law.u' is connected twice");
+  REQUIRE_TFC_ERROR(b.build(), ErrorCode::invalid_argument, "the input 'plant.u' is connected to nothing");
+}
+
+TEST_CASE("diagram: an algebraic loop is refused, naming its blocks") {
+  DiagramBuilder b;
+  b.add("a", gain(0.5));
+  b.add("b", gain(0.5));
+  b.add("plant", integrator());
+  b.connect("a.y", "b.u");
+  b.connect("b.y", "a.u");
+  b.connect("a.y", "plant.u");
+  REQUIRE_TFC_ERROR(b.build(), ErrorCode::invalid_argument, "algebraic loop");
+  DiagramBuilder c;
+  c.add("a", gain(0.5));
+  c.add("b", gain(0.5));
+  c.connect("a.y", "b.u");
+  c.connect("b.y", "a.u");
+  try {
+    c.build();
+    FAIL("no error");
+  } catch (const tfc::Error& e) {
+    const std::string m = e.what();
+    CHECK_THAT(m, Catch::Matchers::Contains("'a'") && Catch::Matchers::Contains("'b'"));
+  }
+  // Through a block without feedthrough (the integrator) a loop is no algebraic loop.
+  DiagramBuilder d;
+  d.add("k", gain(-1));
+  d.add("plant", integrator(1));
+  d.connect("plant.y", "k.u");
+  d.connect("k.y", "plant.u");
+  CHECK_NOTHROW(d.build());
+}
+
+/// x' = A x + B u, u = -K x for a 2-state plant; the diagram and its linear model.
+struct Loop {
+  Eigen::Matrix2d A = (Eigen::Matrix2d() << 0, 1, -2, -0.5).finished();
+  Eigen::Vector2d B{0, 1};
+  Eigen::RowVector2d K{3, 1.5};
+  tfc::sim::Diagram diagram(bool nested) const {
+    tfc::StateSpace<double, 2, 1, 1> plant(A, B, Eigen::RowVector2d(1, 0), Scalar1::Zero());
+    plant.x0 << 1, 0;
+    DiagramBuilder inner;
+    inner.add("plant", plant);
+    inner.add("law", tfc::state_feedback(K));
+    inner.connect("plant.x", "law.x");
+    inner.connect("law.u", "plant.u");
+    inner.export_output("plant.y", "y");
+    inner.export_output("law.u", "u");
+    if (!nested) return inner.build();
+    DiagramBuilder outer;  // the loop inside a diagram, beside a second, independent one
+    outer.add("loop", inner.build());
+    outer.add("k", gain(-1));
+    outer.add("other", integrator(2));
+    outer.connect("other.y", "k.u");
+    outer.connect("k.y", "other.u");
+    outer.export_output("loop.y", "y");
+    outer.export_output("loop.u", "u");
+    outer.export_output("other.y", "z");
+    return outer.build();
+  }
+};
+
+TEST_CASE("diagram: the composed linear model is the closed loop's") {
+  const Loop loop;
+  const auto d = loop.diagram(false);
+  const auto model = d.linear();
+  REQUIRE(model);
+  const Eigen::Matrix2d closed = loop.A - loop.B * loop.K;
+  CHECK((model->A - closed).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK(model->C.rows() == 2);
+  CHECK((model->C.row(1) + loop.K).cwiseAbs().maxCoeff() < 1e-15);  // the exported u = -K x
+  CHECK(model->B.cols() == 0);
+  // A series of two blocks with an exported input: y = C2 (s - A2)^-1 B2 (C1 x1 + D1 w) + ...
+  DiagramBuilder s;
+  s.add("first", tfc::StateSpace<double, 1, 1, 1>(Scalar1::Constant(-1), Scalar1::Constant(2), Scalar1::Constant(3),
+                                                   Scalar1::Constant(0.5)));
+  s.add("second", tfc::StateSpace<double, 1, 1, 1>(Scalar1::Constant(-4), Scalar1::Constant(1), Scalar1::Constant(1),
+                                                    Scalar1::Constant(0.25)));
+  s.connect("first.y", "second.u");
+  s.export_input("first.u", "w");
+  s.export_output("second.y", "y");
+  const auto series = s.build();
+  CHECK(series.feeds_through());
+  const auto m = series.linear();
+  REQUIRE(m);
+  const Eigen::Matrix2d A = (Eigen::Matrix2d() << -1, 0, 3, -4).finished();  // x2' = -4 x2 + 3 x1 + 0.5 w
+  CHECK((m->A - A).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK((m->B - Eigen::Vector2d(2, 0.5)).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK((m->C - Eigen::RowVector2d(0.25 * 3, 1)).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK(m->D(0, 0) == Approx(0.125));
+}
+
+TEST_CASE("diagram: nested diagrams run as the flat one, and independent parts are found") {
+  const Loop loop;
+  tfc::sim::BlockSystem flat(loop.diagram(false)), nested(loop.diagram(true));
+  const auto& d = dynamic_cast<const tfc::sim::Diagram&>(nested.block());
+  CHECK(d.independent_parts() == std::vector<int>{2, 1});
+  CHECK(nested.jacobian_blocks() == std::vector<int>{2, 1});
+  CHECK(flat.jacobian_blocks().empty());
+  CHECK(d.dependencies()[d.index_of("other")] == std::vector<int>{int(d.index_of("other"))});
+  CHECK(nested.output_names() == std::vector<std::string>{"y", "u", "z"});
+  const tfc::sim::SimulationOptions options(0, 5, 0.5);
+  const auto a = tfc::sim::simulate(flat, options), b = tfc::sim::simulate(nested, options);
+  const auto ya = a.table.column("y"), yb = b.table.column("y"), z = b.table.column("z");
+  REQUIRE(ya.size() == yb.size());
+  for (std::size_t i = 0; i < ya.size(); ++i) {
+    CHECK(ya[i] == Approx(yb[i]).margin(1e-12));
+    CHECK(z[i] == Approx(2 * std::exp(-0.5 * double(i))).epsilon(1e-6));
+  }
+  // The exact engine takes the declared A and agrees with CVODE.
+  REQUIRE(nested.affine());
+  const auto e = tfc::sim::simulate_exact(nested, options);
+  const auto ye = e.table.column("y");
+  for (std::size_t i = 0; i < ya.size(); ++i) CHECK(ye[i] == Approx(yb[i]).margin(1e-7));
+}
+
+TEST_CASE("block system: a block with an input left open is refused") {
+  REQUIRE_TFC_ERROR(tfc::sim::BlockSystem(integrator()), ErrorCode::invalid_argument, "the input 'u' left open");
+}
+
+TEST_CASE("diagram: a sampled block holds its value between its ticks, on both engines") {
+  // x' = u_held, u = -x sampled every 0.5 s: x(k T) = (1 - T)^k.
+  const double T = 0.5;
+  DiagramBuilder b;
+  b.add("plant", integrator(1));
+  b.add("minus", gain(-1));
+  b.add("hold", Hold(T));
+  b.connect("plant.y", "minus.u");
+  b.connect("minus.y", "hold.u");
+  b.connect("hold.y", "plant.u");
+  b.export_output("plant.y", "x");
+  tfc::sim::BlockSystem system(b.build());
+  // The hold samples -x at t = 0 as 1 (its initial state), then -x.
+  const tfc::sim::SimulationOptions options(0, 3, T);
+  for (const bool exact : {false, true}) {
+    const auto r = exact ? tfc::sim::simulate_exact(system, options) : tfc::sim::simulate(system, options);
+    const auto x = r.table.column("x");
+    INFO((exact ? "exact" : "CVODE"));
+    CHECK(x[1] == Approx(1.5).epsilon(1e-7));  // x' = +1 until the first tick
+    for (std::size_t k = 2; k < x.size(); ++k) CHECK(x[k] == Approx(x[k - 1] * (1 - T)).epsilon(1e-6));
+    CHECK(r.stats.scheduled_events == 6);
+  }
+}
+
+TEST_CASE("diagram: a block's root functions are located, on both engines") {
+  // x' = relay(x): a triangle between -1 and 1, switches at t = 1, 3, 5, 7, 9.
+  DiagramBuilder b;
+  b.add("plant", integrator(0));
+  b.add("relay", Relay());
+  b.connect("plant.y", "relay.u");
+  b.connect("relay.y", "plant.u");
+  b.export_output("plant.y", "x");
+  tfc::sim::BlockSystem system(b.build());
+  const tfc::sim::SimulationOptions options(0, 10, 0.5);
+  for (const bool exact : {false, true}) {
+    const auto r = exact ? tfc::sim::simulate_exact(system, options) : tfc::sim::simulate(system, options);
+    INFO((exact ? "exact" : "CVODE"));
+    CHECK(r.stats.switches == 5);
+    const auto x = r.table.column("x");
+    CHECK(x[2] == Approx(1).epsilon(1e-7));    // t = 1
+    CHECK(x[6] == Approx(-1).epsilon(1e-7));   // t = 3
+    CHECK(x[20] == Approx(0).margin(1e-6));    // t = 10
+  }
+}
+
+TEST_CASE("examples/mimo_lqr's loop: a 2-input, 2-output plant under an LQR, CVODE against exact to 1e-8") {
+  const double m = 2, c = 0.4;
+  Eigen::Matrix4d A;
+  A << 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -c / m, 0, 0, 0, 0, -c / m;
+  Eigen::Matrix<double, 4, 2> B;
+  B << 0, 0, 0, 0, 1 / m, 0, 0, 1 / m;
+  tfc::StateSpace<double, 4, 2, 2> plant(A, B, Eigen::Matrix<double, 2, 4>::Identity(), Eigen::Matrix2d::Zero());
+  plant.x0 << 10, -5, 0, 0;
+  const auto design = tfc::lqr(A, B, Eigen::Vector4d(1, 1, 0.1, 0.1).asDiagonal().toDenseMatrix(), Eigen::Matrix2d::Identity());
+  DiagramBuilder loop;
+  loop.add("plant", plant);
+  loop.add("lqr", tfc::state_feedback(design.K));
+  loop.connect("plant.x", "lqr.x");
+  loop.connect("lqr.u", "plant.u");
+  loop.export_output("plant.y", "position");
+  tfc::sim::BlockSystem system(loop.build());
+  const auto model = system.block().linear();
+  REQUIRE(model);
+  CHECK((model->A - (A - B * design.K)).cwiseAbs().maxCoeff() < 1e-14);
+  tfc::sim::SimulationOptions options(0, 20, 0.01);
+  const auto exact = tfc::sim::simulate_exact(system, options);
+  options.solver.relative_tolerance = 1e-12, options.solver.absolute_tolerance = 1e-13;
+  const auto cvode = tfc::sim::simulate(system, options);
+  for (const char* name : {"position_1", "position_2"}) {
+    const auto a = cvode.table.column(name), e = exact.table.column(name);
+    double gap = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) gap = std::max(gap, std::abs(a[i] - e[i]));
+    CHECK(gap < 1e-8);
+  }
+  CHECK(std::abs(exact.table.column("position_1").back()) < 1e-2);
+}
+
+}  // namespace tfc_test_blocks
