@@ -72,7 +72,7 @@ endif()
 tfc_add_test(test_sim test_sim.cpp test_affine_flow.cpp test_blocks.cpp LIBS tfc::sim)
 # Systems through their scenarios: chapters 3-5, the Mariner, the scenario files.
 set(system_tests test_scenarios.cpp test_formation.cpp test_exact_engine.cpp test_nxt.cpp test_output.cpp
-  test_followers.cpp test_network.cpp test_safe_area.cpp test_obstacles.cpp)
+  test_followers.cpp test_network.cpp test_safe_area.cpp test_obstacles.cpp test_user_law.cpp)
 if(NOT TFC_SANITIZE)
   list(APPEND system_tests test_mariner.cpp)
 endif()
@@ -162,6 +162,7 @@ add_test(NAME install_and_consume
   COMMAND ${CMAKE_COMMAND}
     -DTFC_BINARY_DIR=${PROJECT_BINARY_DIR}
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DTFC_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_consume
     -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)

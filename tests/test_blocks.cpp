@@ -221,16 +221,53 @@ TEST_CASE("diagram: a sampled block holds its value between its ticks, on both e
   b.connect("hold.y", "plant.u");
   b.export_output("plant.y", "x");
   tfc::sim::BlockSystem system(b.build());
-  // The hold samples -x at t = 0 as 1 (its initial state), then -x.
+  // The hold's own initial state (1) is replaced by its sample at t = 0, -x(0) = -1.
   const tfc::sim::SimulationOptions options(0, 3, T);
   for (const bool exact : {false, true}) {
     const auto r = exact ? tfc::sim::simulate_exact(system, options) : tfc::sim::simulate(system, options);
     const auto x = r.table.column("x");
     INFO((exact ? "exact" : "CVODE"));
-    CHECK(x[1] == Approx(1.5).epsilon(1e-7));  // x' = +1 until the first tick
-    for (std::size_t k = 2; k < x.size(); ++k) CHECK(x[k] == Approx(x[k - 1] * (1 - T)).epsilon(1e-6));
+    REQUIRE(x.size() == 7);
+    for (std::size_t k = 1; k < x.size(); ++k) CHECK(x[k] == Approx(x[k - 1] * (1 - T)).epsilon(1e-6));
+    CHECK(x[1] == Approx(0.5).epsilon(1e-7));
     CHECK(r.stats.scheduled_events == 6);
   }
+}
+
+TEST_CASE("diagram: a discrete LQR (tfc::dlqr) sampled every T on a continuous plant is the discrete loop") {
+  // A double integrator under u_k = -K x(kT), K from dlqr on its exact discretisation:
+  // x((k + 1) T) = (Ad - Bd K) x(kT), on CVODE and on the exact engine.
+  const double T = 0.2;
+  const Eigen::Matrix2d A = (Eigen::Matrix2d() << 0, 1, 0, 0).finished();
+  const Eigen::Vector2d B(0, 1);
+  const Eigen::Matrix2d Ad = (Eigen::Matrix2d() << 1, T, 0, 1).finished();
+  const Eigen::Vector2d Bd(T * T / 2, T);
+  const auto design = tfc::dlqr(Ad, Bd, Eigen::Matrix2d::Identity(), Scalar1::Ones());
+  tfc::StateSpace<double, 2, 1, 1> plant(A, B, Eigen::RowVector2d(1, 0), Scalar1::Zero());
+  plant.x0 << 1, 0;
+  DiagramBuilder b;
+  b.add("plant", plant);
+  b.add("dlqr", tfc::sampled_state_feedback(design.K, T));
+  b.connect("plant.x", "dlqr.x");
+  b.connect("dlqr.u", "plant.u");
+  b.export_output("plant.x", "x");
+  tfc::sim::BlockSystem system(b.build());
+  REQUIRE(system.affine());
+  const Eigen::Matrix2d closed = Ad - Bd * design.K;
+  tfc::sim::SimulationOptions options(0, 10, T);
+  options.solver.relative_tolerance = 1e-11, options.solver.absolute_tolerance = 1e-12;
+  for (const bool exact : {false, true}) {
+    const auto r = exact ? tfc::sim::simulate_exact(system, options) : tfc::sim::simulate(system, options);
+    INFO((exact ? "exact" : "CVODE"));
+    const auto x1 = r.table.column("x_1"), x2 = r.table.column("x_2");
+    Eigen::Vector2d expected(1, 0);
+    double gap = 0;
+    for (std::size_t k = 0; k < x1.size(); ++k, expected = closed * expected)
+      gap = std::max(gap, (Eigen::Vector2d(x1[k], x2[k]) - expected).cwiseAbs().maxCoeff());
+    CHECK(gap < (exact ? 1e-12 : 1e-8));
+    CHECK(std::abs(x1.back()) < 1e-3);  // regulated
+  }
+  REQUIRE_TFC_ERROR(tfc::sampled_state_feedback(design.K, 0.0), ErrorCode::invalid_argument, "the period must be > 0");
 }
 
 TEST_CASE("diagram: a block's root functions are located, on both engines") {

@@ -31,18 +31,7 @@ Run run(const std::string& name, const std::vector<std::string>& overrides = {},
   auto scenario = tfc::io::read_scenario(tfc::paths::scenario(name), overrides);
   if (kinematic) scenario.as<tfc::io::FormationScenario>().follower = nullptr;
   r.summary = tfc::io::run_scenario(scenario, dir, false);
-  std::ifstream in(dir / "timeseries.csv");
-  std::string line, cell;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  for (std::stringstream s(line); std::getline(s, cell, ',');) names.push_back(cell);
-  while (std::getline(in, line)) {
-    std::stringstream s(line);
-    for (const auto& n : names) {
-      std::getline(s, cell, ',');
-      r.columns[n].push_back(std::stod(cell));
-    }
-  }
+  r.columns = tfc_test::read_columns(dir / "timeseries.csv");
   return r;
 }
 

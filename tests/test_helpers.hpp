@@ -5,7 +5,10 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 #include <tfc/core/error.hpp>
@@ -31,6 +34,25 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   if (!mkdtemp(pattern.data())) FAIL("cannot create a scratch folder " << pattern);
   registry.dirs.emplace_back(pattern);
   return pattern;
+}
+
+/// A run's timeseries.csv by column name.
+inline std::map<std::string, std::vector<double>> read_columns(const std::filesystem::path& csv) {
+  std::map<std::string, std::vector<double>> columns;
+  std::ifstream in(csv);
+  if (!in) FAIL("cannot read " << csv);
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::stringstream s(line); std::getline(s, cell, ',');) names.push_back(cell);
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    for (const auto& n : names) {
+      std::getline(s, cell, ',');
+      columns[n].push_back(std::stod(cell));
+    }
+  }
+  return columns;
 }
 
 }  // namespace tfc_test

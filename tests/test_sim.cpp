@@ -374,24 +374,35 @@ TEST_CASE("simulate, simulate_exact: a root within rounding of t_end ends the ru
   }
 }
 
-TEST_CASE("stack-bounded helpers refuse what does not fit instead of overflowing") {
-  const auto f = [](const double*, double*) {};
-  std::vector<double> x(17, 0.0), J(17 * 17);
-  REQUIRE_TFC_ERROR(tfc::sim::difference_jacobian(f, x.data(), 17, J.data()), tfc::ErrorCode::dimension_mismatch,
-                    "difference_jacobian: 17 states, at most 16");
-  // A PID on a plant of 16 states: more than the 16 law_loop linearises.
-  Eigen::MatrixXd A = -Eigen::MatrixXd::Identity(16, 16);
-  Eigen::VectorXd B = Eigen::VectorXd::Unit(16, 15);
-  Eigen::RowVectorXd C = Eigen::RowVectorXd::Unit(16, 0);
+TEST_CASE("no fixed capacity: differences, law_loop and the sampled update take any size") {
+  // A Jacobian of 40 states: f(x) = M x, read back exactly enough.
+  std::mt19937 rng(7);
+  const Eigen::MatrixXd M = ::random_matrix(rng, 40, 40);
+  const auto f = [&](const double* x, double* y) { Eigen::Map<Eigen::VectorXd>(y, 40) = M * Eigen::Map<const Eigen::VectorXd>(x, 40); };
+  std::vector<double> x(40, 0.5), J(40 * 40);
+  tfc::sim::difference_jacobian(f, x.data(), 40, J.data());
+  CHECK((Eigen::Map<Eigen::MatrixXd>(J.data(), 40, 40) - M).cwiseAbs().maxCoeff() < 1e-6);
+  // law_loop on a loop of 40 states (a PID's 2 on a 38-state chain of lags): its gain at
+  // low frequency is the PID's integral over the chain's unit DC gain.
+  const int n = 38;
+  Eigen::MatrixXd A = -Eigen::MatrixXd::Identity(n, n);
+  A.diagonal(-1).setOnes();  // x_k' = x_{k-1} - x_k: each a unit lag
+  Eigen::VectorXd B = Eigen::VectorXd::Unit(n, 0);
+  Eigen::RowVectorXd C = Eigen::RowVectorXd::Unit(n, n - 1);
   const tfc::Law pid = tfc::Pid{2, 2.2, 0.5, 100};
-  REQUIRE_TFC_ERROR(tfc::law_loop(pid, A, B, C), tfc::ErrorCode::dimension_mismatch, "law_loop: the plant's 16 states and the law's");
-  struct WideLaw {  // a law of 9 states: more than euler_sample's buffer
+  REQUIRE(n + pid.states() == 40);
+  const auto L = tfc::law_loop(pid, A, B, C);
+  const double w = 1e-4;
+  CHECK(std::abs(L(w)) == Approx(std::abs((2.0 + 2.2 / std::complex<double>(0, w)) *
+                                            std::pow(1.0 / std::complex<double>(1, w), n)))
+                              .epsilon(1e-5));
+  struct WideLaw {  // a law of 9 states, past euler_sample's stack buffer
     int states() const { return 9; }
     void derivatives(const tfc::LoopSignals&, const double*, double* dx) const { std::fill(dx, dx + 9, 1.0); }
   };
   std::vector<double> z(9, 0.0);
-  REQUIRE_TFC_ERROR(tfc::detail::euler_sample(WideLaw{}, tfc::LoopSignals{}, z.data(), 0.1),
-                    tfc::ErrorCode::dimension_mismatch, "euler_sample: a law of 9 states, at most 8");
+  tfc::detail::euler_sample(WideLaw{}, tfc::LoopSignals{}, z.data(), 0.1);
+  CHECK(z[8] == Approx(0.1));
 }
 
 namespace {

@@ -12,3 +12,6 @@ target_link_libraries(consumer_loop PRIVATE tfc::sim tfc::riccati)
 # The formation and guidance headers: tfc::sim with the geometry compiled once.
 add_executable(consumer_formation formation.cpp)
 target_link_libraries(consumer_formation PRIVATE tfc::sim tfc::riccati tfc::geometry)
+# examples/mimo_lqr.cpp as a user builds it: blocks and a diagram, on CVODE and the exact engine.
+add_executable(consumer_mimo ${TFC_EXAMPLES_DIR}/mimo_lqr.cpp)
+target_link_libraries(consumer_mimo PRIVATE tfc::sim tfc::riccati)

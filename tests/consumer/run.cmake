@@ -9,11 +9,13 @@ function(run)
 endfunction()
 run(${CMAKE_COMMAND} --install ${TFC_BINARY_DIR} --prefix ${WORK_DIR}/prefix)
 run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${CMAKE_GENERATOR}
-    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+    -DTFC_EXAMPLES_DIR=${TFC_EXAMPLES_DIR})
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
 run(${WORK_DIR}/build/consumer_loop)
 run(${WORK_DIR}/build/consumer_formation)
+run(${WORK_DIR}/build/consumer_mimo)
 # tfc::tfc alone, where neither SUNDIALS nor Boost can be found.
 run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR}/core_only -B ${WORK_DIR}/core_only -G ${CMAKE_GENERATOR}
     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF

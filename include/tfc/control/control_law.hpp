@@ -22,6 +22,8 @@
 ///   int    on_switch();                             at a located root; returns the switches
 ///   int    settle(const LoopSignals& s);            after a jump: the relay state s asks for
 
+#include <vector>
+
 #include "tfc/core/error.hpp"
 
 namespace tfc {
@@ -42,16 +44,21 @@ struct ContinuousLaw {
 };
 
 namespace detail {
-/// Forward Euler on a law's own derivative: the default sampled-data update.
+/// Forward Euler on a law's own derivative: the default sampled-data update. Any number
+/// of states; up to max_euler_states without a heap allocation.
 inline constexpr int max_euler_states = 8;
 template <typename Law>
 void euler_sample(const Law& law, const LoopSignals& s, double* x, double dt) {
-  if (law.states() > max_euler_states)
-    throw InputError(ErrorCode::dimension_mismatch,
-                     concat("euler_sample: a law of ", law.states(), " states, at most ", max_euler_states));
-  double dx[max_euler_states];
+  const int n = law.states();
+  double small[max_euler_states];
+  std::vector<double> large;
+  double* dx = small;
+  if (n > max_euler_states) {
+    large.resize(std::size_t(n));
+    dx = large.data();
+  }
   law.derivatives(s, x, dx);
-  for (int i = 0; i < law.states(); ++i) x[i] += dt * dx[i];
+  for (int i = 0; i < n; ++i) x[i] += dt * dx[i];
 }
 }  // namespace detail
 

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// tfc::Law: any of the library's control laws, behind the one interface of
-/// tfc/control/control_law.hpp. Hosts hold a Law and never switch over the kinds.
-/// A new law is one header modelling the concept and one entry in Law::Kinds.
+/// tfc::Law: any of the library's control laws, or a user's (tfc::UserLaw,
+/// tfc/control/user_law.hpp), behind the one interface of tfc/control/control_law.hpp.
+/// Hosts hold a Law and never switch over the kinds. A user's law needs no edit here.
 
 #include <optional>
 #include <string>
@@ -13,6 +13,7 @@
 #include "tfc/control/lqr_servo_law.hpp"
 #include "tfc/control/pid.hpp"
 #include "tfc/control/sliding_mode.hpp"
+#include "tfc/control/user_law.hpp"
 
 namespace tfc {
 
@@ -25,7 +26,7 @@ struct has_surface<L, std::void_t<decltype(std::declval<L>().surface)>> : std::t
 
 class Law {
  public:
-  using Kinds = std::variant<LqrServoLaw, Pid, RelaySmc, BoundaryLayerSmc, SuperTwistingSmc>;
+  using Kinds = std::variant<LqrServoLaw, Pid, RelaySmc, BoundaryLayerSmc, SuperTwistingSmc, UserLaw>;
 
  private:
   Kinds kind_;

@@ -19,7 +19,7 @@ struct LqrServoWeights {
   bool anti_windup = false;  ///< conditional integration at the actuator limit
 };
 
-using LawSpec = std::variant<LqrServoWeights, Pid, RelaySmc, BoundaryLayerSmc, SuperTwistingSmc>;
+using LawSpec = std::variant<LqrServoWeights, Pid, RelaySmc, BoundaryLayerSmc, SuperTwistingSmc, UserLaw>;
 using DynamicServoDesign = LqrServoResult<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
 
 struct DesignedLaw {

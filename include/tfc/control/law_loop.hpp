@@ -19,18 +19,14 @@
 
 namespace tfc {
 
-/// L(jw) of `law` on (A, B, C) (B a column, C a row, C B = 0; at most 16 states in all).
+/// L(jw) of `law` on (A, B, C) (B a column, C a row, C B = 0; any number of states).
 inline FrequencyResponse law_loop(const Law& law, const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
                                   const Eigen::RowVectorXd& C) {
-  const int n = int(A.rows()), q = law.states(), N = n + q;
+  const int n = int(A.rows()), N = n + law.states();
   if (A.cols() != n || B.size() != n || C.size() != n)
     throw InputError(ErrorCode::dimension_mismatch,
                      detail::concat("law_loop: A is ", A.rows(), " x ", A.cols(), ", B has ", B.size(), " rows, C ",
                                     C.size(), " columns"));
-  if (N > sim::max_difference_states)
-    throw InputError(ErrorCode::dimension_mismatch,
-                     detail::concat("law_loop: the plant's ", n, " states and the law's ", q, " make ", N,
-                                    ", more than the ", sim::max_difference_states, " it linearises"));
   if ((C * B)(0) != 0)
     throw InputError(ErrorCode::invalid_argument, "law_loop: needs C B = 0 (the law's e' reads the plant's states alone)");
   if (law.switching())

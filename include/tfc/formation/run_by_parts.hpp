@@ -364,10 +364,19 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
   return detail::run_by_parts<detail::ExactLinks>(formation, options);
 }
 
+/// Runs the formation on the partitioned engine: the virtual vehicle and every link each
+/// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
+/// A switch or a step of one link's integrator is that link's alone.
+inline sim::SimulationResult simulate_partitioned(Formation& formation, const sim::SimulationOptions& options) {
+  detail::require_by_parts(formation, "partitioned");
+  return detail::run_by_parts<detail::IntegratedLinks>(formation, options);
+}
+
 /// What Engine::automatic picks for a formation: the exact engine where every link's law
-/// is linear between its events; the partitioned one for the other laws (a boundary layer
-/// or a super-twisting SMC: each link's steps and switches its own); CVODE on the whole
-/// where the formation has a part the engines by parts do not model.
+/// is linear between its events; else CVODE on the whole (for the boundary-layer and
+/// super-twisting SMC the partitioned engine measured 1.0-2.6x slower for 4 to 64
+/// vehicles, docs/engine.md), as where the formation has a part the engines by parts do not
+/// model.
 inline sim::EngineChoice choose_engine(const Formation& formation) {
   const auto& c = formation.config();
   if (c.network) return {sim::Engine::monolithic, "a [network]: its ticks and the chain's events couple the links; CVODE on the whole"};
@@ -376,8 +385,8 @@ inline sim::EngineChoice choose_engine(const Formation& formation) {
   if (formation.link_law().affine())
     return {sim::Engine::exact, "every link's law is linear between its events: the links by their exact flow, "
                                 "the virtual vehicle on CVODE"};
-  return {sim::Engine::partitioned, "the links' law is not linear between its events: each link on an integrator "
-                                    "of its own, the virtual vehicle on another"};
+  return {sim::Engine::monolithic, "the links' law is not linear between its events: CVODE on the whole (faster "
+                                   "than the partitioned engine for these laws)"};
 }
 
 /// sim::simulate, simulate_exact or simulate_partitioned as options.engine says
@@ -393,14 +402,6 @@ inline sim::SimulationResult simulate_formation(Formation& formation, const sim:
     result.stats.engine_reason = std::move(choice.reason);
   }
   return result;
-}
-
-/// Runs the formation on the partitioned engine: the virtual vehicle and every link each
-/// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
-/// A switch or a step of one link's integrator is that link's alone.
-inline sim::SimulationResult simulate_partitioned(Formation& formation, const sim::SimulationOptions& options) {
-  detail::require_by_parts(formation, "partitioned");
-  return detail::run_by_parts<detail::IntegratedLinks>(formation, options);
 }
 
 }  // namespace tfc

@@ -55,9 +55,12 @@ inline void read_virtual_vehicle(TableReader t, VirtualVehicleConfig& v) {
 }
 
 inline LawSpec read_link_law(TableReader t) {
-  const auto type = t.string("type", std::nullopt, {"lqr", "pid", "smc"});
+  const std::vector<std::string> builtin{"lqr", "pid", "smc"};
+  const auto type = read_law_type(t, builtin);
   LawSpec law = LinkLawDefaults::lqr();
-  if (type == "lqr")
+  if (is_user_law(type, builtin))
+    law = read_user_law(t, type);
+  else if (type == "lqr")
     law = read_lqr(t, 3, "[xi, d, d']");
   else if (type == "pid")
     law = read_pid(t);

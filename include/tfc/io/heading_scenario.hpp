@@ -23,8 +23,11 @@ inline void read_ship(TableReader t, HeadingAutopilotConfig& c, double default_r
 }
 
 inline void read_controller(TableReader t, HeadingAutopilotConfig& c) {
-  const auto type = t.string("type", std::nullopt, {"smc", "pid", "lqr"});
-  if (type == "smc")
+  const std::vector<std::string> builtin{"smc", "pid", "lqr"};
+  const auto type = read_law_type(t, builtin);
+  if (is_user_law(type, builtin))
+    c.law = read_user_law(t, type);
+  else if (type == "smc")
     c.law = read_smc(t, deg2rad(1), "_deg", c.rudder_limit, false);
   else if (type == "pid")
     c.law = read_pid(t);

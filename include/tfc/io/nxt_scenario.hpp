@@ -24,8 +24,11 @@ inline void read_drive(TableReader& t, DifferentialDrive& d) {
 }
 
 inline void read_nxt_controller(TableReader t, nxt::FollowerProgramConfig& f) {
-  const auto type = t.string("type", std::nullopt, {"lqr", "pid"});
-  if (type == "lqr") {
+  const std::vector<std::string> builtin{"lqr", "pid"};
+  const auto type = read_law_type(t, builtin);
+  if (is_user_law(type, builtin)) {
+    f.law = read_user_law(t, type);
+  } else if (type == "lqr") {
     if (t.has("Q") && t.has("K")) t.fail("K", t.raw("K"), "give either K or Q and R, not both");
     if (t.has("Q")) {  // design it, or take the program's gains as the dissertation gives them
       const auto q = t.numbers("Q", std::nullopt, 0.0);

@@ -3,6 +3,8 @@
 /// Readers of the parts several scenario kinds share: the [simulation] table, step
 /// schedules, waypoint routes, angles, ship parameters and the control laws.
 
+#include <algorithm>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -156,6 +158,36 @@ inline void read_ship_parameters(TableReader& t, HeadingAutopilotConfig& c, bool
     m.rudder_rate_limit = deg2rad(t.number("servo_rate_limit_deg_s", rad2deg(m.rudder_rate_limit), 1e-3, 1e3));
     m.rudder_time_constant = t.number("servo_time_constant_s", m.rudder_time_constant, 1e-3, 100);
   }
+}
+
+/// A law's `type`: one of the library's `builtin` names or a user's law's registered by
+/// tfc::register_law (tfc/control/user_law.hpp).
+inline std::string read_law_type(TableReader& t, const std::vector<std::string>& builtin) {
+  auto choices = builtin;
+  for (auto& name : registered_laws()) choices.push_back(std::move(name));
+  return t.string("type", std::nullopt, choices);
+}
+/// Whether `type` (read by read_law_type) is a user's law.
+inline bool is_user_law(const std::string& type, const std::vector<std::string>& builtin) {
+  return std::find(builtin.begin(), builtin.end(), type) == builtin.end();
+}
+/// The user's law registered as `type`, made by its factory from the table's other keys
+/// (numbers, or arrays of numbers); a key the factory did not read is refused by name, as
+/// is whatever the factory refused.
+inline UserLaw read_user_law(TableReader& t, const std::string& type) {
+  std::map<std::string, std::vector<double>> values;
+  for (const auto& key : t.unread_keys())
+    values[key] = t.is_array(key) ? t.numbers(key, std::nullopt) : std::vector<double>{t.number(key, std::nullopt)};
+  const LawParameters parameters(std::move(values));
+  const auto factory = registered_law(type);
+  std::optional<UserLaw> law;
+  try {
+    law.emplace(factory(parameters));
+  } catch (const Error& e) {
+    t.fail("type", nullptr, "the law '" + type + "' refused its parameters: " + e.what());
+  }
+  for (const auto& key : parameters.unread()) t.fail(key, nullptr, "unknown key (the law '" + type + "' reads no such key)");
+  return std::move(*law);
 }
 
 inline Pid read_pid(TableReader& t) {

@@ -40,6 +40,14 @@ class TableReader {
   }
 
   bool has(const std::string& key) const { return table_.contains(key); }
+  bool is_array(const std::string& key) const { return table_.contains(key) && table_.get(key)->is_array(); }
+  /// The keys not read so far, in the file's order.
+  std::vector<std::string> unread_keys() const {
+    std::vector<std::string> keys;
+    for (const auto& [k, v] : table_)
+      if (!used_.count(std::string(k.str()))) keys.emplace_back(k.str());
+    return keys;
+  }
   /// The node under `key` (null if absent), marked as read, for structures read by hand.
   const toml::node* raw(const std::string& key) { return take(key); }
 

@@ -15,6 +15,8 @@
 
 #include <cmath>
 
+#include <vector>
+
 #include "tfc/control/law.hpp"
 #include "tfc/control/limits.hpp"
 #include "tfc/core/error.hpp"
@@ -69,9 +71,7 @@ class FollowerProgram {
     if (!(c_.period > 0)) throw InputError(ErrorCode::invalid_argument, "follower program: period must be > 0");
     if (const auto* lqr = c_.law.get<LqrServoLaw>(); lqr && (lqr->Kx.size() != 2 || lqr->Ki == 0))
       throw InputError(ErrorCode::invalid_argument, "follower program: the LQR gain needs K = [Ki, Kd, Kv] with Ki != 0");
-    if (c_.law.states() > law_capacity)
-      throw InputError(ErrorCode::invalid_argument,
-                       detail::concat("follower program: the link's law may have at most ", law_capacity, " states"));
+    law_.assign(std::size_t(c_.law.states()), 0.0);
     if (!(c_.halt_below_cm < c_.stop_beyond_cm))
       throw InputError(ErrorCode::invalid_argument, "follower program: halt distance must be below the stop distance");
     limiter_ = {c_.rate_limit, c_.rate_limit, 0};
@@ -108,8 +108,8 @@ class FollowerProgram {
       smd_[0] = in.distance_cm / 100.0;  // the link's elongation is the measured distance
       const auto s = signals();
       c_.law.settle(s);  // a sampled relay takes the level its switching function asks for at each tick
-      out.force = c_.law.output(s, law_);
-      c_.law.sample(s, law_, dt);
+      out.force = c_.law.output(s, law_.data());
+      c_.law.sample(s, law_.data(), dt);
       double dsmd[2];
       c_.smd.derivatives(smd_, out.force, 0.0, c_.rest_at_setpoint ? reference_ : 0.0, dsmd);
       smd_[1] += dt * dsmd[1];
@@ -139,7 +139,7 @@ class FollowerProgram {
   void engage(double d) {
     smd_[0] = d;
     smd_[1] = 0;
-    c_.law.rebase(0.0, signals(), law_);
+    c_.law.rebase(0.0, signals(), law_.data());
     c_.law.settle(signals());
   }
   /// The link's loop: e = reference - d on the SMD states [d, d'].
@@ -149,10 +149,10 @@ class FollowerProgram {
   RateLimiter limiter_;
   bool started_ = false;
   FollowerMode mode_ = FollowerMode::running;  ///< engage() ran in start()
-  static constexpr int law_capacity = 2;
   double reference_ = 0;
   double smd_[2] = {0, 0};  ///< SMD [elongation, speed]
-  double law_[law_capacity] = {0, 0}, head_pid_[2] = {0, 0};
+  std::vector<double> law_;  ///< the law's states, as many as it has
+  double head_pid_[2] = {0, 0};
 };
 
 }  // namespace tfc::nxt

@@ -36,18 +36,13 @@ Eigen::Matrix<double, Rows, N> linear_part(const F& f, Eigen::Index rows = Rows)
   return M;
 }
 
-/// The most states difference_jacobian takes (its vectors live on the stack).
+/// Up to this many states, difference_jacobian keeps its vectors on the stack.
 inline constexpr int max_difference_states = 16;
 
-/// The Jacobian of a smooth f: R^n -> R^n (n <= 16) at x by forward differences,
-/// column-major into J: increments sqrt(eps) max(|x_j|, 1), as CVODE's own.
-template <typename F>
-void difference_jacobian(const F& f, const double* x, int n, double* J) {
-  if (n < 0 || n > max_difference_states)
-    throw InputError(ErrorCode::dimension_mismatch,
-                     tfc::detail::concat("difference_jacobian: ", n, " states, at most ", max_difference_states));
-  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;  // on the stack
-  Vector at = Eigen::Map<const Vector>(x, n), base(n), moved(n);
+namespace detail {
+template <typename Vector, typename F>
+void difference_jacobian_with(const F& f, const double* x, int n, double* J) {
+  Vector at = Eigen::Map<const Eigen::VectorXd>(x, n), base(n), moved(n);
   f(at.data(), base.data());
   const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
   for (int j = 0; j < n; ++j) {
@@ -55,8 +50,21 @@ void difference_jacobian(const F& f, const double* x, int n, double* J) {
     at(j) = saved + inc;
     f(at.data(), moved.data());
     at(j) = saved;
-    Eigen::Map<Vector>(J + std::size_t(j) * std::size_t(n), n) = (moved - base) / inc;
+    Eigen::Map<Eigen::VectorXd>(J + std::size_t(j) * std::size_t(n), n) = (moved - base) / inc;
   }
+}
+}  // namespace detail
+
+/// The Jacobian of a smooth f: R^n -> R^n at x by forward differences, column-major into
+/// J: increments sqrt(eps) max(|x_j|, 1), as CVODE's own. Any n; up to
+/// max_difference_states without a heap allocation.
+template <typename F>
+void difference_jacobian(const F& f, const double* x, int n, double* J) {
+  if (n < 0) throw InputError(ErrorCode::dimension_mismatch, tfc::detail::concat("difference_jacobian: ", n, " states"));
+  if (n <= max_difference_states)
+    detail::difference_jacobian_with<Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_difference_states, 1>>(f, x, n, J);
+  else
+    detail::difference_jacobian_with<Eigen::VectorXd>(f, x, n, J);
 }
 
 /// m = f(0) of an affine f: R^N -> R^rows.

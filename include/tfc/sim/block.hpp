@@ -72,6 +72,15 @@ class Block {
     std::copy(c.xd, c.xd + discrete_size(), xd_next);
   }
 
+  /// The ticks at c.t: xd becomes update()'s (a block whose period divides c.t; a
+  /// diagram: all its blocks that tick then, together).
+  virtual void sample(const BlockContext& c, double* xd) {
+    if (discrete_size() == 0 || !ticks_at(c.t)) return;
+    std::vector<double> next(static_cast<std::size_t>(discrete_size()));
+    update(c, next.data());
+    std::copy(next.begin(), next.end(), xd);
+  }
+
   virtual int root_count() const { return 0; }
   virtual void roots(const BlockContext& /*c*/, double* /*g*/) const {}
   /// Per root function: +1 only rising crossings, -1 only falling, 0 both (empty: 0 for all).

@@ -51,7 +51,11 @@ class BlockSystem final : public HybridSystem {
   const std::vector<double>& discrete_state() const { return xd_; }
 
   std::size_t state_size() const override { return std::size_t(block_->state_size()); }
-  void initial_state(double* x) override { block_->initial_state(x, xd_.data()); }
+  /// The blocks' initial states, then their samples at t = 0 (a sampled law's first).
+  void initial_state(double* x) override {
+    block_->initial_state(x, xd_.data());
+    block_->sample(at(0.0, x), xd_.data());
+  }
   void derivatives(double t, const double* x, double* dx) const override { block_->derivatives(at(t, x), dx); }
 
   int root_count() const override { return block_->root_count(); }
@@ -62,13 +66,8 @@ class BlockSystem final : public HybridSystem {
   }
   double next_scheduled(double t) const override { return block_->next_scheduled(t); }
   int on_scheduled(double t, double* x) override {
-    const BlockContext c = at(t, x);
-    int switches = 0;
-    if (block_->discrete_size() > 0 && block_->ticks_at(t)) {
-      std::vector<double> next(xd_.size());
-      block_->update(c, next.data());
-      xd_ = std::move(next);
-    }
+    int switches = 0;  // a tick is no switch
+    block_->sample(at(t, x), xd_.data());
     if (same_instant(block_->next_event(t - 2 * time_tolerance(t)), t)) switches += block_->on_event(at(t, x), x, xd_.data());
     return switches;
   }

@@ -109,23 +109,26 @@ class Diagram final : public Block {
     for (const auto& b : children_) next = std::min(next, b.block->next_scheduled(t));
     return next;
   }
-  /// The blocks that tick at t update together, from the signals before any of them did
-  /// (a tick is no switch); then the blocks with an event of their own at t apply it.
+  /// The blocks with an event of their own at t apply it (their ticks: sample()).
   int on_event(const BlockContext& c, double* x, double* xd) override {
-    evaluate(c);
     int switches = 0;
     const double before = c.t - 2 * time_tolerance(c.t);
-    next_xd_.assign(c.xd, c.xd + discrete_);
-    for (const auto& b : children_)
-      if (b.block->discrete_size() > 0 && b.block->ticks_at(c.t)) b.block->update(context_of(b, c), next_xd_.data() + b.xd);
-    std::copy(next_xd_.begin(), next_xd_.end(), xd);
-    const BlockContext updated{c.t, x, xd, c.u};
     for (auto& b : children_)
       if (same_instant(b.block->next_event(before), c.t)) {
-        evaluate(updated);
-        switches += b.block->on_event(context_of(b, updated), x + b.x, xd + b.xd);
+        evaluate(c);
+        switches += b.block->on_event(context_of(b, c), x + b.x, xd + b.xd);
       }
     return switches;
+  }
+
+  /// The blocks that tick at c.t update together, from the signals before any of them did.
+  void sample(const BlockContext& c, double* xd) override {
+    if (discrete_ == 0) return;
+    evaluate(c);
+    next_xd_.assign(c.xd, c.xd + discrete_);
+    for (auto& b : children_)
+      if (b.block->discrete_size() > 0) b.block->sample(context_of(b, c), next_xd_.data() + b.xd);
+    std::copy(next_xd_.begin(), next_xd_.end(), xd);
   }
 
   /// x' = A x + B w, z = C x + D w over the exported ports, where every block is linear:
