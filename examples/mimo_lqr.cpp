@@ -1,10 +1,13 @@
 // A MIMO loop of blocks: your own plant (a planar point mass with linear drag, 2 forces
 // in, its position out), an LQR on tfc::lqr feeding back its state, composed as a diagram
 // and simulated on CVODE and on the exact engine (the blocks declare their matrices, so
-// the diagram is known to be linear); the two must agree to 1e-8.
+// the diagram is known to be linear); the two must agree to 1e-8. With --dot it also
+// prints the diagram as Graphviz text.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <string>
+#include <tfc/sim/diagram_dot.hpp>
 #include <tfc/sim.hpp>
 #include <tfc/tfc.hpp>
 
@@ -22,7 +25,7 @@ void report(const Eigen::Matrix<double, 2, 4>& K, const tfc::sim::Recorder& cvod
 }
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   const double m = 2, c = 0.4;  // mass (kg), drag (N s/m)
   Eigen::Matrix4d A;
   A << 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -c / m, 0, 0, 0, 0, -c / m;  // x = (px, py, vx, vy)
@@ -44,4 +47,7 @@ int main() {
   options.solver.relative_tolerance = 1e-12, options.solver.absolute_tolerance = 1e-13;
   const auto cvode = tfc::sim::simulate(system, options);
   report(design.K, cvode.table, exact.table);
+  // --dot: the diagram as Graphviz text (docs/figures/mimo_lqr_diagram.png, scripts/figures.sh).
+  if (argc > 1 && std::string(argv[1]) == "--dot")
+    std::cout << tfc::sim::to_dot(dynamic_cast<const tfc::sim::Diagram&>(system.block()), "examples/mimo_lqr");
 }

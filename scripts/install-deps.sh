@@ -9,6 +9,7 @@ packages=(
   libsundials-dev        # SUNDIALS 6 (CVODE)
   catch2                 # Catch2 v2
   libgnuplot-iostream-dev libboost-iostreams-dev libboost-dev gnuplot-nox
+  graphviz               # dot: the block diagrams of docs/ (scripts/figures.sh)
   libtomlplusplus-dev    # toml++ (scenario files)
   libcli11-dev           # CLI11 (command line)
   nlohmann-json3-dev     # JSON output

@@ -4,6 +4,7 @@
 #include <tfc/control/state_feedback.hpp>
 #include <tfc/core/state_space.hpp>
 #include <tfc/sim/block_system.hpp>
+#include <tfc/sim/diagram_dot.hpp>
 #include <tfc/sim/exact_simulator.hpp>
 #include <tfc/sim/simulator.hpp>
 
@@ -203,6 +204,17 @@ TEST_CASE("diagram: nested diagrams run as the flat one, and independent parts a
   const auto e = tfc::sim::simulate_exact(nested, options);
   const auto ye = e.table.column("y");
   for (std::size_t i = 0; i < ya.size(); ++i) CHECK(ye[i] == Approx(yb[i]).margin(1e-7));
+}
+
+TEST_CASE("diagram: drawn as Graphviz text from its own connections") {
+  const Loop loop;
+  const auto d = loop.diagram(true);
+  const auto dot = tfc::sim::to_dot(d, "a \"quoted\" title\n");
+  CHECK_THAT(dot, Catch::Matchers::StartsWith("digraph \"a \\\"quoted\\\" title\" {"));  // escaped, newline dropped
+  CHECK_THAT(dot, Catch::Matchers::Contains("\"other\" -> \"k\" [label=\"y -> u (1)\"]"));
+  CHECK_THAT(dot, Catch::Matchers::Contains("\"loop\" -> \"out:y\" [label=\"y -> y (1)\"]"));
+  CHECK_THAT(dot, Catch::Matchers::Contains("\"loop\" [label=\"loop\\n2 states\\nlinear\"]"));
+  CHECK(d.connections().size() == 5);
 }
 
 TEST_CASE("block system: a block with an input left open is refused") {

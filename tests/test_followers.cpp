@@ -162,14 +162,17 @@ TEST_CASE("followers: the declared Jacobian pattern holds every entry of the Jac
   }
   CHECK(entries > int(n));
   CHECK(outside == 0);
-  // The run on the sparse Jacobian (the default) and on the dense one agree.
+  // The run on the sparse Jacobian (the default) and on the dense one agree, both at a
+  // tolerance tight enough that what differs is not their integration error.
   scenario.simulation.t_end = 60;
+  scenario.simulation.solver.relative_tolerance = 1e-9;
+  scenario.simulation.solver.absolute_tolerance = 1e-11;
   auto dense = scenario.simulation;
   dense.solver.jacobian = tfc::sim::Jacobian::dense;
   const auto a = tfc::sim::simulate(formation, scenario.simulation), b = tfc::sim::simulate(formation, dense);
   for (const char* column : {"uv6_x_m", "uv6_y_m", "link5_measured_m"}) {
     const auto u = a.table.column(column), v = b.table.column(column);
-    for (std::size_t k = 0; k < u.size(); k += 50) CHECK(u[k] == Approx(v[k]).margin(1e-3));
+    for (std::size_t k = 0; k < u.size(); k += 50) CHECK(u[k] == Approx(v[k]).margin(1e-5));
   }
 }
 

@@ -1,11 +1,14 @@
 // Linear plant models against the dissertation's equations.
 #include <tfc/guidance/point_tracking.hpp>
 #include <tfc/models/fixed_wing.hpp>
+#include <tfc/models/linear_models.hpp>
 #include <tfc/models/nomoto.hpp>
 #include <tfc/models/point_mass.hpp>
 #include <tfc/control/seed_designs.hpp>
 #include <tfc/models/spring_mass_damper.hpp>
 #include <tfc/models/surge.hpp>
+#include <random>
+#include <type_traits>
 
 #include "test_helpers.hpp"
 
@@ -173,3 +176,39 @@ TEST_CASE("point mass: the thrust is clipped to its limit, keeping its direction
 }
 
 }  // namespace tfc_test_models
+
+namespace tfc_test_models_linear {
+// The linear models write A and B once: their derivatives are A x + B u, and their
+// StateSpace blocks give the same derivatives.
+template <typename Model, typename Input>
+void holds_to_its_matrices(const Model& model, const Input& u) {
+  const auto block = tfc::state_space(model);
+  const int n = int(block.states());
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::VectorXd x = random_matrix(rng, n, 1);
+    Eigen::VectorXd dx(n), from_block(n);
+    if constexpr (std::is_arithmetic_v<Input>) model.derivatives(x.data(), u, dx.data());
+    else model.derivatives(x.data(), u.data(), dx.data());
+    Eigen::VectorXd input(block.inputs());
+    if constexpr (std::is_arithmetic_v<Input>) input(0) = u;
+    else input = Eigen::Map<const Eigen::VectorXd>(u.data(), block.inputs());
+    const double* ports[] = {input.data()};
+    block.derivatives(tfc::sim::BlockContext{0, x.data(), nullptr, ports}, from_block.data());
+    CHECK((dx - from_block).cwiseAbs().maxCoeff() <= 1e-12 * (1 + dx.cwiseAbs().maxCoeff()));
+  }
+}
+
+TEST_CASE("linear models: derivatives, A, B and the StateSpace block agree") {
+  holds_to_its_matrices(tfc::NomotoFirstOrder::mariner(), 0.3);
+  holds_to_its_matrices(tfc::NomotoSecondOrder::mariner(), -0.2);
+  holds_to_its_matrices(tfc::SpringMassDamper{2, 3, 0.5}, 1.5);
+  holds_to_its_matrices(tfc::PointMass{2, 10}, Eigen::Vector3d(1, -2, 0.5));  // within the 10 N limit
+  // Beyond the limit the point mass clips its thrust; the block (the linear part) does not.
+  const tfc::PointMass body{2, 1};
+  Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero(), dx;
+  const Eigen::Vector3d F(3, 4, 0);
+  body.derivatives(x.data(), F.data(), dx.data());
+  CHECK(dx.tail<3>().norm() == Approx(1.0 / 2));
+}
+}  // namespace tfc_test_models_linear

@@ -2,7 +2,10 @@
 /// \file
 /// Nomoto ship-steering models (dissertation section 3.1, SPEC section 1). Rudder
 /// delta and heading psi in radians, yaw rate r in rad/s. Plants of the concept in
-/// tfc/core/plant.hpp (input delta, output psi).
+/// tfc/core/plant.hpp (input delta, output psi). Each gives A() and B(), which
+/// tfc::state_space (tfc/models/linear_models.hpp) makes a StateSpace block; the
+/// derivatives are the same equations written out (bit for bit the answers' arithmetic),
+/// held against A and B by tests/test_models.cpp.
 
 #include <Eigen/Core>
 

@@ -6,6 +6,7 @@
 /// z = 0. A quadrotor at the level of its translational dynamics is this model with its
 /// thrust bound.
 
+#include <Eigen/Core>
 #include <cmath>
 
 #include "tfc/core/error.hpp"
@@ -29,6 +30,17 @@ struct PointMass {
   double force_scale(double fx, double fy, double fz) const {
     const double f = std::sqrt(fx * fx + fy * fy + fz * fz);
     return f > force_limit ? force_limit / f : 1.0;
+  }
+  /// The double integrator within the limit: x' = A x + B F.
+  Eigen::Matrix<double, 6, 6> A() const {
+    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
+    a.topRightCorner<3, 3>().setIdentity();
+    return a;
+  }
+  Eigen::Matrix<double, 6, 3> B() const {
+    Eigen::Matrix<double, 6, 3> b = Eigen::Matrix<double, 6, 3>::Zero();
+    b.bottomRows<3>().diagonal().setConstant(1 / mass);
+    return b;
   }
   /// x' for the commanded force (clipped to the limit).
   void derivatives(const double* x, const double* force, double* dx) const {

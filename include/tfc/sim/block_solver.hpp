@@ -10,9 +10,11 @@
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <Eigen/LU>
+#include <memory>
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/sim/direct_solver.hpp"
 
 namespace tfc::sim {
 
@@ -22,11 +24,7 @@ struct BlockSolverContent {
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu;
   std::vector<Eigen::MatrixXd> block;
 };
-inline BlockSolverContent& content(SUNLinearSolver s) { return *static_cast<BlockSolverContent*>(s->content); }
-
-inline SUNLinearSolver_Type block_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
-inline SUNLinearSolver_ID block_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
-inline int block_initialize(SUNLinearSolver) { return 0; }
+inline BlockSolverContent& content(SUNLinearSolver s) { return content_of<BlockSolverContent>(s); }
 /// Factors every diagonal block of the band matrix A.
 inline int block_setup(SUNLinearSolver s, SUNMatrix A) {
   auto& c = content(s);
@@ -49,22 +47,13 @@ inline int block_solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, sun
   }
   return 0;
 }
-inline int block_free(SUNLinearSolver s) {
-  if (!s) return 0;
-  delete static_cast<BlockSolverContent*>(s->content);
-  s->content = nullptr;
-  SUNLinSolFreeEmpty(s);
-  return 0;
-}
 }  // namespace detail
 
 /// The solver for blocks of `sizes` along the diagonal (their sum: the system's size);
 /// freed by SUNLinSolFree. The matrix given to CVODE beside it must be a band matrix whose
 /// bandwidths cover the largest block (size - 1).
 inline SUNLinearSolver block_diagonal_solver(const std::vector<int>& sizes, SUNContext ctx) {
-  SUNLinearSolver s = SUNLinSolNewEmpty(ctx);
-  if (!s) throw SolverError(ErrorCode::solver_failure, "block-diagonal solver: allocation failed");
-  auto* c = new detail::BlockSolverContent;
+  auto c = std::make_unique<detail::BlockSolverContent>();
   int offset = 0;
   for (int n : sizes) {
     c->sizes.push_back(n);
@@ -73,14 +62,7 @@ inline SUNLinearSolver block_diagonal_solver(const std::vector<int>& sizes, SUNC
     c->lu.emplace_back(n);
     offset += n;
   }
-  s->content = c;
-  s->ops->gettype = detail::block_type;
-  s->ops->getid = detail::block_id;
-  s->ops->initialize = detail::block_initialize;
-  s->ops->setup = detail::block_setup;
-  s->ops->solve = detail::block_solve;
-  s->ops->free = detail::block_free;
-  return s;
+  return detail::direct_solver(ctx, std::move(c), detail::block_setup, detail::block_solve, "block-diagonal solver");
 }
 
 }  // namespace tfc::sim

@@ -57,6 +57,13 @@ class Diagram final : public Block {
   /// The state sizes of the independent parts, in the order of the states: each part's
   /// states are contiguous, and no part's derivatives depend on another's states.
   const std::vector<int>& independent_parts() const { return parts_; }
+  /// A connection as it was made: "block.port" to "block.port" (an exported input's
+  /// source, an exported output's target: its name alone).
+  struct Connection {
+    std::string from, to;
+    Eigen::Index size = 0;
+  };
+  const std::vector<Connection>& connections() const { return connections_; }
 
   void initial_state(double* x, double* xd) const override {
     for (const auto& c : children_) c.block->initial_state(x + c.x, xd + c.xd);
@@ -214,6 +221,7 @@ class Diagram final : public Block {
   bool feeds_through_ = false;
   std::vector<std::vector<int>> dependencies_;
   std::vector<int> parts_;
+  std::vector<Connection> connections_;
   mutable std::vector<double> signals_, next_xd_;
 };
 
@@ -254,6 +262,7 @@ class DiagramBuilder {
                        tfc::detail::concat("diagram: '", from, "' gives ", out.size, " values, '", to, "' takes ",
                                            in.size));
     feed(tb, tp, to, Source{int(fb), fp, -1});
+    d_.connections_.push_back({from, to, in.size});
   }
 
   /// Makes input port `to` ("block.port") an input of the diagram called `name`; several
@@ -269,6 +278,7 @@ class DiagramBuilder {
                        tfc::detail::concat("diagram: the input '", name, "' has ", d_.inputs_[std::size_t(k)].size,
                                            " values, '", to, "' takes ", size));
     feed(tb, tp, to, Source{-1, 0, k});
+    d_.connections_.push_back({name, to, size});
   }
 
   /// Makes output port `from` ("block.port") an output of the diagram called `name`.
@@ -278,6 +288,7 @@ class DiagramBuilder {
       if (o.name == name) throw InputError(ErrorCode::invalid_argument, "diagram: two outputs named '" + name + "'");
     d_.outputs_.push_back({name, d_.children_[fb].out[fp].size});
     exports_.push_back({int(fb), fp, -1});
+    d_.connections_.push_back({from, name, d_.outputs_.back().size});
   }
 
   /// The diagram; refuses an input connected to nothing and an algebraic loop.

@@ -21,9 +21,11 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/sim/direct_solver.hpp"
 #include "tfc/sim/integrator.hpp"
 
 namespace tfc::sim {
@@ -143,10 +145,7 @@ struct SparseSolverContent {
   Matrix matrix;
   std::vector<sunindextype> analysed_starts, analysed_rows;  ///< the pattern the ordering is for
 };
-inline SparseSolverContent& sparse_content(SUNLinearSolver s) { return *static_cast<SparseSolverContent*>(s->content); }
-inline SUNLinearSolver_Type sparse_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
-inline SUNLinearSolver_ID sparse_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
-inline int sparse_initialize(SUNLinearSolver) { return 0; }
+inline SparseSolverContent& sparse_content(SUNLinearSolver s) { return content_of<SparseSolverContent>(s); }
 /// Factors the CSC matrix A (I - gamma J, formed by CVODE).
 inline int sparse_setup(SUNLinearSolver s, SUNMatrix A) {
   auto& c = sparse_content(s);
@@ -171,27 +170,12 @@ inline int sparse_solve(SUNLinearSolver s, SUNMatrix A, N_Vector x, N_Vector b, 
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), n) = c.lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n));
   return c.lu.info() == Eigen::Success ? 0 : 1;
 }
-inline int sparse_free(SUNLinearSolver s) {
-  if (!s) return 0;
-  delete static_cast<SparseSolverContent*>(s->content);
-  s->content = nullptr;
-  SUNLinSolFreeEmpty(s);
-  return 0;
-}
 }  // namespace detail
 
 /// A direct solver of a CSC SUNSparseMatrix by Eigen's sparse LU; freed by SUNLinSolFree.
 inline SUNLinearSolver sparse_lu_solver(SUNContext ctx) {
-  SUNLinearSolver s = SUNLinSolNewEmpty(ctx);
-  if (!s) throw SolverError(ErrorCode::solver_failure, "sparse LU solver: allocation failed");
-  s->content = new detail::SparseSolverContent;
-  s->ops->gettype = detail::sparse_type;
-  s->ops->getid = detail::sparse_id;
-  s->ops->initialize = detail::sparse_initialize;
-  s->ops->setup = detail::sparse_setup;
-  s->ops->solve = detail::sparse_solve;
-  s->ops->free = detail::sparse_free;
-  return s;
+  return detail::direct_solver(ctx, std::make_unique<detail::SparseSolverContent>(), detail::sparse_setup,
+                               detail::sparse_solve, "sparse LU solver");
 }
 
 }  // namespace tfc::sim
