@@ -68,14 +68,16 @@ void register_all(tfc::bench::Registry& reg) {
   // Followers that are vehicles: ships behind the LQR chain (chapter 6), on the monolithic
   // engine with the sparse Jacobian the formation declares (each follower coupled to its
   // link, its parent and the virtual vehicle): linear in m, where a dense Newton matrix grew
-  // some 8x per doubling. The large cases run once each (m = 1000: minutes).
+  // some 8x per doubling. The large cases run once each (m = 1000: minutes), 700 s each.
   auto* ships = reg.add("ch6_followers_nomoto_lqr/monolithic", [](benchmark::State& state) {
     const auto m = state.range(0);
     const auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"),
                                                  {"formation.vehicles=" + std::to_string(m)});
     tfc::VehicleFormation formation(scenario.as<tfc::io::FormationScenario>().vehicles());
+    auto options = scenario.simulation;
+    options.keep_table = false;  // 700 s of 1000 ships: 1.3e8 values, past what a table holds
     tfc::sim::SimulationStats stats;
-    for (auto _ : state) stats = tfc::sim::simulate(formation, scenario.simulation).stats;
+    for (auto _ : state) stats = tfc::sim::simulate(formation, options).stats;
     count(state, stats, scenario.simulation.t_end);
     state.counters["s_per_vehicle"] = tfc::bench::per_unit(double(m));
     state.SetComplexityN(m);
