@@ -13,7 +13,7 @@
 
 namespace {
 // The largest difference between the two runs, over every recorded signal.
-void report(const Eigen::Matrix<double, 2, 4>& K, const tfc::sim::Recorder& cvode, const tfc::sim::Recorder& exact) {
+void report(const Eigen::MatrixXd& K, const tfc::sim::Recorder& cvode, const tfc::sim::Recorder& exact) {
   double gap = 0;
   for (const auto* name : {"position_1", "position_2", "force_1", "force_2"}) {
     const auto a = cvode.column(name), b = exact.column(name);
@@ -27,13 +27,12 @@ void report(const Eigen::Matrix<double, 2, 4>& K, const tfc::sim::Recorder& cvod
 
 int main(int argc, char** argv) {
   const double m = 2, c = 0.4;  // mass (kg), drag (N s/m)
-  Eigen::Matrix4d A;
+  Eigen::MatrixXd A(4, 4), B(4, 2);  // sized at run time: the LQR is the Riccati solver compiled once
   A << 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -c / m, 0, 0, 0, 0, -c / m;  // x = (px, py, vx, vy)
-  Eigen::Matrix<double, 4, 2> B;
   B << 0, 0, 0, 0, 1 / m, 0, 0, 1 / m;
   tfc::StateSpace<double, 4, 2, 2> plant(A, B, Eigen::Matrix<double, 2, 4>::Identity(), Eigen::Matrix2d::Zero());
   plant.x0 << 10, -5, 0, 0;
-  const auto design = tfc::lqr(A, B, Eigen::Vector4d(1, 1, 0.1, 0.1).asDiagonal().toDenseMatrix(), Eigen::Matrix2d::Identity());
+  const auto design = tfc::lqr(A, B, Eigen::MatrixXd(Eigen::Vector4d(1, 1, 0.1, 0.1).asDiagonal()), Eigen::MatrixXd::Identity(2, 2));
   tfc::sim::DiagramBuilder loop;
   loop.add("plant", plant);
   loop.add("lqr", tfc::state_feedback(design.K));

@@ -254,7 +254,8 @@ TEST_CASE("diagram: a discrete LQR (tfc::dlqr) sampled every T on a continuous p
   const Eigen::Vector2d B(0, 1);
   const Eigen::Matrix2d Ad = (Eigen::Matrix2d() << 1, T, 0, 1).finished();
   const Eigen::Vector2d Bd(T * T / 2, T);
-  const auto design = tfc::dlqr(Ad, Bd, Eigen::Matrix2d::Identity(), Scalar1::Ones());
+  // On dynamic matrices: the Riccati solver compiled once (a fixed size compiles its own).
+  const auto design = tfc::dlqr(Eigen::MatrixXd(Ad), Eigen::MatrixXd(Bd), Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Ones(1, 1));
   tfc::StateSpace<double, 2, 1, 1> plant(A, B, Eigen::RowVector2d(1, 0), Scalar1::Zero());
   plant.x0 << 1, 0;
   DiagramBuilder b;
@@ -305,13 +306,12 @@ TEST_CASE("diagram: a block's root functions are located, on both engines") {
 
 TEST_CASE("examples/mimo_lqr's loop: a 2-input, 2-output plant under an LQR, CVODE against exact to 1e-8") {
   const double m = 2, c = 0.4;
-  Eigen::Matrix4d A;
+  Eigen::MatrixXd A(4, 4), B(4, 2);
   A << 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -c / m, 0, 0, 0, 0, -c / m;
-  Eigen::Matrix<double, 4, 2> B;
   B << 0, 0, 0, 0, 1 / m, 0, 0, 1 / m;
   tfc::StateSpace<double, 4, 2, 2> plant(A, B, Eigen::Matrix<double, 2, 4>::Identity(), Eigen::Matrix2d::Zero());
   plant.x0 << 10, -5, 0, 0;
-  const auto design = tfc::lqr(A, B, Eigen::Vector4d(1, 1, 0.1, 0.1).asDiagonal().toDenseMatrix(), Eigen::Matrix2d::Identity());
+  const auto design = tfc::lqr(A, B, Eigen::MatrixXd(Eigen::Vector4d(1, 1, 0.1, 0.1).asDiagonal()), Eigen::MatrixXd::Identity(2, 2));
   DiagramBuilder loop;
   loop.add("plant", plant);
   loop.add("lqr", tfc::state_feedback(design.K));
