@@ -397,10 +397,7 @@ inline sim::SimulationResult simulate_formation(Formation& formation, const sim:
   auto result = choice.engine == sim::Engine::exact         ? simulate_exact(formation, options)
                 : choice.engine == sim::Engine::partitioned ? simulate_partitioned(formation, options)
                                                             : sim::simulate(formation, options);
-  if (options.engine == sim::Engine::automatic) {
-    result.stats.engine = to_string(choice.engine);
-    result.stats.engine_reason = std::move(choice.reason);
-  }
+  if (options.engine == sim::Engine::automatic) result.ran_on(std::move(choice));
   return result;
 }
 

@@ -212,11 +212,9 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       };
       return with_start_keys(scenario, [&] {
         auto result = sim::simulate(formation, options);
-        if (chosen) {
-          result.stats.engine = "monolithic";
-          result.stats.engine_reason = "followers with dynamics, each coupled to its parent: CVODE on the whole, its "
-                                       "Jacobian as sparse as the formation declares";
-        }
+        if (chosen)
+          result.ran_on({sim::Engine::monolithic, "followers with dynamics, each coupled to its parent: CVODE on the "
+                                                  "whole, its Jacobian as sparse as the formation declares"});
         return result;
       });
     };

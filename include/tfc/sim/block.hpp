@@ -35,8 +35,6 @@ struct BlockContext {
   const double* x = nullptr;   ///< continuous states (state_size())
   const double* xd = nullptr;  ///< discrete states (discrete_size())
   const double* const* u = nullptr;  ///< u[k]: input port k's values
-
-  Eigen::Map<const Eigen::VectorXd> input(std::size_t k, Eigen::Index size) const { return {u[k], size}; }
 };
 
 /// x' = A x + B u + b, y = C x + D u + c between events; B and D over the input ports

@@ -47,8 +47,6 @@ class BlockSystem final : public HybridSystem {
 
   Block& block() { return *block_; }
   const Block& block() const { return *block_; }
-  /// The discrete states at present.
-  const std::vector<double>& discrete_state() const { return xd_; }
 
   std::size_t state_size() const override { return std::size_t(block_->state_size()); }
   /// The blocks' initial states, then their samples at t = 0 (a sampled law's first).

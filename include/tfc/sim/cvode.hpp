@@ -81,8 +81,9 @@ class Cvode final : public Integrator {
       } else if (options.jacobian == Jacobian::sparse) {
         if (!options.pattern)
           throw InputError(ErrorCode::invalid_argument, "CVODE: a sparse Jacobian without a pattern");
-        const auto first = SparseStructure::of(options.pattern(), size);
-        matrix_.reset(SUNSparseMatrix(n, n, sunindextype(std::max<std::size_t>(first.nonzeros(), 1)), CSC_MAT, ctx));
+        callbacks_.use_pattern(options.pattern(), size);  // the first Jacobian's structure, sizing the matrix
+        const auto nonzeros = std::max<std::size_t>(callbacks_.sparse.nonzeros(), 1);
+        matrix_.reset(SUNSparseMatrix(n, n, sunindextype(nonzeros), CSC_MAT, ctx));
         linear_.reset(sparse_lu_solver(ctx));
       } else if (options.jacobian == Jacobian::band) {
         matrix_.reset(SUNBandMatrix(n, options.upper_bandwidth, options.lower_bandwidth, ctx));

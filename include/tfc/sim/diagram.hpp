@@ -196,7 +196,7 @@ class Diagram final : public Block {
     std::vector<PortInfo> in, out;
     Eigen::Index x = 0, xd = 0, y = 0;  ///< offsets: states, discrete states, outputs in the signals
     int g = 0, roots = 0;               ///< offset and count of its root functions
-    std::vector<Eigen::Index> source;   ///< per input port: where its values are in the signals
+    std::vector<Eigen::Index> source;   ///< per input port: where its values are in the signals (build())
     std::vector<const double*> u;       ///< per input port: a pointer to them
   };
 
@@ -246,7 +246,7 @@ class DiagramBuilder {
     c.in = block->input_ports();
     c.out = block->output_ports();
     c.block = std::move(block);
-    c.source.assign(c.in.size(), unconnected);
+    sources_.emplace_back(c.in.size());
     d_.children_.push_back(std::move(c));
     return *d_.children_.back().block;
   }
@@ -294,12 +294,11 @@ class DiagramBuilder {
   /// The diagram; refuses an input connected to nothing and an algebraic loop.
   Diagram build() {
     auto& ch = d_.children_;
-    sources_.resize(ch.size());
-    for (const auto& c : ch)
-      for (std::size_t k = 0; k < c.in.size(); ++k)
-        if (c.source[k] == unconnected)
+    for (std::size_t i = 0; i < ch.size(); ++i)
+      for (std::size_t k = 0; k < ch[i].in.size(); ++k)
+        if (!sources_[i][k].connected())
           throw InputError(ErrorCode::invalid_argument,
-                           "diagram: the input '" + c.name + "." + c.in[k].name + "' is connected to nothing");
+                           "diagram: the input '" + ch[i].name + "." + ch[i].in[k].name + "' is connected to nothing");
     // Signals: the exported inputs, then each block's outputs.
     Eigen::Index s = 0;
     for (const auto& p : d_.inputs_) d_.input_offsets_.push_back(s), s += p.size;
@@ -314,7 +313,7 @@ class DiagramBuilder {
     };
     for (std::size_t i = 0; i < ch.size(); ++i)
       for (std::size_t k = 0; k < ch[i].in.size(); ++k) {
-        ch[i].source[k] = offset_of(sources_[i][k]);
+        ch[i].source.push_back(offset_of(sources_[i][k]));
         ch[i].u.push_back(d_.signals_.data() + ch[i].source[k]);
       }
     Eigen::Index y = 0;
@@ -338,11 +337,12 @@ class DiagramBuilder {
   }
 
  private:
-  static constexpr Eigen::Index unconnected = -1;
+  /// Where an input port's values come from (neither block nor input: not connected yet).
   struct Source {
-    int block;         ///< the block whose output it is, or -1 for an exported input
-    std::size_t port;  ///< its output port
-    int input;         ///< the diagram's input, if block is -1
+    int block = -1;         ///< the block whose output it is, or -1 for an exported input
+    std::size_t port = 0;   ///< its output port
+    int input = -1;         ///< the diagram's input, if block is -1
+    bool connected() const { return block >= 0 || input >= 0; }
   };
 
   int find(const std::string& name) const {
@@ -371,12 +371,9 @@ class DiagramBuilder {
   }
   void feed(std::size_t block, std::size_t port, const std::string& to, Source src) {
     auto& c = d_.children_[block];
-    if (sources_.size() < d_.children_.size()) sources_.resize(d_.children_.size());
-    auto& s = sources_[block];
-    if (s.size() < c.in.size()) s.resize(c.in.size());
-    if (c.source[port] != unconnected) throw InputError(ErrorCode::invalid_argument, "diagram: '" + to + "' is connected twice");
-    c.source[port] = 0;  // connected; its offset is laid out by build()
-    s[port] = src;
+    auto& s = sources_[block][port];
+    if (s.connected()) throw InputError(ErrorCode::invalid_argument, "diagram: '" + to + "' is connected twice");
+    s = src;
     // Conservative: an exported input into a block that feeds through may reach an output.
     if (src.input >= 0 && c.block->feeds_through()) d_.feeds_through_ = true;
   }

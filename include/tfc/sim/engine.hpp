@@ -29,10 +29,7 @@ inline SimulationResult simulate_on_engine(HybridSystem& system, const Simulatio
     throw InputError(ErrorCode::invalid_argument,
                      "simulate: the engine 'partitioned' runs a formation's links apart: only for formations");
   auto result = choice.engine == Engine::exact ? simulate_exact(system, options) : simulate(system, options);
-  if (options.engine == Engine::automatic) {
-    result.stats.engine = to_string(choice.engine);
-    result.stats.engine_reason = std::move(choice.reason);
-  }
+  if (options.engine == Engine::automatic) result.ran_on(std::move(choice));
   return result;
 }
 

@@ -20,15 +20,6 @@ enum class Method { bdf, adams, rk45 };
 /// differences and a sparse LU, tfc/sim/sparse_jacobian.hpp); automatic: block where the
 /// system names blocks, sparse where it declares a pattern, else dense.
 enum class Jacobian { dense, band, block, sparse, automatic };
-inline const char* to_string(Jacobian j) {
-  switch (j) {
-    case Jacobian::band: return "band";
-    case Jacobian::block: return "block";
-    case Jacobian::sparse: return "sparse";
-    case Jacobian::automatic: return "automatic";
-    default: return "dense";
-  }
-}
 
 /// A Jacobian's pattern by groups of states: group k is the states offsets[k] to
 /// offsets[k + 1] - 1, and its derivatives depend on the states of the groups depends[k]
@@ -37,6 +28,8 @@ struct JacobianPattern {
   std::vector<int> offsets;
   std::vector<std::vector<int>> depends;
   bool empty() const { return depends.empty(); }
+  bool operator==(const JacobianPattern& o) const { return offsets == o.offsets && depends == o.depends; }
+  bool operator!=(const JacobianPattern& o) const { return !(*this == o); }
 };
 
 /// Block k of a block-diagonal Jacobian at (t, x), column-major into J.

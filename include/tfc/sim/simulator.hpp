@@ -82,6 +82,11 @@ struct SimulationStats {
 struct SimulationResult {
   Recorder table;
   SimulationStats stats;
+  /// Records the engine an automatic choice ran, and why (summary.json's engine, engine_reason).
+  void ran_on(EngineChoice choice) {
+    stats.engine = to_string(choice.engine);
+    stats.engine_reason = std::move(choice.reason);
+  }
 };
 
 namespace detail {

@@ -82,22 +82,19 @@ struct SundialsCallbacks {
   std::vector<double> sparse_work;
   SparseStructure sparse;
   JacobianPattern sparse_of;  ///< the pattern `sparse` was built from
+  /// The sparse structure of `pattern` (coloured again only when the pattern changed).
+  void use_pattern(JacobianPattern now, std::size_t size) {
+    if (!sparse.column_starts.empty() && now == sparse_of) return;
+    sparse = SparseStructure::of(now, size);
+    sparse_of = std::move(now);
+  }
   /// CVLsJacFn: J by coloured difference quotients on the pattern at present.
   static int sparse_jacobian_trampoline(sunrealtype t, N_Vector x, N_Vector fx, SUNMatrix J, void* data, N_Vector,
                                         N_Vector, N_Vector) {
     auto* self = static_cast<SundialsCallbacks*>(data);
     try {
-      auto now = self->pattern();
-      const auto n = std::size_t(N_VGetLength(x));
-      if (self->sparse.column_starts.empty() || now.offsets != self->sparse_of.offsets || now.depends != self->sparse_of.depends) {
-        self->sparse = SparseStructure::of(now, n);
-        self->sparse_of = std::move(now);
-      }
-      const auto f = [self](double s, const double* y, double* dy) {
-        ++self->rhs_evaluations;
-        self->rhs(s, y, dy);
-      };
-      coloured_jacobian(self->sparse, f, t, N_VGetArrayPointer(x), N_VGetArrayPointer(fx), J, self->sparse_work);
+      self->use_pattern(self->pattern(), std::size_t(N_VGetLength(x)));
+      coloured_jacobian(self->sparse, self->rhs, t, N_VGetArrayPointer(x), N_VGetArrayPointer(fx), J, self->sparse_work);
       return 0;
     } catch (...) {
       self->pending = std::current_exception();
