@@ -51,7 +51,7 @@ endfunction()
 # scenario.
 if(NOT TFC_SANITIZE)
   tfc_add_test(test_core test_care.cpp test_dare.cpp test_lqr.cpp test_state_space.cpp test_laws.cpp test_models.cpp
-    test_geometry.cpp test_margins.cpp test_channel.cpp test_small_qp.cpp SEPARATE)
+    test_geometry.cpp test_margins.cpp test_channel.cpp test_small_qp.cpp test_link_tree.cpp SEPARATE)
 endif()
 # The doubling method and the heap-free fixed-size path; its own program, since it counts
 # every malloc (not under AddressSanitizer, which owns malloc).

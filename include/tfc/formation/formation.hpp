@@ -26,6 +26,7 @@
 #include "tfc/control/law_design.hpp"
 #include "tfc/control/limits.hpp"
 #include "tfc/formation/link_geometry.hpp"
+#include "tfc/formation/link_tree.hpp"
 #include "tfc/formation/network.hpp"
 #include "tfc/formation/safe_area.hpp"
 #include "tfc/guidance/waypoints.hpp"
@@ -194,8 +195,6 @@ class Formation final : public sim::HybridSystem {
     else
       leader_.rebase(0.0, leader_signals(x), x + 5);  // bumpless start, as the heading autopilot
     const auto n = std::size_t(c_.vehicles) + 1;
-    parent_.resize(n);
-    active_.assign(n, true);
     theta_.assign(n, Rebased{});
     phi_.assign(n, Rebased{});
     frozen_.assign(n, Point3{});
@@ -203,14 +202,14 @@ class Formation final : public sim::HybridSystem {
     const double setpoint = c_.setpoints->value(0.0);
     outside_.assign(n, false);
     area_events_.clear();
+    std::vector<int> visitors;
     for (const auto& v : c_.visitors) {  // out of the chain, waiting where they are
-      active_[std::size_t(v.vehicle)] = false;
+      visitors.push_back(v.vehicle);
       outside_[std::size_t(v.vehicle)] = true;
       frozen_[std::size_t(v.vehicle)] = v.position;
     }
-    for (int i = 2, last = 1; i <= c_.vehicles; ++i) {
-      parent_[std::size_t(i)] = last;  // the chain skips the visitors
-      if (active_[std::size_t(i)]) last = i;
+    tree_.emplace(c_.vehicles, visitors);  // the chain skips the visitors
+    for (int i = 2; i <= c_.vehicles; ++i) {
       theta_[std::size_t(i)] = {designed_theta(i), designed_theta(i), 0.0};
       phi_[std::size_t(i)] = {designed_phi(i), designed_phi(i), 0.0};
       double* l = x + link_offset(i);
@@ -221,11 +220,10 @@ class Formation final : public sim::HybridSystem {
       network_.emplace(*c_.network, c_.vehicles);
       network_->start([&](int i) { return std::pair{x[link_offset(i)], x[link_offset(i) + 1]}; });
       for (int i = 2; i <= c_.vehicles; ++i) {
-        if (parent_[std::size_t(i)] != i - 1) network_->rehang(i, parent_[std::size_t(i)], 0.0, x[link_offset(i)], 0.0);
-        network_->set_active(i, active_[std::size_t(i)]);
+        if (parent(i) != i - 1) network_->rehang(i, parent(i), 0.0, x[link_offset(i)], 0.0);
+        network_->set_active(i, active(i));
       }
     }
-    reorder();
     if (c_.safe_area) check_start_in_area(x);
     for (int i = 2; i <= c_.vehicles; ++i) {
       double* l = x + link_offset(i);
@@ -246,7 +244,7 @@ class Formation final : public sim::HybridSystem {
     const double setpoint = this->setpoint(t), w = disturbance(t);
     for (int i = 2; i <= c_.vehicles; ++i) {
       double* dl = dx + link_offset(i);
-      if (active_[std::size_t(i)])
+      if (active(i))
         link_derivatives(i, setpoint, w + gust(i, t), x + link_offset(i), dl);
       else
         std::fill(dl, dl + link_states, 0.0);
@@ -271,7 +269,7 @@ class Formation final : public sim::HybridSystem {
     }
     const int i = int(block) + 1;
     Eigen::Map<Eigen::Matrix<double, link_states, link_states>> out(J);
-    if (!active_[std::size_t(i)]) {
+    if (!active(i)) {
       out.setZero();
     } else if (link_.law.affine()) {
       out = link_jacobian_;
@@ -290,12 +288,12 @@ class Formation final : public sim::HybridSystem {
     if (link_.law.switching()) {
       const double setpoint = this->setpoint(t);
       for (int i = 2; i <= c_.vehicles; ++i)
-        g[i - 1] = active_[std::size_t(i)] ? link_switching_function(i, setpoint, x + link_offset(i)) : 1.0;
+        g[i - 1] = active(i) ? link_switching_function(i, setpoint, x + link_offset(i)) : 1.0;
     }
     if (!c_.safe_area) return;
     const auto q = event_positions(t, x);
     for (int i = 2; i <= c_.vehicles; ++i)  // a failed vehicle's crossings are not the area's to act on
-      g[area_root() + i - 2] = active_[std::size_t(i)]    ? c_.safe_area->signed_distance(q[std::size_t(i)])
+      g[area_root() + i - 2] = active(i)    ? c_.safe_area->signed_distance(q[std::size_t(i)])
                                : outside_[std::size_t(i)] ? c_.safe_area->signed_distance(q[std::size_t(i)]) -
                                                                 c_.safe_area->join_margin()
                                                           : 1.0;
@@ -380,7 +378,7 @@ class Formation final : public sim::HybridSystem {
     if (network_) on_network_tick(t, x);
     int switches = 0;
     for (int i = 2; i <= c_.vehicles; ++i)
-      if (active_[std::size_t(i)]) {
+      if (active(i)) {
         double seen[2];
         switches += law_[std::size_t(i)].settle(law_signals(i, x + link_offset(i), setpoint, seen));
       }
@@ -424,10 +422,10 @@ class Formation final : public sim::HybridSystem {
     std::vector<Point3> q(std::size_t(c_.vehicles) + 1);
     const double gamma = c_.leader.aircraft ? x[FixedWingKinematics::gamma] : 0.0;
     q[1] = {x[3], x[4], c_.leader.aircraft ? x[FixedWingKinematics::h] : 0.0};
-    for (int i : order_) {
+    for (int i : tree_->order()) {
       auto& qi = q[std::size_t(i)];
-      const auto& parent = q[std::size_t(parent_[std::size_t(i)])];
-      if (!active_[std::size_t(i)]) {
+      const auto& parent = q[std::size_t(this->parent(i))];
+      if (!active(i)) {
         qi = frozen_[std::size_t(i)];
       } else if (spatial_) {
         qi = link_end(parent, x[link_offset(i)], theta(i, t), phi(i, t), x[0], gamma);
@@ -438,20 +436,23 @@ class Formation final : public sim::HybridSystem {
     }
     return q;
   }
-  bool active(int vehicle) const { return active_[std::size_t(vehicle)]; }
+  /// Whether vehicle i's link runs (it is in the chain, and its link has not stopped).
+  bool active(int vehicle) const { return tree_->linked(vehicle); }
   /// The safe area's crossings, as acted on.
   const std::vector<AreaEvent>& area_events() const { return area_events_; }
   /// True while vehicle i is out of the chain for being outside the safe area (rejected,
   /// or a visitor not yet joined).
   bool outside(int vehicle) const { return outside_[std::size_t(vehicle)]; }
   /// The followers, every parent before its followers (the order positions are placed in).
-  const std::vector<int>& chain_order() const { return order_; }
+  const std::vector<int>& chain_order() const { return tree_->order(); }
+  /// Who hangs on whom (after initial_state).
+  const LinkTree& tree() const { return *tree_; }
   /// The network of the run (none without one).
   const FormationNetwork* network() const { return network_ ? &*network_ : nullptr; }
 
-  int parent(int vehicle) const { return parent_[std::size_t(vehicle)]; }
+  int parent(int vehicle) const { return tree_->parent(vehicle); }
   /// Whether initial_state has laid out the chain (parent() is known).
-  bool started() const { return !parent_.empty(); }
+  bool started() const { return tree_.has_value(); }
 
   std::vector<std::string> output_names() const override {
     std::vector<std::string> names;
@@ -488,9 +489,9 @@ class Formation final : public sim::HybridSystem {
       *out++ = l[2];
       *out++ = setpoint;
       *out++ = l[1];
-      *out++ = active_[std::size_t(i)] ? link_force(i, l, setpoint) : 0.0;
-      *out++ = active_[std::size_t(i)] ? w + gust(i, t) : 0.0;
-      *out++ = active_[std::size_t(i)] ? 1.0 : 0.0;
+      *out++ = active(i) ? link_force(i, l, setpoint) : 0.0;
+      *out++ = active(i) ? w + gust(i, t) : 0.0;
+      *out++ = active(i) ? 1.0 : 0.0;
     }
     if (network_)
       for (int i = 2; i <= c_.vehicles; ++i) {
@@ -540,7 +541,7 @@ class Formation final : public sim::HybridSystem {
     const auto q = positions(0.0, x);
     for (int i = 2; i <= c_.vehicles; ++i) {
       const double d = c_.safe_area->signed_distance(q[std::size_t(i)]);
-      if (active_[std::size_t(i)] && !(d > 0))
+      if (active(i) && !(d > 0))
         throw InputError(ErrorCode::invalid_argument,
                          detail::concat("formation: vehicle ", i, " starts ", -d, " m outside the safe area"));
       if (outside_[std::size_t(i)] && !(d < c_.safe_area->join_margin()))
@@ -560,30 +561,11 @@ class Formation final : public sim::HybridSystem {
         f += g.force;
     return f;
   }
-  /// Every follower after its parent: the active chain from the virtual vehicle, then the
-  /// vehicles out of it (placed where they are, not by their links).
-  void reorder() {  // breadth first from the virtual vehicle: O(m)
-    std::vector<std::vector<int>> followers(std::size_t(c_.vehicles) + 1);
-    for (int i = 2; i <= c_.vehicles; ++i)
-      if (active_[std::size_t(i)]) followers[std::size_t(parent_[std::size_t(i)])].push_back(i);
-    order_.clear();
-    for (int i : followers[1]) order_.push_back(i);
-    for (std::size_t k = 0; k < order_.size(); ++k)
-      for (int i : followers[std::size_t(order_[k])]) order_.push_back(i);
-    for (int i = 2; i <= c_.vehicles; ++i)
-      if (!active_[std::size_t(i)]) order_.push_back(i);
-  }
-  /// The chain's last vehicle: from the virtual vehicle, down the followers.
-  int chain_tail() const {
-    int tail = 1;
-    for (int f = follower_of(tail); f; f = follower_of(tail)) tail = f;
-    return tail;
-  }
   /// Vehicle i crossed the area's boundary at t: leaving, it is rejected (as on a
   /// failure); entering from outside the chain, it joins at the end or in its old slot.
   void on_area_crossing(int vehicle, double t, double* x, bool entered) {
     const double setpoint = this->setpoint(t);
-    if (!entered && active_[std::size_t(vehicle)]) {
+    if (!entered && active(vehicle)) {
       fail(vehicle, t, x, setpoint);
       outside_[std::size_t(vehicle)] = true;
       area_events_.push_back({t, vehicle, false, 0});
@@ -594,14 +576,12 @@ class Formation final : public sim::HybridSystem {
       } else {  // hung on the chain's last vehicle, at rest, at the bearing it joined at: coming
                 // from afar, a turn to its designed one would sweep its point through the outside
         const auto q = event_positions(t, x);
-        const int tail = chain_tail();
-        active_[std::size_t(vehicle)] = true;
+        const auto joined = tree_->join_at_tail(vehicle);
         if (network_) network_->set_active(vehicle, true);
-        attach(vehicle, tail, t, x, q, setpoint, 0.0, false);
+        attach(vehicle, joined.parent, t, x, q, setpoint, 0.0, false);
       }
-      area_events_.push_back({t, vehicle, true, parent_[std::size_t(vehicle)]});
+      area_events_.push_back({t, vehicle, true, parent(vehicle)});
     }
-    reorder();
   }
   /// What vehicle i's law sees: its link's signals, or through a network the distance and
   /// rate it last received (into `seen`, the plant states the law reads).
@@ -631,14 +611,14 @@ class Formation final : public sim::HybridSystem {
     network_->tick(t, formation, truth);
     for (int i = 2; i <= c_.vehicles; ++i) {
       const double* l = x + link_offset(i);
-      if (active_[std::size_t(i)] && network_->diverges(i, t, l[0] - l[2])) {
+      if (active(i) && network_->diverges(i, t, l[0] - l[2])) {
         frozen_[std::size_t(i)] = positions(t, x)[std::size_t(i)];
-        active_[std::size_t(i)] = false;  // the vehicle is still there: it goes on relaying
+        tree_->stop(i);  // the vehicle is still there: it goes on relaying
         x[link_offset(i) + 1] = 0;          // the link stopped where it crossed the bound
       }
     }
   }
-  /// Re-hangs `vehicle` on `new_parent` at time t, keeping its position (d and theta
+  /// Gives `vehicle`, re-hung on `new_parent` at time t, keeping its position (d and theta
   /// from the geometry) and giving its link the force `force`; with `restore`, theta
   /// then returns to the designed one.
   void attach(int vehicle, int new_parent, double t, double* x, const std::vector<Point3>& q, double setpoint,
@@ -668,38 +648,29 @@ class Formation final : public sim::HybridSystem {
     }
     theta_[std::size_t(vehicle)] = {geometric, restore ? designed_theta(vehicle) : geometric, t};
     if (spatial_) phi_[std::size_t(vehicle)] = {elevation, restore ? designed_phi(vehicle) : elevation, t};
-    parent_[std::size_t(vehicle)] = new_parent;
-  }
-  int follower_of(int vehicle) const {
-    for (int i = 2; i <= c_.vehicles; ++i)
-      if (active_[std::size_t(i)] && parent_[std::size_t(i)] == vehicle) return i;
-    return 0;
   }
   std::vector<Point3> event_positions(double t, const double* x) const {
     return positions_source_ ? positions_source_(t, x) : positions(t, x);
   }
+  /// Vehicle k leaves the chain: its followers hang on its parent, keeping their forces.
   void fail(int k, double t, double* x, double setpoint) {
-    if (!active_[std::size_t(k)]) return;
+    if (!tree_->in_chain(k)) return;
     const auto q = event_positions(t, x);
     frozen_[std::size_t(k)] = q[std::size_t(k)];
-    active_[std::size_t(k)] = false;
     if (network_) network_->set_active(k, false);
-    if (const int f = follower_of(k)) attach(f, parent_[std::size_t(k)], t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), false);
-    reorder();
+    for (const auto& r : tree_->fail(k))
+      attach(r.vehicle, r.parent, t, x, q, setpoint, link_force(r.vehicle, x + link_offset(r.vehicle), setpoint), false);
   }
+  /// Vehicle k re-joins in its slot at rest (not with the force it failed with); whoever
+  /// hung there goes onto it, keeping its force.
   void rejoin(int k, double t, double* x, double setpoint) {
-    if (active_[std::size_t(k)]) return;
+    if (active(k)) return;
     const auto q = event_positions(t, x);
-    int p = k - 1;
-    while (p > 1 && !active_[std::size_t(p)]) --p;
-    // Whoever hangs on p now (k's old follower, or a vehicle that joined at the chain's end)
-    // goes onto k: the chain stays a chain, every vehicle with one follower at most.
-    const int f = follower_of(p);
-    active_[std::size_t(k)] = true;
+    const auto moves = tree_->rejoin(k);
     if (network_) network_->set_active(k, true);
-    attach(k, p, t, x, q, setpoint, 0.0, true);  // a vehicle re-joins at rest, not with the force it failed with
-    if (f) attach(f, k, t, x, q, setpoint, link_force(f, x + link_offset(f), setpoint), true);
-    reorder();
+    for (const auto& r : moves)
+      attach(r.vehicle, r.parent, t, x, q, setpoint,
+             r.vehicle == k ? 0.0 : link_force(r.vehicle, x + link_offset(r.vehicle), setpoint), true);
   }
 
   FormationConfig c_;
@@ -708,8 +679,7 @@ class Formation final : public sim::HybridSystem {
   std::vector<Law> law_;  ///< each link's own copy (its relay state), index 2..m
   Eigen::Matrix<double, link_states, link_states> link_jacobian_;  ///< an affine law's A
   WaypointGuidance guidance_;
-  std::vector<int> parent_;
-  std::vector<bool> active_;
+  std::optional<LinkTree> tree_;
   std::vector<Rebased> theta_, phi_;
   std::vector<Point3> frozen_;
   PositionSource positions_source_;
@@ -717,7 +687,6 @@ class Formation final : public sim::HybridSystem {
   std::optional<FormationNetwork> network_;
   std::vector<bool> outside_;
   std::vector<AreaEvent> area_events_;
-  std::vector<int> order_;
 };
 
 }  // namespace tfc
