@@ -290,10 +290,9 @@ TEST_CASE("exact engine: a relay switching faster than the event guard stops the
   REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::solver_failure, "a cascade of events (Zeno)");
 }
 
-TEST_CASE("engines by parts: a network, a safe area or gusts are refused by name, not dropped", "[errors]") {
+TEST_CASE("engines by parts: gusts run, a network or a safe area is refused by name, not dropped", "[errors]") {
   for (const auto& [name, part] : std::vector<std::pair<std::string, std::string>>{
-           {"ch6_network_loss", "a network ([network])"},
-           {"ch6_safe_area", "gusts ([[gusts]])"}}) {
+           {"ch6_network_loss", "a network ([network])"}, {"ch6_safe_area", "a safe area ([safe_area])"}}) {
     auto s = tfc::io::read_scenario(tfc::paths::scenario(name), {"simulation.t_end_s=1"});
     tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
     REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
@@ -301,10 +300,43 @@ TEST_CASE("engines by parts: a network, a safe area or gusts are refused by name
     REQUIRE_TFC_ERROR(tfc::simulate_partitioned(f, s.simulation), tfc::ErrorCode::invalid_argument,
                       "the engine 'partitioned' does not model " + part);
   }
-  auto s = tfc::io::read_scenario(tfc::paths::scenario("ch6_safe_area"), {"gusts=[]", "simulation.t_end_s=1"});
-  tfc::Formation f(s.as<tfc::io::FormationScenario>().formation);
-  REQUIRE_TFC_ERROR(tfc::simulate_exact(f, s.simulation), tfc::ErrorCode::invalid_argument,
-                    "the engine 'exact' does not model a safe area ([safe_area])");
+}
+
+TEST_CASE("engines by parts: a gust on one link as CVODE on the whole gives it, on the exact and partitioned engines") {
+  // 500 N on UV3's link over [40, 55) s and -300 N on UV2's over [42.5, 47.5) s: scheduled
+  // edges of one link's input each, which the links by parts take at the edge.
+  const std::vector<std::string> gusts{
+      "gusts=[{vehicle = 3, t_s = 40, duration_s = 15, force_n = 500}, {vehicle = 2, t_s = 42.5, duration_s = 5, force_n = -300}]",
+      "simulation.t_end_s=80"};
+  for (const bool partitioned : {false, true}) {
+    for (const char* name : {"ch4_formation_lqr", "ch4_formation_smc"}) {
+      INFO(name << (partitioned ? " partitioned" : " exact"));
+      const bool relay = std::string(name) == "ch4_formation_smc";
+      const auto r = run_both(name, gusts, "1e-10", partitioned);
+      same_grid(r);
+      CHECK(r.exact.stats.scheduled_events == r.monolithic.stats.scheduled_events);
+      // The gusts in the table, beside the disturbance every link sees (link 3 has no gust).
+      const auto w1 = r.exact.table.column("link1_dist_n"), w2 = r.exact.table.column("link2_dist_n"),
+                 w3 = r.exact.table.column("link3_dist_n");
+      double up = 0, down = 0;
+      for (std::size_t k = 0; k < w3.size(); ++k) {
+        up = std::max(up, w2[k] - w3[k]);
+        down = std::min(down, w1[k] - w3[k]);
+      }
+      CHECK(up == Approx(500));
+      CHECK(down == Approx(-300));
+      for (int j = 1; j <= 3; ++j) {
+        const std::string link = "link" + std::to_string(j);
+        INFO(link);
+        CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_dist_n") == 0);
+        // A relay's chattering d' differs between engines by its switching, d does not.
+        CHECK(max_difference(r.exact.table, r.monolithic.table, link + "_d_m") < (relay ? 1e-3 : 1e-6));
+      }
+      // The gust moves UV3's link: it is not the run without it.
+      const auto calm = run_both(name, {"simulation.t_end_s=80"}, "1e-6", partitioned);
+      CHECK(max_difference(r.exact.table, calm.exact.table, "link2_d_m") > (relay ? 1e-3 : 0.05));
+    }
+  }
 }
 
 }  // namespace tfc_test_exact_engine

@@ -248,7 +248,7 @@ TEST_CASE("network: the scenarios' bad input is named", "[errors]") {
   CHECK_THROWS_WITH(tfc::io::run_scenario(tfc::io::read_scenario(tfc::paths::scenario("ch6_network_loss"),
                                                                  {"simulation.engine=\"exact\""}),
                                           dir, false),
-                    Catch::Matchers::Contains("key 'simulation.engine': a formation with a [network], a [safe_area] or [[gusts]] runs on the engine 'monolithic' only"));
+                    Catch::Matchers::Contains("key 'simulation.engine': simulate: the engine 'exact' does not model a network ([network]) of this formation"));
   REQUIRE_TFC_ERROR(FormationNetwork(network(NetworkArchitecture::sensor, 0.01, -1), 3), tfc::ErrorCode::invalid_argument,
                     "latency must be >= 0");
 }

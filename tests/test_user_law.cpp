@@ -1,8 +1,10 @@
 // The open law set: a law defined here, in the tests alone (no line under include/tfc names
 // it), registered once by name, runs from scenario files in the heading autopilot, a
 // formation link and the NXT follower. It is a lead-lag, K (s + z) / (s + p) followed by
-// a first-order roll-off 1 / (tau s + 1): with K = P + D N, z = P / (P / N + D), p = N it
-// is the library's filtered PD, so each run must give back the PD's run.
+// a roll-off of n first-order stages 1 / (tau s + 1), 1 + n states: with K = P + D N,
+// z = P / (P / N + D), p = N it is the library's filtered PD, so each run must give back
+// the PD's run. Three states in the autopilot and the NXT, six in a link (no fixed
+// capacity: the link has nine, past the exact engine's registers).
 #include <fstream>
 #include <sstream>
 #include <tfc/control/user_law.hpp>
@@ -13,29 +15,34 @@
 // A namespace of its own: the test programs compile their files as unity builds.
 namespace tfc_test_user_law {
 
-/// x1' = -p x1 + e (the lead), x2' = (K (e + (z - p) x1) - x2) / tau (the roll-off), u = x2
-/// clipped to the actuator's bound.
+/// x0' = -p x0 + e (the lead), x1' = (K (e + (z - p) x0) - x1) / tau and xk' = (x(k-1) - xk)
+/// / tau (the roll-off's n stages), u = xn clipped to the actuator's bound.
 struct LeadLag : tfc::ContinuousLaw {
-  double K, z, p, tau, limit = 0;
+  double K, z, p, tau;
+  int stages = 1;
+  double limit = 0;
 
-  int states() const { return 2; }
+  int states() const { return 1 + stages; }
   double lead(const tfc::LoopSignals& s, const double* x) const { return K * (s.error + (z - p) * x[0]); }
   double output(const tfc::LoopSignals&, const double* x) const {
-    return limit > 0 ? std::clamp(x[1], -limit, limit) : x[1];
+    return limit > 0 ? std::clamp(x[stages], -limit, limit) : x[stages];
   }
   void derivatives(const tfc::LoopSignals& s, const double* x, double* dx) const {
     dx[0] = -p * x[0] + s.error;
     dx[1] = (lead(s, x) - x[1]) / tau;
+    for (int k = 2; k <= stages; ++k) dx[k] = (x[k - 1] - x[k]) / tau;
   }
-  /// Sampled (the NXT program): each first-order part advanced exactly over dt, as the
-  /// library's PID advances its filter, so that any p dt and dt / tau is stable.
+  /// Sampled (the NXT program): each first-order part advanced exactly over dt towards its
+  /// input at the sample, as the library's PID advances its filter, so that any p dt and
+  /// dt / tau is stable.
   void sample(const tfc::LoopSignals& s, double* x, double dt) const {
-    const double target = lead(s, x);
+    const double decay = 1 - std::exp(-dt / tau);
+    for (int k = stages; k >= 2; --k) x[k] += decay * (x[k - 1] - x[k]);
+    x[1] += decay * (lead(s, x) - x[1]);
     x[0] += (1 - std::exp(-p * dt)) * (s.error / p - x[0]);
-    x[1] += (1 - std::exp(-dt / tau)) * (target - x[1]);
   }
   void rebase(double u, const tfc::LoopSignals& s, double* x) const {  // at rest at output u
-    x[1] = u;
+    for (int k = 1; k <= stages; ++k) x[k] = u;
     x[0] = (u / K - s.error) / (z - p);
   }
   void set_limit(double bound) { limit = bound; }
@@ -47,9 +54,11 @@ LeadLag as_lead_lag(double P, double D, double N, double tau) { return {{}, P + 
 
 void register_lead_lag() {
   tfc::register_law("lead_lag", [](const tfc::LawParameters& p) {
-    LeadLag law{{}, p.number("gain"), p.number("zero"), p.number("pole"), p.number("rolloff_s", 0.01)};
-    if (!(law.p > 0) || !(law.tau > 0) || law.z == law.p)
-      throw tfc::InputError(tfc::ErrorCode::invalid_argument, "lead_lag: needs pole > 0, rolloff_s > 0, zero != pole");
+    LeadLag law{{}, p.number("gain"), p.number("zero"), p.number("pole"), p.number("rolloff_s", 0.01),
+                int(p.number("stages", 1))};
+    if (!(law.p > 0) || !(law.tau > 0) || law.z == law.p || law.stages < 1)
+      throw tfc::InputError(tfc::ErrorCode::invalid_argument,
+                            "lead_lag: needs pole > 0, rolloff_s > 0, zero != pole, stages >= 1");
     return tfc::UserLaw("lead_lag", law);
   });
 }
@@ -71,11 +80,11 @@ struct Run {
   nlohmann::json summary;
   std::map<std::string, std::vector<double>> columns;
 };
-Run run(const std::string& name, const std::string& text, const std::string& tag) {
+Run run(const std::string& name, const std::string& text, const std::string& tag, const std::vector<std::string>& set = {}) {
   const auto dir = tfc_test::scratch_dir("user_law_" + tag);
   const auto file = dir / (name + ".toml");
   std::ofstream(file) << text;
-  const auto scenario = tfc::io::read_scenario(file.string());
+  const auto scenario = tfc::io::read_scenario(file.string(), set);
   Run r;
   r.summary = tfc::io::run_scenario(scenario, dir / "out", false);
   r.columns = tfc_test::read_columns(dir / "out" / "timeseries.csv");
@@ -93,16 +102,17 @@ double gap(const Run& a, const Run& b, const std::string& column) {
 
 TEST_CASE("user law: a lead-lag defined in the tests runs in the heading autopilot, a link and the NXT follower") {
   register_lead_lag();
-  const auto lead_lag = [](double P, double D, double N, double tau) {
-    const auto l = as_lead_lag(P, D, N, tau);
+  const auto lead_lag = [](double P, double D, double N, double tau, int stages) {
+    const auto l = as_lead_lag(P, D, N, tau / stages);  // the roll-off's lag, tau, in all
     std::ostringstream s;
     s.precision(17);
-    s << "type = \"lead_lag\"\ngain = " << l.K << "\nzero = " << l.z << "\npole = " << l.p << "\nrolloff_s = " << l.tau;
+    s << "type = \"lead_lag\"\ngain = " << l.K << "\nzero = " << l.z << "\npole = " << l.p << "\nrolloff_s = " << l.tau
+      << "\nstages = " << stages;
     return s.str();
   };
   SECTION("heading autopilot: the chapter 3 PD") {
     const auto pd = run("ch3_heading_pd", with_controller("ch3_heading_pd", "type = \"pid\"\nP = 1.1\nI = 0\nD = 35\nN = 6.9"), "pd");
-    const auto ll = run("ch3_heading_pd", with_controller("ch3_heading_pd", lead_lag(1.1, 35, 6.9, 1e-3)), "heading");
+    const auto ll = run("ch3_heading_pd", with_controller("ch3_heading_pd", lead_lag(1.1, 35, 6.9, 1e-3, 2)), "heading");
     CHECK(gap(pd, ll, "psi_deg") < 0.005);  // 0.0008 deg: the roll-off's 1 ms, on steps of tens of degrees
     // The rudder too, but at the instants of the steps: the PD's output jumps there (its
     // e feeds through), the lead-lag's rises in its 1 ms roll-off.
@@ -117,13 +127,20 @@ TEST_CASE("user law: a lead-lag defined in the tests runs in the heading autopil
   }
   SECTION("formation link: the chapter 4 PD") {
     const auto pd = run("ch4_formation_pid", with_controller("ch4_formation_pid", "type = \"pid\"\nP = 0.5\nI = 0\nD = 5\nN = 10"), "pdf");
-    const auto ll = run("ch4_formation_pid", with_controller("ch4_formation_pid", lead_lag(0.5, 5, 10, 1e-3)), "link");
+    const auto law = with_controller("ch4_formation_pid", lead_lag(0.5, 5, 10, 1e-3, 5));
+    const auto ll = run("ch4_formation_pid", law, "link");
     CHECK(gap(pd, ll, "link1_d_m") < 0.03);  // 0.010 m, of setpoints of 26 to 40 m
     CHECK(ll.summary["metrics"]["links"][0]["setpoint_changes"].size() == 7);
+    // Linear, so the exact engine runs its nine link states (at run-time size), as CVODE
+    // on the whole does.
+    CHECK(ll.summary["engine"] == "exact");
+    const auto whole = run("ch4_formation_pid", law, "link_whole", {"simulation.engine=\"monolithic\""});
+    CHECK(whole.summary["engine"] == "monolithic");
+    CHECK(gap(whole, ll, "link1_d_m") < 1e-4);
   }
   SECTION("NXT follower: the chapter 5 PID without its integral") {
     const auto pd = run("ch5_nxt_pid_step", with_controller("ch5_nxt_pid_step", "type = \"pid\"\nP = 2\nI = 0\nD = 0.5\nN = 50"), "pdn");
-    const auto ll = run("ch5_nxt_pid_step", with_controller("ch5_nxt_pid_step", lead_lag(2, 0.5, 50, 1e-3)), "nxt");
+    const auto ll = run("ch5_nxt_pid_step", with_controller("ch5_nxt_pid_step", lead_lag(2, 0.5, 50, 1e-3, 2)), "nxt");
     CHECK(gap(pd, ll, "distance_true_m") < 0.003);  // 0.0008 m: the sampled program, both laws advanced exactly
   }
   SECTION("its keys are checked as the library's are") {

@@ -125,10 +125,9 @@ struct AreaEvent {
 class Formation final : public sim::HybridSystem {
  public:
   static constexpr int leader_states = 6;  ///< psi, r, x3, x, y, xi
-  static constexpr int link_states = 5;    ///< d, d', filtered setpoint, two controller states
 
   explicit Formation(FormationConfig config)
-      : c_(std::move(config)), leader_(leader_law(c_.leader)), link_(link_law(c_)) {
+      : c_(std::move(config)), leader_(leader_law(c_.leader)), link_(link_law(c_)), link_size_(3 + link_.law.states()) {
     if (c_.vehicles < 2) throw InputError(ErrorCode::invalid_argument, "formation: needs at least 2 vehicles");
     if (int(c_.theta.size()) != c_.vehicles - 1)
       throw InputError(ErrorCode::dimension_mismatch,
@@ -160,28 +159,27 @@ class Formation final : public sim::HybridSystem {
       if (!c_.safe_area)
         throw InputError(ErrorCode::invalid_argument, "formation: visitors join on entering the safe area: give one");
     }
-    if (link_.law.states() > link_states - 3)
-      throw InputError(ErrorCode::invalid_argument,
-                       detail::concat("formation: a link's law may have at most ", link_states - 3, " states, this one has ",
-                                      link_.law.states()));
   }
 
   int links() const { return c_.vehicles - 1; }
   const FormationConfig& config() const { return c_; }
   /// Every link's law as designed (before any state of a run).
   const Law& link_law() const { return link_.law; }
+  /// A link's states: d, d', the filtered setpoint, then its law's (any number).
+  int link_size() const { return link_size_; }
   /// Every link's A, l' = A l + b between events, where the law is affine (Law::affine;
   /// read off the link once, in initial_state): the Jacobian's blocks and the exact flow.
-  const Eigen::Matrix<double, link_states, link_states>& link_matrix() const { return link_jacobian_; }
+  const Eigen::MatrixXd& link_matrix() const { return link_jacobian_; }
   /// The links' LQR servo design (an LQR law only).
   const std::optional<DynamicServoDesign>& link_design() const { return link_.lqr; }
   const std::vector<double>& waypoint_times() const { return guidance_.reached_times(); }
   /// In space: an aircraft leads, or a link has an elevation (the outputs gain uv<i>_z_m).
   bool spatial() const { return spatial_; }
-  /// Bandwidth of the block-diagonal Jacobian (for a banded linear solver).
+  /// Bandwidth of the block-diagonal Jacobian for a banded linear solver: the virtual
+  /// vehicle's block; the solver widens it to a larger link's (sim::Simulation).
   static constexpr long bandwidth() { return leader_states - 1; }
 
-  std::size_t state_size() const override { return std::size_t(leader_states + link_states * links()); }
+  std::size_t state_size() const override { return link_offset(c_.vehicles + 1); }
 
   void initial_state(double* x) override {
     std::fill(x, x + state_size(), 0.0);
@@ -232,8 +230,8 @@ class Formation final : public sim::HybridSystem {
       law_[std::size_t(i)].settle(law_signals(i, l, setpoint, seen));
     }
     if (link_.law.affine())  // every link's law is a copy of one design: one A for all
-      link_jacobian_ = sim::linear_part<link_states, link_states>(
-          [&](const double* l, double* dl) { link_derivatives(2, 0.0, 0.0, l, dl); });
+      link_jacobian_ = sim::linear_part<Eigen::Dynamic, Eigen::Dynamic>(
+          [&](const double* l, double* dl) { link_derivatives(2, 0.0, 0.0, l, dl); }, link_size_, link_size_);
     // Events at the start act before the first step (the engine schedules only t > t0).
     for (const auto& e : c_.events)
       if (sim::same_instant(e.t, 0.0)) e.rejoin ? rejoin(e.vehicle, 0.0, x, setpoint) : fail(e.vehicle, 0.0, x, setpoint);
@@ -241,20 +239,20 @@ class Formation final : public sim::HybridSystem {
 
   void derivatives(double t, const double* x, double* dx) const override {
     leader_derivatives(x, dx);
-    const double setpoint = this->setpoint(t), w = disturbance(t);
+    const double setpoint = this->setpoint(t);
     for (int i = 2; i <= c_.vehicles; ++i) {
       double* dl = dx + link_offset(i);
       if (active(i))
-        link_derivatives(i, setpoint, w + gust(i, t), x + link_offset(i), dl);
+        link_derivatives(i, setpoint, link_disturbance(i, t), x + link_offset(i), dl);
       else
-        std::fill(dl, dl + link_states, 0.0);
+        std::fill(dl, dl + link_size_, 0.0);
     }
   }
 
   /// The virtual vehicle, then every link: none depends on another's states.
   std::vector<int> jacobian_blocks() const override {
     std::vector<int> blocks{leader_states};
-    blocks.insert(blocks.end(), std::size_t(links()), link_states);
+    blocks.insert(blocks.end(), std::size_t(links()), link_size_);
     return blocks;
   }
 
@@ -268,15 +266,15 @@ class Formation final : public sim::HybridSystem {
       return;
     }
     const int i = int(block) + 1;
-    Eigen::Map<Eigen::Matrix<double, link_states, link_states>> out(J);
+    Eigen::Map<Eigen::MatrixXd> out(J, link_size_, link_size_);
     if (!active(i)) {
       out.setZero();
     } else if (link_.law.affine()) {
       out = link_jacobian_;
     } else {
-      const double setpoint = this->setpoint(t), w = disturbance(t) + gust(i, t);
+      const double setpoint = this->setpoint(t), w = link_disturbance(i, t);
       sim::difference_jacobian([&](const double* l, double* dl) { link_derivatives(i, setpoint, w, l, dl); },
-                               x + link_offset(i), link_states, J);
+                               x + link_offset(i), link_size_, J);
     }
   }
 
@@ -321,6 +319,9 @@ class Formation final : public sim::HybridSystem {
   /// The setpoint and the disturbance every link sees at t.
   double setpoint(double t) const { return c_.setpoints->value(t); }
   double disturbance(double t) const { return c_.disturbance ? c_.disturbance->value(t) : 0.0; }
+  /// The force on vehicle i's link at t: the disturbance, and its gusts (their edges are
+  /// scheduled times, passed at the edge).
+  double link_disturbance(int vehicle, double t) const { return disturbance(t) + gust(vehicle, t); }
   /// The virtual vehicle's six states' derivatives (second-order Nomoto, LQR servo on
   /// waypoint guidance; or the aircraft under its holds, towards the active waypoint's
   /// bearing and altitude).
@@ -340,14 +341,13 @@ class Formation final : public sim::HybridSystem {
   /// The waypoint acceptance root of the virtual vehicle's states, and its event.
   double waypoint_function(const double* x) const { return guidance_.acceptance_function(x[3], x[4]); }
   void on_waypoint(double t, const double* x) { guidance_.advance(t, x[3], x[4], x[0]); }
-  /// Vehicle i's link (2..m): the derivatives of its link_states states l, active or not.
+  /// Vehicle i's link (2..m): the derivatives of its link_size() states l, active or not.
   void link_derivatives(int vehicle, double setpoint, double w, const double* l, double* dl) const {
     dl[2] = (setpoint - l[2]) / c_.setpoint_time_constant;
     double seen[2];
     const auto s = law_signals(vehicle, l, setpoint, seen);
     const Law& law = law_[std::size_t(vehicle)];
     c_.link_dynamics.derivatives(l, law.output(s, l + 3), w, c_.rest_at_setpoint ? l[2] : 0.0, dl);
-    dl[3] = dl[4] = 0;
     law.derivatives(s, l + 3, dl + 3);
   }
   /// Zero where the relay of vehicle i's link switches next (a switching law only).
@@ -358,7 +358,7 @@ class Formation final : public sim::HybridSystem {
   /// The located switch of vehicle i's relay; returns the switches.
   int switch_link(int vehicle) { return law_[std::size_t(vehicle)].on_switch(); }
   /// Where vehicle i's link states start in the state vector.
-  static std::size_t link_offset(int vehicle) { return std::size_t(leader_states + link_states * (vehicle - 2)); }
+  std::size_t link_offset(int vehicle) const { return std::size_t(leader_states + link_size_ * (vehicle - 2)); }
 
   double next_scheduled(double t) const override {
     double next = c_.setpoints->next_change(t);
@@ -481,7 +481,6 @@ class Formation final : public sim::HybridSystem {
     }
     *out++ = rad2deg(x[0]);
     *out++ = double(guidance_.active());
-    const double w = c_.disturbance ? c_.disturbance->value(t) : 0.0;
     const double setpoint = c_.setpoints->value(t);
     for (int i = 2; i <= c_.vehicles; ++i) {
       const double* l = x + link_offset(i);
@@ -490,7 +489,7 @@ class Formation final : public sim::HybridSystem {
       *out++ = setpoint;
       *out++ = l[1];
       *out++ = active(i) ? link_force(i, l, setpoint) : 0.0;
-      *out++ = active(i) ? w + gust(i, t) : 0.0;
+      *out++ = active(i) ? link_disturbance(i, t) : 0.0;
       *out++ = active(i) ? 1.0 : 0.0;
     }
     if (network_)
@@ -677,7 +676,8 @@ class Formation final : public sim::HybridSystem {
   Law leader_;
   DesignedLaw link_;      ///< the links' law as designed
   std::vector<Law> law_;  ///< each link's own copy (its relay state), index 2..m
-  Eigen::Matrix<double, link_states, link_states> link_jacobian_;  ///< an affine law's A
+  int link_size_;
+  Eigen::MatrixXd link_jacobian_;  ///< an affine law's A
   WaypointGuidance guidance_;
   std::optional<LinkTree> tree_;
   std::vector<Rebased> theta_, phi_;

@@ -52,39 +52,56 @@ class FormationLeader final : public sim::HybridSystem {
 
 /// One link as x' = A x + b between events, b from the setpoint, the disturbance and the
 /// relay's level; its switching function g(x) = c x + g0. All four are read off the link's
-/// own functions, which are affine (tfc/sim/affine_map.hpp).
+/// own functions, which are affine (tfc/sim/affine_map.hpp). N: the flow's size, fixed
+/// (a link of fewer states runs padded with states that stay zero: the steps stay N x N
+/// products in registers) or Eigen::Dynamic (a link of any size).
+template <int N>
 class AffineLink {
  public:
-  using Flow = sim::AffineFlow<Formation::link_states>;
-  using Vector = Flow::Vector;
-  static constexpr int n = Formation::link_states;
+  using Flow = sim::AffineFlow<N>;
+  using Vector = typename Flow::Vector;
+  using RowVector = typename Flow::RowVector;
 
-  /// The links' A (Formation::link_matrix), where their law is affine.
-  static const Flow::Matrix& dynamics(const Formation& f) {
+  /// The flow's size for a link of n states.
+  static Eigen::Index size(int n) { return N == Eigen::Dynamic ? n : N; }
+  /// The links' A (Formation::link_matrix), where their law is affine, padded.
+  static typename Flow::Matrix dynamics(const Formation& f) {
     if (!f.link_law().affine())
       throw InputError(ErrorCode::invalid_argument,
                        "simulate: the engine 'exact' needs links that are linear between events (an LQR servo or PID "
                        "without a force limit, or the relay SMC); this law is not (boundary layer or super-twisting): "
                        "use the engine 'partitioned' or 'monolithic'");
-    return f.link_matrix();
+    const int n = f.link_size();
+    typename Flow::Matrix A = Flow::Matrix::Zero(size(n), size(n));
+    A.topLeftCorner(n, n) = f.link_matrix();
+    return A;
   }
   /// b at the inputs of the moment (the relay's level included).
   static Vector constant(const Formation& f, int vehicle, double setpoint, double w) {
-    return sim::constant_part<n, n>([&](const double* l, double* dl) { f.link_derivatives(vehicle, setpoint, w, l, dl); });
+    const Eigen::Index n = size(f.link_size());
+    const Vector zero = Vector::Zero(n);
+    Vector b = Vector::Zero(n);
+    f.link_derivatives(vehicle, setpoint, w, zero.data(), b.data());
+    return b;
   }
-  static Flow::RowVector switching_row(const Formation& f, int vehicle) {
-    return sim::linear_part<1, n>([&](const double* l, double* g) { *g = f.link_switching_function(vehicle, 0.0, l); });
+  static RowVector switching_row(const Formation& f, int vehicle) {
+    const Eigen::Index n = size(f.link_size());
+    return sim::linear_part<1, N>([&](const double* l, double* g) { *g = f.link_switching_function(vehicle, 0.0, l); },
+                                  1, n);
   }
   static double switching_constant(const Formation& f, int vehicle, double setpoint) {
-    return sim::constant_part<1, n>([&](const double* l, double* g) { *g = f.link_switching_function(vehicle, setpoint, l); })(0);
+    const Vector zero = Vector::Zero(size(f.link_size()));
+    return f.link_switching_function(vehicle, setpoint, zero.data());
   }
 };
 
-/// The links by the exact flow of their affine dynamics (the exact engine).
+/// The links by the exact flow of their affine dynamics (the exact engine), N as AffineLink.
+template <int N>
 class ExactLinks {
  public:
-  using Flow = AffineLink::Flow;
-  using Vector = Flow::Vector;
+  using Link = AffineLink<N>;
+  using Flow = typename Link::Flow;
+  using Vector = typename Flow::Vector;
 
   // Every link's law is a copy of one design, so its A (and c) is the same; the flow is
   // built once, from the formation's A (after its initial_state).
@@ -92,10 +109,12 @@ class ExactLinks {
       : f_(f),
         options_(options),
         m_(f.config().vehicles),
+        n_(f.link_size()),
         relay_(f.link_law().switching()),
-        flow_(AffineLink::dynamics(f), options.output_interval),
+        flow_(Link::dynamics(f), options.output_interval),
         batch_(flow_),
-        c_(relay_ ? AffineLink::switching_row(f, 2) : Flow::RowVector::Zero()),
+        c_(relay_ ? Link::switching_row(f, 2) : Flow::RowVector::Zero(Link::size(n_))),
+        w_(std::size_t(m_) + 1, 0.0),
         b_(std::size_t(m_) + 1),
         g0_(std::size_t(m_) + 1, 0.0),
         roots_(std::size_t(m_) + 1, 0),
@@ -105,33 +124,33 @@ class ExactLinks {
   /// chain ran in 0.30 s on one thread, 0.41 s on two).
   bool worth_threads() const { return relay_; }
 
-  /// At the start and after a scheduled event at t (the inputs or a relay changed): every
-  /// link's b and g0 anew.
+  /// At the start and after a scheduled event at t (the inputs, a gust or a relay
+  /// changed): every link's b and g0 anew.
   void resume(double t, const std::vector<double>&) {
     setpoint_ = f_.setpoint(t);
-    w_ = f_.disturbance(t);
     for (int i = 2; i <= m_; ++i) {
-      b_[std::size_t(i)] = AffineLink::constant(f_, i, setpoint_, w_);
-      if (relay_) g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint_);
+      w_[std::size_t(i)] = f_.link_disturbance(i, t);
+      b_[std::size_t(i)] = Link::constant(f_, i, setpoint_, w_[std::size_t(i)]);
+      if (relay_) g0_[std::size_t(i)] = Link::switching_constant(f_, i, setpoint_);
     }
     if (!relay_) {
       auto& B = batch_.inputs();
-      B.resize(Formation::link_states, m_ - 1);
+      B.resize(Link::size(n_), m_ - 1);
       for (int i = 2; i <= m_; ++i) B.col(i - 2) = b_[std::size_t(i)];
     }
   }
 
   /// Every link from t to `target` at once, where none switches (no relay): the links'
-  /// states are the columns of one 5 x (m - 1) matrix in x, advanced by one matrix product
-  /// per ladder step; a lost link keeps its states. False: link by link (propagate).
+  /// states are the columns of one N x (m - 1) matrix, advanced by one matrix product per
+  /// ladder step; a lost link keeps its states. False: link by link (propagate).
   bool propagate_all(double t, double target, double* x) {
     if (relay_) return false;
-    Eigen::Map<Flow::Batch::Columns> links(x + Formation::link_offset(2), Formation::link_states, m_ - 1);
-    lost_.clear();
+    Eigen::Map<Eigen::MatrixXd> links(x + f_.link_offset(2), n_, m_ - 1);
+    columns_.setZero(Link::size(n_), m_ - 1);
+    columns_.topRows(n_) = links;
+    batch_.advance(columns_, target - t);
     for (int i = 2; i <= m_; ++i)
-      if (!f_.active(i)) lost_.emplace_back(i, links.col(i - 2));
-    batch_.advance(links, target - t);
-    for (const auto& [i, l] : lost_) links.col(i - 2) = l;
+      if (f_.active(i)) links.col(i - 2) = columns_.col(i - 2).head(n_);
     return true;
   }
 
@@ -139,7 +158,8 @@ class ExactLinks {
   /// own, switching where its closed form crosses; a relay switching faster than the event
   /// guard allows (a cascade) stops the run, as on the monolithic engine.
   void propagate(int i, double t, double target, double* l) {
-    Vector state = Eigen::Map<const Vector>(l);
+    Vector state = Vector::Zero(Link::size(n_));
+    state.head(n_) = Eigen::Map<const Eigen::VectorXd>(l, n_);
     Vector& bi = b_[std::size_t(i)];
     double now = t;
     const double allowed = std::max(double(options_.event_window), options_.max_event_rate * (target - t));
@@ -154,11 +174,11 @@ class ExactLinks {
                                          now, " s, faster than ", options_.max_event_rate,
                                          " per second: a cascade of events (Zeno)"));
       switches_[std::size_t(i)] += f_.switch_link(i);
-      bi = AffineLink::constant(f_, i, setpoint_, w_);
-      g0_[std::size_t(i)] = AffineLink::switching_constant(f_, i, setpoint_);
+      bi = Link::constant(f_, i, setpoint_, w_[std::size_t(i)]);
+      g0_[std::size_t(i)] = Link::switching_constant(f_, i, setpoint_);
     }
     roots_[std::size_t(i)] += roots;
-    Eigen::Map<Vector>{l} = state;
+    Eigen::Map<Eigen::VectorXd>(l, n_) = state.head(n_);
   }
 
   /// The links' roots and switches into `s`.
@@ -172,14 +192,15 @@ class ExactLinks {
  private:
   Formation& f_;
   const sim::SimulationOptions& options_;
-  int m_;
+  int m_, n_;  ///< vehicles, a link's states
   bool relay_;
   Flow flow_;
-  Flow::Batch batch_;  ///< the links' b as its inputs
-  Flow::RowVector c_;
-  double setpoint_ = 0, w_ = 0;  ///< the inputs since the last event
+  typename Flow::Batch batch_;  ///< the links' b as its inputs
+  typename Flow::Batch::Columns columns_;  ///< the links' states, padded, during propagate_all
+  typename Flow::RowVector c_;
+  double setpoint_ = 0;  ///< the setpoint since the last event
+  std::vector<double> w_;  ///< each link's disturbance since the last event
   std::vector<Vector> b_;
-  std::vector<std::pair<int, Vector>> lost_;
   std::vector<double> g0_;
   std::vector<long> roots_, switches_;  // each link counts its own
 };
@@ -189,11 +210,12 @@ class ExactLinks {
 /// events the formation applies to every link at once (run_by_parts).
 class FormationLink final : public sim::HybridSystem {
  public:
-  FormationLink(Formation& f, int vehicle, const double* l0) : f_(f), vehicle_(vehicle), l0_(l0, l0 + n) {}
-  std::size_t state_size() const override { return n; }
+  FormationLink(Formation& f, int vehicle, const double* l0)
+      : f_(f), vehicle_(vehicle), l0_(l0, l0 + f.link_size()) {}
+  std::size_t state_size() const override { return l0_.size(); }
   void initial_state(double* l) override { std::copy(l0_.begin(), l0_.end(), l); }
   void derivatives(double t, const double* l, double* dl) const override {
-    f_.link_derivatives(vehicle_, f_.setpoint(t), f_.disturbance(t), l, dl);
+    f_.link_derivatives(vehicle_, f_.setpoint(t), f_.link_disturbance(vehicle_, t), l, dl);
   }
   int root_count() const override { return f_.link_law().switching() ? 1 : 0; }
   void roots(double t, const double* l, double* g) const override {
@@ -205,7 +227,6 @@ class FormationLink final : public sim::HybridSystem {
   void outputs(double, const double*, double*) const override {}
 
  private:
-  static constexpr int n = Formation::link_states;
   Formation& f_;
   int vehicle_;
   std::vector<double> l0_;
@@ -214,9 +235,10 @@ class FormationLink final : public sim::HybridSystem {
 /// The links each on an integrator of its own (the partitioned engine): any law.
 class IntegratedLinks {
  public:
-  IntegratedLinks(Formation& f, const sim::SimulationOptions& options, const std::vector<double>& x) : m_(f.config().vehicles) {
+  IntegratedLinks(Formation& f, const sim::SimulationOptions& options, const std::vector<double>& x)
+      : f_(f), m_(f.config().vehicles) {
     for (int i = 2; i <= m_; ++i) {
-      systems_.push_back(std::make_unique<FormationLink>(f, i, x.data() + Formation::link_offset(i)));
+      systems_.push_back(std::make_unique<FormationLink>(f, i, x.data() + f.link_offset(i)));
       runs_.push_back(std::make_unique<sim::Simulation>(*systems_.back(), options));
     }
   }
@@ -231,7 +253,7 @@ class IntegratedLinks {
     }
     for (int i = 2; i <= m_; ++i) {
       auto& run = *runs_[std::size_t(i - 2)];
-      std::copy_n(x.data() + Formation::link_offset(i), Formation::link_states, run.state());
+      std::copy_n(x.data() + f_.link_offset(i), f_.link_size(), run.state());
       run.restart(t);
     }
   }
@@ -239,7 +261,7 @@ class IntegratedLinks {
   void propagate(int i, double, double target, double* l) {
     auto& run = *runs_[std::size_t(i - 2)];
     run.advance_to(target);
-    std::copy_n(run.state(), Formation::link_states, l);
+    std::copy_n(run.state(), f_.link_size(), l);
   }
   void add_stats(sim::SimulationStats& s) const {
     for (const auto& run : runs_) {
@@ -257,6 +279,7 @@ class IntegratedLinks {
   }
 
  private:
+  const Formation& f_;
   int m_;
   bool started_ = false;
   std::vector<std::unique_ptr<FormationLink>> systems_;
@@ -266,21 +289,6 @@ class IntegratedLinks {
 /// The formation by its parts: the virtual vehicle on an integrator of its own, the links
 /// by `Links` (ExactLinks, IntegratedLinks), each on its own between the synchronisations:
 /// the samples, where the geometry is assembled, and the scheduled events.
-/// The parts of a formation the engines by parts do not model: they run the links apart
-/// from the chain's located events and the network's ticks. Refused by name rather than
-/// dropped in silence.
-inline void require_by_parts(const Formation& formation, const char* engine) {
-  const auto& c = formation.config();
-  const char* part = !c.gusts.empty() ? "gusts ([[gusts]])"
-                     : c.safe_area    ? "a safe area ([safe_area])"
-                     : c.network      ? "a network ([network])"
-                                      : nullptr;
-  if (part)
-    throw InputError(ErrorCode::invalid_argument,
-                     concat("simulate: the engine '", engine, "' does not model ", part,
-                            " of this formation: run it on the engine 'monolithic' (sim::simulate)"));
-}
-
 template <typename Links>
 sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOptions& options) {
   sim::detail::require_span(options);
@@ -288,7 +296,7 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
   sim::SimulationResult result{sim::output_table(formation.output_names(), options), {}};
   std::vector<double> x(formation.state_size());
   formation.initial_state(x.data());
-  // The parts are small (6 and 5 states): a dense Newton matrix each, whatever the whole's.
+  // The parts are small (6 states, and a link's few): a dense Newton matrix each, whatever the whole's.
   sim::SimulationOptions parts = options;
   parts.solver.jacobian = sim::Jacobian::dense;
   parts.solver.blocks.clear();
@@ -317,7 +325,7 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
     pool.run(std::size_t(m - 1), [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
         const int i = int(k) + 2;
-        if (formation.active(i)) links.propagate(i, t, target, x.data() + Formation::link_offset(i));
+        if (formation.active(i)) links.propagate(i, t, target, x.data() + formation.link_offset(i));
       }
     });
   };
@@ -353,6 +361,22 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
 
 }  // namespace detail
 
+/// The parts of a formation the engines by parts do not model: they run the links apart
+/// from the chain's located events (a safe-area crossing is a root of the whole: the
+/// virtual vehicle's states and every link's up to the vehicle) and the network's ticks
+/// (each reads and stops links across the chain). Refused by name rather than dropped in
+/// silence. Gusts are scheduled edges of one link's input: modelled.
+inline void require_by_parts(const Formation& formation, const char* engine) {
+  const auto& c = formation.config();
+  const char* part = c.safe_area  ? "a safe area ([safe_area])"
+                     : c.network  ? "a network ([network])"
+                                  : nullptr;
+  if (part)
+    throw InputError(ErrorCode::invalid_argument,
+                     detail::concat("simulate: the engine '", engine, "' does not model ", part,
+                            " of this formation: run it on the engine 'monolithic' (sim::simulate)"));
+}
+
 /// Runs the formation on the exact engine: the same table and statistics as
 /// sim::simulate(formation, options), to the integration tolerance. The links run on
 /// options.threads threads (0: up to one per hardware thread, where there are links
@@ -360,15 +384,19 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
 /// between events (Law::affine: an LQR servo or PID without a limit, the relay SMC with or
 /// without its filter); throws InputError otherwise, naming the engines to use instead.
 inline sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
-  detail::require_by_parts(formation, "exact");
-  return detail::run_by_parts<detail::ExactLinks>(formation, options);
+  require_by_parts(formation, "exact");
+  // Up to 5 link states (every law of the library's) in registers, padded; past that at
+  // run-time size.
+  constexpr int registers = 5;
+  if (formation.link_size() <= registers) return detail::run_by_parts<detail::ExactLinks<registers>>(formation, options);
+  return detail::run_by_parts<detail::ExactLinks<Eigen::Dynamic>>(formation, options);
 }
 
 /// Runs the formation on the partitioned engine: the virtual vehicle and every link each
 /// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
 /// A switch or a step of one link's integrator is that link's alone.
 inline sim::SimulationResult simulate_partitioned(Formation& formation, const sim::SimulationOptions& options) {
-  detail::require_by_parts(formation, "partitioned");
+  require_by_parts(formation, "partitioned");
   return detail::run_by_parts<detail::IntegratedLinks>(formation, options);
 }
 
@@ -381,7 +409,6 @@ inline sim::EngineChoice choose_engine(const Formation& formation) {
   const auto& c = formation.config();
   if (c.network) return {sim::Engine::monolithic, "a [network]: its ticks and the chain's events couple the links; CVODE on the whole"};
   if (c.safe_area) return {sim::Engine::monolithic, "a [safe_area]: its crossings are located on the whole; CVODE on the whole"};
-  if (!c.gusts.empty()) return {sim::Engine::monolithic, "[[gusts]]: CVODE on the whole"};
   if (formation.link_law().affine())
     return {sim::Engine::exact, "every link's law is linear between its events: the links by their exact flow, "
                                 "the virtual vehicle on CVODE"};

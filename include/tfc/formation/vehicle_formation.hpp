@@ -122,8 +122,8 @@ class VehicleFormation final : public sim::HybridSystem {
     const int m = vehicles();
     sim::JacobianPattern p;
     p.offsets.push_back(0);
-    p.offsets.push_back(int(Formation::link_offset(2)));
-    for (int i = 2; i <= m; ++i) p.offsets.push_back(int(Formation::link_offset(i + 1)));
+    p.offsets.push_back(int(reference_.link_offset(2)));
+    for (int i = 2; i <= m; ++i) p.offsets.push_back(int(reference_.link_offset(i + 1)));
     for (int i = 2; i <= m; ++i) p.offsets.push_back(int(follower_offset(i + 1)));
     const auto follower_group = [m](int vehicle) { return m + vehicle - 2; };
     p.depends.assign(std::size_t(2 * m - 1), {});
@@ -226,7 +226,7 @@ class VehicleFormation final : public sim::HybridSystem {
                                                               : poses_[std::size_t(reference_.parent(vehicle))];
   }
   TrackingTarget target_of(int vehicle, double t, const double* x) const {
-    const auto shape = reference_.link_shape(vehicle, t, x + Formation::link_offset(vehicle));
+    const auto shape = reference_.link_shape(vehicle, t, x + reference_.link_offset(vehicle));
     return link_target(poses_[std::size_t(reference_.parent(vehicle))], frame_of(vehicle), shape);
   }
   /// The followers in chain order (every parent before its followers): each one's target

@@ -238,12 +238,11 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       tracker.add(row);
       write(row, size);
     };
-    const auto& f = kind.formation;
-    if ((f.network || f.safe_area || !f.gusts.empty()) && options.engine != sim::Engine::monolithic &&
-        options.engine != sim::Engine::automatic)
-      throw ScenarioError(scenario.file + ": key 'simulation.engine': a formation with a [network], a [safe_area] or "
-                          "[[gusts]] runs on the engine 'monolithic' only (the other engines take the links apart "
-                          "from the chain's events)");
+    if (options.engine == sim::Engine::exact || options.engine == sim::Engine::partitioned) try {
+        require_by_parts(formation, sim::to_string(options.engine));
+      } catch (const InputError& e) {
+        throw ScenarioError(scenario.file + ": key 'simulation.engine': " + e.what());
+      }
     return with_start_keys(scenario, [&] { return simulate_formation(formation, options); });
   };
   return run_and_write(scenario, {outputs, kept_columns(outputs, scenario.output.links), false}, run, dir, plot, metrics,

@@ -25,10 +25,11 @@
 namespace tfc::sim {
 
 /// N states, fixed at compile time: the steps are N x N products in registers (the
-/// engine's hot loop; a runtime size spends 40 % of it in Eigen's general kernel).
+/// engine's hot loop; a runtime size spends 40 % of it in Eigen's general kernel); or
+/// Eigen::Dynamic, any number, given by A (its steps allocate).
 template <int N>
 class AffineFlow {
-  static_assert(N >= 1 && N <= 16, "AffineFlow: 1 to 16 states");
+  static_assert(N == Eigen::Dynamic || (N >= 1 && N <= 16), "AffineFlow: 1 to 16 states, or Eigen::Dynamic");
   static constexpr int levels = 53;  ///< spans down to span 2^-52
   static constexpr int series_terms = 20;
   static constexpr int polish_terms = 8;  ///< the series of x(t + r) where ||A r|| <= 1e-3
@@ -48,6 +49,9 @@ class AffineFlow {
   /// A: finite; `span`: the longest single advance (> 0), e.g.
   /// the output interval.
   AffineFlow(const Matrix& A, double span) : A_(A) {
+    if (A.rows() != A.cols() || A.rows() == 0)
+      throw InputError(ErrorCode::dimension_mismatch,
+                       tfc::detail::concat("AffineFlow: A must be square and not empty, got ", A.rows(), " x ", A.cols()));
     if (!A.allFinite()) throw InputError(ErrorCode::non_finite, "AffineFlow: A has a non-finite entry");
     if (!(span > 0) || !std::isfinite(span))
       throw InputError(ErrorCode::invalid_argument, tfc::detail::concat("AffineFlow: the span must be > 0, got ", span));
@@ -224,7 +228,7 @@ class AffineFlow {
   /// factor of about two (Parlett-Reinsch, as LAPACK's dgebal without the permutation).
   static Vector balancing(const Matrix& A) {
     const Eigen::Index n = A.rows();
-    Vector d = Vector::Ones();
+    Vector d = Vector::Ones(n);
     Matrix M = A;
     for (int sweep = 0; sweep < 40; ++sweep) {
       bool changed = false;
@@ -248,7 +252,7 @@ class AffineFlow {
   /// Phi(h) and Gamma(h) of A by their Taylor series (||A h||_1 <= 1/2).
   static void series(const Matrix& A, double h, Matrix& Phi, Matrix& Gamma) {
     const Matrix Ah = A * h;
-    Matrix term = Matrix::Identity();  // (A h)^j / j!
+    Matrix term = Matrix::Identity(A.rows(), A.cols());  // (A h)^j / j!
     Phi = term;
     Gamma = term;  // h sum (A h)^j / (j + 1)!
     for (int j = 1; j < series_terms; ++j) {

@@ -14,19 +14,20 @@
 
 namespace tfc::sim {
 
-/// M of an affine f: R^N -> R^rows, f(const double* x, double* out). Column j is
-/// (f(s e_j) - f(-s e_j)) / 2s with s = 2^20: a power of two scales exactly, and the
-/// rounding of f's constant term shrinks by s.
+/// M of an affine f: R^cols -> R^rows, f(const double* x, double* out) (either size
+/// Eigen::Dynamic, given at run time). Column j is (f(s e_j) - f(-s e_j)) / 2s with
+/// s = 2^20: a power of two scales exactly, and the rounding of f's constant term shrinks
+/// by s.
 template <int Rows, int N, typename F>
-Eigen::Matrix<double, Rows, N> linear_part(const F& f, Eigen::Index rows = Rows) {
+Eigen::Matrix<double, Rows, N> linear_part(const F& f, Eigen::Index rows = Rows, Eigen::Index cols = N) {
   constexpr double s = 1048576;  // 2^20
   Eigen::Matrix<double, Rows, N> M;
   Eigen::Matrix<double, Rows, 1> up, down;
-  M.resize(rows, N);  // a no-op at a fixed size
+  M.resize(rows, cols);  // a no-op at a fixed size
   up.resize(rows);
   down.resize(rows);
-  for (int j = 0; j < N; ++j) {
-    Eigen::Matrix<double, N, 1> x = Eigen::Matrix<double, N, 1>::Zero();
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    Eigen::Matrix<double, N, 1> x = Eigen::Matrix<double, N, 1>::Zero(cols);
     x(j) = s;
     f(x.data(), up.data());
     x(j) = -s;
@@ -67,10 +68,10 @@ void difference_jacobian(const F& f, const double* x, int n, double* J) {
     detail::difference_jacobian_with<Eigen::VectorXd>(f, x, n, J);
 }
 
-/// m = f(0) of an affine f: R^N -> R^rows.
+/// m = f(0) of an affine f: R^cols -> R^rows.
 template <int Rows, int N, typename F>
-Eigen::Matrix<double, Rows, 1> constant_part(const F& f, Eigen::Index rows = Rows) {
-  const Eigen::Matrix<double, N, 1> zero = Eigen::Matrix<double, N, 1>::Zero();
+Eigen::Matrix<double, Rows, 1> constant_part(const F& f, Eigen::Index rows = Rows, Eigen::Index cols = N) {
+  const Eigen::Matrix<double, N, 1> zero = Eigen::Matrix<double, N, 1>::Zero(cols);
   Eigen::Matrix<double, Rows, 1> m;
   m.resize(rows);
   f(zero.data(), m.data());

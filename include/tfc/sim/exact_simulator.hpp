@@ -109,7 +109,9 @@ class ExactRun {
     const auto off_model = [](const auto& value, const auto& M, const Vector& x, const auto& m) {
       if (m.size() == 0) return false;  // no root functions: nothing to compare (nor a max of nothing)
       const double scale = (M.cwiseAbs() * x.cwiseAbs() + m.cwiseAbs()).maxCoeff();
-      return (value - (M * x + m)).cwiseAbs().maxCoeff() > 1e-8 * scale;
+      Eigen::VectorXd model = m;  // GCC 12 misreads the temporaries of M x + m
+      model.noalias() += M * x;  // as a use after free (-Wuse-after-free)
+      return (value - model).cwiseAbs().maxCoeff() > 1e-8 * scale;
     };
     Vector f;
     derivatives()(x_.data(), f.data());

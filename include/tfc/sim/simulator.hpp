@@ -246,6 +246,11 @@ class Simulation {
                          "simulate: a sparse Jacobian for a system that declares no pattern (jacobian_pattern)");
       o.pattern = [&system] { return system.jacobian_pattern(); };
     }
+    if (o.jacobian == Jacobian::band)  // a band covers the system's largest block, whatever was asked
+      for (int size : system.jacobian_blocks()) {
+        o.upper_bandwidth = std::max(o.upper_bandwidth, long(size) - 1);
+        o.lower_bandwidth = std::max(o.lower_bandwidth, long(size) - 1);
+      }
     if (o.jacobian == Jacobian::block && o.blocks.empty()) o.blocks = system.jacobian_blocks();
     if (o.jacobian == Jacobian::block && o.blocks.empty())
       throw InputError(ErrorCode::invalid_argument,
