@@ -1,11 +1,16 @@
 // The block layer: diagrams (ports checked by name and size, algebraic loops, nesting,
 // the composed linear model, independent parts), and diagrams run on every engine.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <complex>
 #include <tfc/control/lqr.hpp>
+#include <tfc/control/servo_feedback.hpp>
 #include <tfc/control/state_feedback.hpp>
 #include <tfc/core/state_space.hpp>
 #include <tfc/sim/block_system.hpp>
 #include <tfc/sim/diagram_dot.hpp>
 #include <tfc/sim/exact_simulator.hpp>
+#include <tfc/sim/signal_source.hpp>
 #include <tfc/sim/simulator.hpp>
 
 #include "test_helpers.hpp"
@@ -281,6 +286,82 @@ TEST_CASE("diagram: a discrete LQR (tfc::dlqr) sampled every T on a continuous p
     CHECK(std::abs(x1.back()) < 1e-3);  // regulated
   }
   REQUIRE_TFC_ERROR(tfc::sampled_state_feedback(design.K, 0.0), ErrorCode::invalid_argument, "the period must be > 0");
+}
+
+/// A double integrator's position y = x1 under a servo block, its reference stepping to
+/// values[k] at times[k]; `port` exported as `name`.
+template <typename Servo>
+tfc::sim::BlockSystem servo_loop(std::vector<double> times, std::vector<double> values, Servo servo, const char* port,
+                                 const char* name) {
+  const Eigen::MatrixXd A = (Eigen::MatrixXd(2, 2) << 0, 1, 0, 0).finished(), B = Eigen::Vector2d(0, 1);
+  DiagramBuilder b;
+  b.add("ref", tfc::sim::SignalSource(std::make_shared<tfc::sim::StepSequence>(std::move(times), std::move(values))));
+  b.add("plant", tfc::StateSpace<double, 2, 1, 1>(A, B, Eigen::RowVector2d(1, 0), Scalar1::Zero()));
+  b.add("servo", std::move(servo));
+  b.connect("ref.y", "servo.r");
+  b.connect("plant.x", "servo.x");
+  b.connect("servo.u", "plant.u");
+  b.export_output(port, name);
+  return tfc::sim::BlockSystem(b.build());
+}
+
+TEST_CASE("diagram: the LQR servo as a block tracks a stepped reference, its closed loop the design's") {
+  // A double integrator's position under xi' = r - y, u = -Ki xi - Kx x (tfc::lqr_servo),
+  // r stepping 1 -> 2 at 5 s: the diagram's A has the design's poles, it runs exact, and
+  // the integrator removes the steady error.
+  const Eigen::MatrixXd A = (Eigen::MatrixXd(2, 2) << 0, 1, 0, 0).finished(), B = Eigen::Vector2d(0, 1);
+  const Eigen::MatrixXd C = Eigen::RowVector2d(1, 0);
+  const auto design = tfc::lqr_servo(A, B, C, Eigen::MatrixXd(Eigen::Vector3d(10, 1, 1).asDiagonal()), Eigen::MatrixXd::Ones(1, 1));
+  auto system = servo_loop({0, 5}, {1, 2}, tfc::servo_feedback(design, C), "plant.y", "y");
+  REQUIRE(system.affine());
+  Eigen::MatrixXd closed(3, 3);
+  REQUIRE(system.state_matrix(closed.data()));
+  std::vector<std::complex<double>> poles(design.poles.data(), design.poles.data() + 3), found;
+  const Eigen::VectorXcd eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(closed).eigenvalues();
+  found.assign(eigenvalues.data(), eigenvalues.data() + eigenvalues.size());
+  const auto order = [](std::complex<double> a, std::complex<double> z) { return a.real() != z.real() ? a.real() < z.real() : a.imag() < z.imag(); };
+  std::sort(poles.begin(), poles.end(), order);
+  std::sort(found.begin(), found.end(), order);
+  for (std::size_t k = 0; k < 3; ++k) CHECK(std::abs(poles[k] - found[k]) < 1e-9);
+  tfc::sim::SimulationOptions options(0, 40, 0.1);
+  options.solver.relative_tolerance = 1e-11, options.solver.absolute_tolerance = 1e-12;
+  const auto cvode = tfc::sim::simulate(system, options), exact = tfc::sim::simulate_exact(system, options);
+  const auto y = cvode.table.column("y"), z = exact.table.column("y");
+  double gap = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) gap = std::max(gap, std::abs(y[k] - z[k]));
+  CHECK(gap < 1e-8);
+  CHECK(y[50] == Approx(1).margin(0.02));  // settled on the first step by 5 s
+  CHECK(y.back() == Approx(2).margin(1e-6));
+  CHECK(exact.stats.scheduled_events == 1);
+  REQUIRE_TFC_ERROR(tfc::ServoFeedback(design.Ki, design.Kx, Eigen::MatrixXd::Ones(2, 2)), ErrorCode::dimension_mismatch,
+                    "servo feedback: Ki is 1 x 1, Kx 1 x 2 and C 2 x 2; they must be m x p, m x n and p x n");
+}
+
+TEST_CASE("diagram: the discrete LQR servo (tfc::dlqr_servo) sampled every T is the discrete servo loop") {
+  // z = [xi; x]: z[k+1] = (A_aug - B_aug K) z[k] + [T r; 0] at the samples of the
+  // continuous double integrator, on CVODE and on the exact engine.
+  const double T = 0.25;
+  const Eigen::MatrixXd Ad = (Eigen::MatrixXd(2, 2) << 1, T, 0, 1).finished(), Bd = Eigen::Vector2d(T * T / 2, T);
+  const Eigen::MatrixXd C = Eigen::RowVector2d(1, 0);
+  const auto design = tfc::dlqr_servo(Ad, Bd, C, Eigen::MatrixXd(Eigen::Vector3d(1, 1, 1).asDiagonal()), Eigen::MatrixXd::Ones(1, 1), T);
+  auto system = servo_loop({0}, {1}, tfc::sampled_servo_feedback(design, C, T), "plant.x", "x");
+  REQUIRE(system.affine());
+  const Eigen::MatrixXd closed = design.A_aug - design.B_aug * design.K;
+  tfc::sim::SimulationOptions options(0, 20, T);
+  options.solver.relative_tolerance = 1e-11, options.solver.absolute_tolerance = 1e-12;
+  for (const bool exact : {false, true}) {
+    const auto r = exact ? tfc::sim::simulate_exact(system, options) : tfc::sim::simulate(system, options);
+    INFO((exact ? "exact" : "CVODE"));
+    const auto x1 = r.table.column("x_1"), x2 = r.table.column("x_2");
+    Eigen::Vector3d z = Eigen::Vector3d::Zero();
+    double gap = 0;
+    for (std::size_t k = 0; k < x1.size(); ++k) {
+      gap = std::max(gap, std::max(std::abs(x1[k] - z(1)), std::abs(x2[k] - z(2))));
+      z = closed * z + Eigen::Vector3d(T, 0, 0);
+    }
+    CHECK(gap < (exact ? 1e-11 : 1e-8));
+    CHECK(x1.back() == Approx(1).margin(1e-4));  // the discrete integrator removes the error
+  }
 }
 
 TEST_CASE("diagram: a block's root functions are located, on both engines") {

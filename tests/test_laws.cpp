@@ -1,6 +1,8 @@
 // The control-law concept: every law re-bases to a given output, the relay laws switch
 // through their events, the LQR servo's anti-windup, and what a law refuses.
+#include <limits>
 #include <tfc/control/law_design.hpp>
+#include <tfc/control/user_law.hpp>
 
 #include "test_helpers.hpp"
 
@@ -99,6 +101,23 @@ TEST_CASE("laws: design_law designs an LQR servo on the host's model and checks 
                                     Eigen::RowVector2d(1, 0), 0, "my host"),
                     tfc::ErrorCode::dimension_mismatch, "my host: lqr Q needs 3 diagonal entries");
   CHECK_FALSE(tfc::design_law(tfc::Pid{}, A, Eigen::Vector2d(0, 1), Eigen::RowVector2d(1, 0), 0, "test").lqr);
+}
+
+TEST_CASE("laws: a bare relay bounds its output by its level, a filtered one and the linear laws do not") {
+  CHECK(tfc::Law(tfc::RelaySmc({1, 0}, 5, 0.1)).output_bound() == 5);
+  CHECK(tfc::Law(tfc::RelaySmc({1, 0}, 5, 0.1, tfc::SecondOrderFilter{300, 0.9})).output_bound() == std::numeric_limits<double>::infinity());
+  CHECK(tfc::Law(tfc::Pid{}).output_bound() == std::numeric_limits<double>::infinity());
+  struct Bounded : tfc::ContinuousLaw {  // a user's law that declares its bound
+    int states() const { return 0; }
+    double output(const tfc::LoopSignals& s, const double*) const { return s.error > 0 ? 2 : -2; }
+    void derivatives(const tfc::LoopSignals&, const double*, double*) const {}
+    void sample(const tfc::LoopSignals&, double*, double) const {}
+    void rebase(double, const tfc::LoopSignals&, double*) const {}
+    void set_limit(double) {}
+    bool affine() const { return false; }
+    double output_bound() const { return 2; }
+  };
+  CHECK(tfc::Law(tfc::UserLaw("bounded", Bounded{})).output_bound() == 2);
 }
 
 }  // namespace tfc_test_laws

@@ -16,12 +16,18 @@
 ///   bool   affine() const;                          output and derivatives affine in s and x
 ///            between events (no saturation, no sqrt): a loop of linear plants under it is
 ///            then linear between events, and propagated exactly (tfc/sim/affine_flow.hpp)
+/// optionally (detected; without it a law is taken as unbounded):
+///   double output_bound() const;                    the largest |output| it can give (a
+///            bare relay: its level), so that a host knows its actuator never saturates
 /// and its events (ContinuousLaw gives the defaults of a law without any):
 ///   bool   switching() const;                       has a relay whose switches are located
 ///   double switching_function(const LoopSignals& s) const;   zero at the next switch
 ///   int    on_switch();                             at a located root; returns the switches
 ///   int    settle(const LoopSignals& s);            after a jump: the relay state s asks for
 
+#include <limits>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "tfc/core/error.hpp"
@@ -44,6 +50,19 @@ struct ContinuousLaw {
 };
 
 namespace detail {
+template <typename L, typename = void>
+struct has_output_bound : std::false_type {};
+template <typename L>
+struct has_output_bound<L, std::void_t<decltype(std::declval<const L&>().output_bound())>> : std::true_type {};
+/// The law's output_bound(), or infinity for a law that declares none.
+template <typename L>
+double output_bound(const L& law) {
+  if constexpr (has_output_bound<L>::value)
+    return law.output_bound();
+  else
+    return std::numeric_limits<double>::infinity();
+}
+
 /// Forward Euler on a law's own derivative: the default sampled-data update. Any number
 /// of states; up to max_euler_states without a heap allocation.
 inline constexpr int max_euler_states = 8;

@@ -51,6 +51,8 @@ class Law {
     std::visit([&](auto& l) { l.set_limit(limit); }, kind_);
   }
   bool affine() const { return visit([](const auto& l) { return l.affine(); }); }
+  /// The largest |output| the law can give (infinity where it declares no bound).
+  double output_bound() const { return visit([](const auto& l) { return detail::output_bound(l); }); }
   bool switching() const { return visit([](const auto& l) { return l.switching(); }); }
   double switching_function(const LoopSignals& s) const {
     return visit([&](const auto& l) { return l.switching_function(s); });

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "tfc/control/control_law.hpp"
@@ -97,6 +98,8 @@ struct RelaySmc {
   }
   void set_limit(double bound) { relay.amplitude = bound; }
   bool affine() const { return true; }  ///< the filter is linear, the relay level constant between switches
+  /// A bare relay gives +-its level; a filter's second-order response may overshoot it.
+  double output_bound() const { return filter ? std::numeric_limits<double>::infinity() : relay.amplitude; }
 
   bool switching() const { return true; }
   double switching_function(const LoopSignals& s) const { return relay.switching_function(surface(s)); }

@@ -35,6 +35,7 @@ class UserLaw {
     virtual void rebase(double u, const LoopSignals& s, double* x) const = 0;
     virtual void set_limit(double limit) = 0;
     virtual bool affine() const = 0;
+    virtual double output_bound() const = 0;
     virtual bool switching() const = 0;
     virtual double switching_function(const LoopSignals& s) const = 0;
     virtual int on_switch() = 0;
@@ -52,6 +53,7 @@ class UserLaw {
     void rebase(double u, const LoopSignals& s, double* x) const override { law.rebase(u, s, x); }
     void set_limit(double limit) override { law.set_limit(limit); }
     bool affine() const override { return law.affine(); }
+    double output_bound() const override { return detail::output_bound(law); }
     bool switching() const override { return law.switching(); }
     double switching_function(const LoopSignals& s) const override { return law.switching_function(s); }
     int on_switch() override { return law.on_switch(); }
@@ -85,6 +87,7 @@ class UserLaw {
   void rebase(double u, const LoopSignals& s, double* x) const { m_->rebase(u, s, x); }
   void set_limit(double limit) { m_->set_limit(limit); }
   bool affine() const { return m_->affine(); }
+  double output_bound() const { return m_->output_bound(); }
   bool switching() const { return m_->switching(); }
   double switching_function(const LoopSignals& s) const { return m_->switching_function(s); }
   int on_switch() { return m_->on_switch(); }

@@ -8,6 +8,8 @@
 ///   q(i) = q(parent) + d [cos(theta + psi), sin(theta + psi)].
 /// In space (chapter 6) the virtual vehicle is a fixed-wing aircraft flying a route with
 /// altitudes, and each link has an elevation phi too (tfc/formation/link_geometry.hpp).
+/// Its parts: UV1 (tfc/formation/virtual_vehicle.hpp), who hangs on whom
+/// (tfc/formation/link_tree.hpp), the configuration (tfc/formation/formation_config.hpp).
 /// Links do not couple to each other, so the Jacobian is block diagonal and a banded
 /// solver keeps the cost linear in m. A vehicle can fail (its follower takes its
 /// reference; the chain re-forms with positions and forces kept continuous) and
@@ -25,109 +27,24 @@
 
 #include "tfc/control/law_design.hpp"
 #include "tfc/control/limits.hpp"
+#include "tfc/formation/formation_config.hpp"
 #include "tfc/formation/link_geometry.hpp"
 #include "tfc/formation/link_tree.hpp"
 #include "tfc/formation/network.hpp"
 #include "tfc/formation/safe_area.hpp"
-#include "tfc/guidance/waypoints.hpp"
-#include "tfc/models/fixed_wing.hpp"
-#include "tfc/models/kinematics.hpp"
-#include "tfc/models/nomoto.hpp"
+#include "tfc/formation/virtual_vehicle.hpp"
 #include "tfc/models/spring_mass_damper.hpp"
 #include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/hybrid_system.hpp"
 
 namespace tfc {
 
-struct VirtualVehicleConfig {
-  NomotoSecondOrder ship = NomotoSecondOrder::mariner();
-  Eigen::Vector4d q{3, 1000, 1, 1};  ///< LQR servo weights over [xi, psi, r, x3]
-  double r = 100;
-  double rudder_limit = deg2rad(45);
-  WaypointRoute route;
-  /// An aircraft instead of the ship (the 3-D formation of chapter 6): its kinematics
-  /// (its airspeed is the route's speed) and its heading and altitude holds. States
-  /// [psi, bank, gamma, x, y, h], the ship's [psi, r, x3, x, y, xi].
-  std::optional<FixedWingKinematics> aircraft;
-  FixedWingAutopilot autopilot;
-};
-
-/// The defaults of a link's laws, shared by the library and the scenario reader.
-struct LinkLawDefaults {
-  static constexpr double relay_amplitude = 10000;  ///< [N], the force bound of every SMC variant
-  /// The relay's filter after section 4.3; hysteresis and layer as SmcDefaults, in metres.
-  static SecondOrderFilter relay_filter() { return {SmcDefaults::filter_wn, SmcDefaults::filter_zeta}; }
-  static LqrServoWeights lqr() { return {Eigen::Vector3d(40, 1000, 10000), 5}; }  ///< over [xi, d, d']
-};
-
-/// A scheduled change of the chain: vehicle (2..m) fails or re-joins at time t.
-struct VehicleEvent {
-  int vehicle;
-  double t;
-  bool rejoin = false;
-};
-
-/// A force on one vehicle's link over [t, t + duration) (a gust), beside the disturbance
-/// every link sees.
-struct LinkGust {
-  int vehicle;
-  double t, duration, force;
-};
-
-/// A vehicle that starts outside the chain, at `position` (a vehicle follower also with
-/// `velocity`, coasting): it joins when it enters the safe area.
-struct Visitor {
-  int vehicle;
-  Point3 position, velocity;
-};
-
-struct FormationConfig {
-  int vehicles = 4;
-  VirtualVehicleConfig leader;
-  SpringMassDamper link_dynamics{};
-  LawSpec link_law = LinkLawDefaults::lqr();  ///< every link's law (an LQR servo is designed on the link)
-  std::vector<double> theta;  ///< relative orientation of each link [rad], m - 1 entries
-  std::vector<double> phi;    ///< elevation of each link [rad], m - 1 entries; empty: 0 (eq. 4.1)
-  std::shared_ptr<const sim::StepSequence> setpoints;  ///< formation distance [m], all links
-  double setpoint_time_constant = 1;  ///< first-order setpoint filter [s]
-  /// After a re-join, each re-hung link's orientation returns to its designed theta as a
-  /// first-order lag [s]: a vehicle re-joining from far away swings round at d theta' (the
-  /// distance walks back at the link's own pace).
-  double orientation_time_constant = 30;
-  double initial_distance = 0;        ///< d(0) of every link [m]
-  bool rest_at_setpoint = true;       ///< spring rest length = filtered setpoint (else 0)
-  sim::SignalPtr disturbance;         ///< w(t) on every link [N]; null for none
-  std::vector<VehicleEvent> events;
-  /// The network through which each link's law sees its link (tfc/formation/network.hpp);
-  /// none: every law sees its link's state as it is.
-  std::optional<NetworkConfig> network;
-  /// The safe area (tfc/formation/safe_area.hpp): a follower that leaves it is rejected
-  /// (the chain re-forms without it, as on a failure); one outside the chain that enters it
-  /// joins, at the chain's end or in its old slot. Located events; none: no area.
-  std::optional<SafeArea> safe_area;
-  std::vector<Visitor> visitors;
-  std::vector<LinkGust> gusts;
-};
-
-/// A formation moves in space when an aircraft leads it or a link has an elevation.
-inline bool in_space(const FormationConfig& c) {
-  return c.leader.aircraft.has_value() || std::any_of(c.phi.begin(), c.phi.end(), [](double phi) { return phi != 0; });
-}
-
-/// A vehicle's crossing of the safe area's boundary, as it was acted on.
-struct AreaEvent {
-  double t;
-  int vehicle;
-  bool entered;  ///< entered (and joined), or left (and was rejected)
-  int parent;    ///< the vehicle it was hung on when it joined (0 when rejected)
-};
-
 class Formation final : public sim::HybridSystem {
  public:
-  static constexpr int leader_states = 6;  ///< psi, r, x3, x, y, xi
+  static constexpr int leader_states = VirtualVehicle::states;  ///< UV1's, first
 
   explicit Formation(FormationConfig config)
-      : c_(std::move(config)), leader_(leader_law(c_.leader)), link_(link_law(c_)), link_size_(3 + link_.law.states()) {
+      : c_(std::move(config)), leader_(c_.leader), link_(link_law(c_)), link_size_(3 + link_.law.states()) {
     if (c_.vehicles < 2) throw InputError(ErrorCode::invalid_argument, "formation: needs at least 2 vehicles");
     if (int(c_.theta.size()) != c_.vehicles - 1)
       throw InputError(ErrorCode::dimension_mismatch,
@@ -135,14 +52,8 @@ class Formation final : public sim::HybridSystem {
     if (!c_.phi.empty() && int(c_.phi.size()) != c_.vehicles - 1)
       throw InputError(ErrorCode::dimension_mismatch,
                        detail::concat("formation: ", c_.vehicles - 1, " link elevations needed, got ", c_.phi.size()));
-    if (c_.leader.aircraft) {
-      c_.leader.aircraft->speed = c_.leader.route.speed;
-      c_.leader.aircraft->check();
-    }
     spatial_ = in_space(c_);
     if (!c_.setpoints) throw InputError(ErrorCode::invalid_argument, "formation: no setpoints");
-    if (c_.leader.route.waypoints.empty())
-      throw InputError(ErrorCode::invalid_argument, "formation: the virtual vehicle has no waypoints");
     for (const auto& e : c_.events)
       if (e.vehicle < 2 || e.vehicle > c_.vehicles)
         throw InputError(ErrorCode::invalid_argument,
@@ -172,7 +83,10 @@ class Formation final : public sim::HybridSystem {
   const Eigen::MatrixXd& link_matrix() const { return link_jacobian_; }
   /// The links' LQR servo design (an LQR law only).
   const std::optional<DynamicServoDesign>& link_design() const { return link_.lqr; }
-  const std::vector<double>& waypoint_times() const { return guidance_.reached_times(); }
+  const std::vector<double>& waypoint_times() const { return leader_.waypoint_times(); }
+  /// UV1 (its states are the first VirtualVehicle::states).
+  const VirtualVehicle& leader() const { return leader_; }
+  VirtualVehicle& leader() { return leader_; }
   /// In space: an aircraft leads, or a link has an elevation (the outputs gain uv<i>_z_m).
   bool spatial() const { return spatial_; }
   /// Bandwidth of the block-diagonal Jacobian for a banded linear solver: the virtual
@@ -183,15 +97,7 @@ class Formation final : public sim::HybridSystem {
 
   void initial_state(double* x) override {
     std::fill(x, x + state_size(), 0.0);
-    const auto& route = c_.leader.route;
-    x[0] = route.initial_heading;
-    x[3] = route.start.x;
-    x[4] = route.start.y;
-    guidance_ = WaypointGuidance(route);
-    if (c_.leader.aircraft)
-      x[FixedWingKinematics::h] = route.start_altitude;
-    else
-      leader_.rebase(0.0, leader_signals(x), x + 5);  // bumpless start, as the heading autopilot
+    leader_.initial_state(x);
     const auto n = std::size_t(c_.vehicles) + 1;
     theta_.assign(n, Rebased{});
     phi_.assign(n, Rebased{});
@@ -238,12 +144,12 @@ class Formation final : public sim::HybridSystem {
   }
 
   void derivatives(double t, const double* x, double* dx) const override {
-    leader_derivatives(x, dx);
-    const double setpoint = this->setpoint(t);
+    leader_.derivatives(x, dx);
+    const double setpoint = this->setpoint(t), w = disturbance(t);  // once: a sum of signals
     for (int i = 2; i <= c_.vehicles; ++i) {
       double* dl = dx + link_offset(i);
       if (active(i))
-        link_derivatives(i, setpoint, link_disturbance(i, t), x + link_offset(i), dl);
+        link_derivatives(i, setpoint, w + gust(i, t), x + link_offset(i), dl);
       else
         std::fill(dl, dl + link_size_, 0.0);
     }
@@ -262,7 +168,7 @@ class Formation final : public sim::HybridSystem {
   bool knows_jacobian_blocks() const override { return true; }
   void jacobian_block(double t, const double* x, std::size_t block, double* J) const override {
     if (block == 0) {
-      sim::difference_jacobian([&](const double* l, double* dl) { leader_derivatives(l, dl); }, x, leader_states, J);
+      sim::difference_jacobian([&](const double* l, double* dl) { leader_.derivatives(l, dl); }, x, leader_states, J);
       return;
     }
     const int i = int(block) + 1;
@@ -272,7 +178,7 @@ class Formation final : public sim::HybridSystem {
     } else if (link_.law.affine()) {
       out = link_jacobian_;
     } else {
-      const double setpoint = this->setpoint(t), w = link_disturbance(i, t);
+      const double setpoint = this->setpoint(t), w = disturbance(t) + gust(i, t);
       sim::difference_jacobian([&](const double* l, double* dl) { link_derivatives(i, setpoint, w, l, dl); },
                                x + link_offset(i), link_size_, J);
     }
@@ -282,7 +188,7 @@ class Formation final : public sim::HybridSystem {
   /// the safe area's boundary (with an area).
   int root_count() const override { return area_root() + (c_.safe_area ? links() : 0); }
   void roots(double t, const double* x, double* g) const override {
-    g[0] = waypoint_function(x);
+    g[0] = leader_.waypoint_function(x);
     if (link_.law.switching()) {
       const double setpoint = this->setpoint(t);
       for (int i = 2; i <= c_.vehicles; ++i)
@@ -302,7 +208,7 @@ class Formation final : public sim::HybridSystem {
     return directions;
   }
   int on_roots(double t, double* x, const int* crossed) override {
-    if (crossed[0]) on_waypoint(t, x);
+    if (crossed[0]) leader_.on_waypoint(t, x);
     int switches = 0;
     if (link_.law.switching())
       for (int i = 2; i <= c_.vehicles; ++i)
@@ -319,28 +225,16 @@ class Formation final : public sim::HybridSystem {
   /// The setpoint and the disturbance every link sees at t.
   double setpoint(double t) const { return c_.setpoints->value(t); }
   double disturbance(double t) const { return c_.disturbance ? c_.disturbance->value(t) : 0.0; }
-  /// The force on vehicle i's link at t: the disturbance, and its gusts (their edges are
+  /// The gusts' force on vehicle i's link at t, beside the disturbance (their edges are
   /// scheduled times, passed at the edge).
-  double link_disturbance(int vehicle, double t) const { return disturbance(t) + gust(vehicle, t); }
-  /// The virtual vehicle's six states' derivatives (second-order Nomoto, LQR servo on
-  /// waypoint guidance; or the aircraft under its holds, towards the active waypoint's
-  /// bearing and altitude).
-  void leader_derivatives(const double* x, double* dx) const {
-    if (const auto& plane = c_.leader.aircraft) {
-      const double heading = guidance_.reference(x[3], x[4], x[0]).heading;
-      const auto command = c_.leader.autopilot.commands(*plane, x, heading, c_.leader.route.altitude(guidance_.active()));
-      plane->derivatives(x, command.bank, command.flight_path, dx);
-      return;
-    }
-    const auto ref = leader_signals(x);
-    const double delta = saturate(leader_.output(ref, x + 5), c_.leader.rudder_limit);
-    c_.leader.ship.derivatives(x, delta, dx);
-    PlanarKinematics{c_.leader.route.speed}.derivatives(x[0], dx + 3);
-    leader_.derivatives(ref, x + 5, dx + 5);
+  double gust(int vehicle, double t) const {
+    double f = 0;
+    for (const auto& g : c_.gusts)
+      if (g.vehicle == vehicle && t >= g.t - sim::time_tolerance(g.t) &&
+          t < g.t + g.duration - sim::time_tolerance(g.t + g.duration))  // as a signal's edges: passed at the edge
+        f += g.force;
+    return f;
   }
-  /// The waypoint acceptance root of the virtual vehicle's states, and its event.
-  double waypoint_function(const double* x) const { return guidance_.acceptance_function(x[3], x[4]); }
-  void on_waypoint(double t, const double* x) { guidance_.advance(t, x[3], x[4], x[0]); }
   /// Vehicle i's link (2..m): the derivatives of its link_size() states l, active or not.
   void link_derivatives(int vehicle, double setpoint, double w, const double* l, double* dl) const {
     dl[2] = (setpoint - l[2]) / c_.setpoint_time_constant;
@@ -396,20 +290,7 @@ class Formation final : public sim::HybridSystem {
     return {l[0], l[1], angle.at(t, tau), angle.rate(t, tau), phi(vehicle, t)};
   }
   /// The virtual vehicle's pose from the formation's states x and their derivatives dx.
-  VehiclePose leader_pose(const double* x, const double* dx) const {
-    VehiclePose p;
-    const bool plane = c_.leader.aircraft.has_value();
-    using F = FixedWingKinematics;
-    p.position = {x[3], x[4], plane ? x[F::h] : 0.0};
-    p.velocity = {dx[3], dx[4], plane ? dx[F::h] : 0.0};
-    p.heading = x[0];
-    p.heading_rate = dx[0];
-    if (plane) {
-      p.flight_path = x[F::gamma];
-      p.flight_path_rate = dx[F::gamma];
-    }
-    return p;
-  }
+  VehiclePose leader_pose(const double* x, const double* dx) const { return leader_.pose(x, dx); }
   /// Where fail and re-join read the vehicles' positions (index 1..m) at t from the
   /// states x: by default eq. 4.1's (positions); a host whose followers are vehicles gives
   /// their actual positions (tfc/formation/vehicle_formation.hpp).
@@ -420,8 +301,8 @@ class Formation final : public sim::HybridSystem {
   /// virtual vehicle's heading and flight-path angle).
   std::vector<Point3> positions(double t, const double* x) const {
     std::vector<Point3> q(std::size_t(c_.vehicles) + 1);
-    const double gamma = c_.leader.aircraft ? x[FixedWingKinematics::gamma] : 0.0;
-    q[1] = {x[3], x[4], c_.leader.aircraft ? x[FixedWingKinematics::h] : 0.0};
+    const double gamma = leader_.flight_path(x);
+    q[1] = leader_.position(x);
     for (int i : tree_->order()) {
       auto& qi = q[std::size_t(i)];
       const auto& parent = q[std::size_t(this->parent(i))];
@@ -480,8 +361,8 @@ class Formation final : public sim::HybridSystem {
       *out++ = q[std::size_t(i)].y;
     }
     *out++ = rad2deg(x[0]);
-    *out++ = double(guidance_.active());
-    const double setpoint = c_.setpoints->value(t);
+    *out++ = double(leader_.active_waypoint());
+    const double setpoint = c_.setpoints->value(t), w = disturbance(t);
     for (int i = 2; i <= c_.vehicles; ++i) {
       const double* l = x + link_offset(i);
       *out++ = l[0];
@@ -489,7 +370,7 @@ class Formation final : public sim::HybridSystem {
       *out++ = setpoint;
       *out++ = l[1];
       *out++ = active(i) ? link_force(i, l, setpoint) : 0.0;
-      *out++ = active(i) ? link_disturbance(i, t) : 0.0;
+      *out++ = active(i) ? w + gust(i, t) : 0.0;
       *out++ = active(i) ? 1.0 : 0.0;
     }
     if (network_)
@@ -500,7 +381,7 @@ class Formation final : public sim::HybridSystem {
       }
     if (spatial_) {
       for (int i = 1; i <= c_.vehicles; ++i) *out++ = q[std::size_t(i)].z;
-      *out++ = c_.leader.aircraft ? rad2deg(x[FixedWingKinematics::gamma]) : 0.0;
+      *out++ = rad2deg(leader_.flight_path(x));
     }
   }
 
@@ -518,17 +399,8 @@ class Formation final : public sim::HybridSystem {
   double designed_theta(int vehicle) const { return c_.theta[std::size_t(vehicle - 2)]; }
   double designed_phi(int vehicle) const { return c_.phi.empty() ? 0.0 : c_.phi[std::size_t(vehicle - 2)]; }
 
-  static Law leader_law(const VirtualVehicleConfig& v) {
-    return LqrServoLaw::from(lqr_servo(v.ship.A(), v.ship.B(), Eigen::RowVector3d(1, 0, 0),
-                                       Eigen::Matrix4d(v.q.asDiagonal()), Eigen::Matrix<double, 1, 1>::Constant(v.r)));
-  }
   static DesignedLaw link_law(const FormationConfig& c) {
     return design_law(c.link_law, c.link_dynamics.A(), c.link_dynamics.B(), Eigen::RowVector2d(1, 0), 0.0, "formation link");
-  }
-  /// The virtual vehicle's loop: the waypoint heading error on psi, its states [psi, r, x3].
-  LoopSignals leader_signals(const double* x) const {
-    const auto ref = guidance_.reference(x[3], x[4], x[0]);
-    return {ref.error, ref.rate - x[1], x};
   }
   /// A link's loop on the filtered setpoint: e = l2 - d, e' = l2' - d' with
   /// l2' = (setpoint - l2) / tau; the plant states [d, d'].
@@ -551,15 +423,6 @@ class Formation final : public sim::HybridSystem {
   }
   /// Where the safe area's root functions start.
   int area_root() const { return 1 + (link_.law.switching() ? links() : 0); }
-  /// The gusts' force on vehicle i's link at t.
-  double gust(int vehicle, double t) const {
-    double f = 0;
-    for (const auto& g : c_.gusts)
-      if (g.vehicle == vehicle && t >= g.t - sim::time_tolerance(g.t) &&
-          t < g.t + g.duration - sim::time_tolerance(g.t + g.duration))  // as a signal's edges: passed at the edge
-        f += g.force;
-    return f;
-  }
   /// Vehicle i crossed the area's boundary at t: leaving, it is rejected (as on a
   /// failure); entering from outside the chain, it joins at the end or in its old slot.
   void on_area_crossing(int vehicle, double t, double* x, bool entered) {
@@ -639,7 +502,7 @@ class Formation final : public sim::HybridSystem {
     law.settle(law_signals(vehicle, l, setpoint, seen));
     double geometric = std::atan2(dy, dx) - x[0], elevation = 0;
     if (spatial_) {  // the azimuth and elevation in the virtual vehicle's frame (link_direction inverted)
-      const double psi = x[0], gamma = c_.leader.aircraft ? x[FixedWingKinematics::gamma] : 0.0;
+      const double psi = x[0], gamma = leader_.flight_path(x);
       const double px = dx * std::cos(psi) + dy * std::sin(psi), py = -dx * std::sin(psi) + dy * std::cos(psi);
       const double bx = px * std::cos(gamma) + dz * std::sin(gamma), bz = -px * std::sin(gamma) + dz * std::cos(gamma);
       geometric = std::atan2(py, bx);
@@ -673,12 +536,11 @@ class Formation final : public sim::HybridSystem {
   }
 
   FormationConfig c_;
-  Law leader_;
+  VirtualVehicle leader_;
   DesignedLaw link_;      ///< the links' law as designed
   std::vector<Law> law_;  ///< each link's own copy (its relay state), index 2..m
   int link_size_;
   Eigen::MatrixXd link_jacobian_;  ///< an affine law's A
-  WaypointGuidance guidance_;
   std::optional<LinkTree> tree_;
   std::vector<Rebased> theta_, phi_;
   std::vector<Point3> frozen_;

@@ -31,22 +31,22 @@ namespace detail {
 /// waypoint root. Its initial state is the formation's.
 class FormationLeader final : public sim::HybridSystem {
  public:
-  FormationLeader(Formation& f, const double* x0) : f_(f), x0_(x0, x0 + Formation::leader_states) {}
-  std::size_t state_size() const override { return Formation::leader_states; }
+  FormationLeader(VirtualVehicle& v, const double* x0) : v_(v), x0_(x0, x0 + VirtualVehicle::states) {}
+  std::size_t state_size() const override { return VirtualVehicle::states; }
   void initial_state(double* x) override { std::copy(x0_.begin(), x0_.end(), x); }
-  void derivatives(double, const double* x, double* dx) const override { f_.leader_derivatives(x, dx); }
+  void derivatives(double, const double* x, double* dx) const override { v_.derivatives(x, dx); }
   int root_count() const override { return 1; }
-  void roots(double, const double* x, double* g) const override { g[0] = f_.waypoint_function(x); }
+  void roots(double, const double* x, double* g) const override { g[0] = v_.waypoint_function(x); }
   std::vector<int> root_directions() const override { return {WaypointGuidance::acceptance_direction}; }
   int on_roots(double t, double* x, const int*) override {
-    f_.on_waypoint(t, x);
+    v_.on_waypoint(t, x);
     return 0;
   }
   std::vector<std::string> output_names() const override { return {}; }
   void outputs(double, const double*, double*) const override {}
 
  private:
-  Formation& f_;
+  VirtualVehicle& v_;
   std::vector<double> x0_;
 };
 
@@ -128,8 +128,9 @@ class ExactLinks {
   /// changed): every link's b and g0 anew.
   void resume(double t, const std::vector<double>&) {
     setpoint_ = f_.setpoint(t);
+    const double w = f_.disturbance(t);
     for (int i = 2; i <= m_; ++i) {
-      w_[std::size_t(i)] = f_.link_disturbance(i, t);
+      w_[std::size_t(i)] = w + f_.gust(i, t);
       b_[std::size_t(i)] = Link::constant(f_, i, setpoint_, w_[std::size_t(i)]);
       if (relay_) g0_[std::size_t(i)] = Link::switching_constant(f_, i, setpoint_);
     }
@@ -215,7 +216,7 @@ class FormationLink final : public sim::HybridSystem {
   std::size_t state_size() const override { return l0_.size(); }
   void initial_state(double* l) override { std::copy(l0_.begin(), l0_.end(), l); }
   void derivatives(double t, const double* l, double* dl) const override {
-    f_.link_derivatives(vehicle_, f_.setpoint(t), f_.link_disturbance(vehicle_, t), l, dl);
+    f_.link_derivatives(vehicle_, f_.setpoint(t), f_.disturbance(t) + f_.gust(vehicle_, t), l, dl);
   }
   int root_count() const override { return f_.link_law().switching() ? 1 : 0; }
   void roots(double t, const double* l, double* g) const override {
@@ -300,7 +301,7 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
   sim::SimulationOptions parts = options;
   parts.solver.jacobian = sim::Jacobian::dense;
   parts.solver.blocks.clear();
-  FormationLeader leader_system(formation, x.data());
+  FormationLeader leader_system(formation.leader(), x.data());
   sim::Simulation leader(leader_system, parts);
   Links links(formation, parts, x);
 

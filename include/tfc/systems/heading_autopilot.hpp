@@ -90,14 +90,12 @@ class HeadingAutopilot final : public sim::HybridSystem {
     law_.law.derivatives(s, x + controller_, dx + controller_);
   }
 
-  /// Linear between events on a Nomoto ship steered to setpoints by the bare relay SMC
-  /// (within the rudder limit, the relay's level is the rudder angle); the other laws
-  /// meet the rudder limit, the routes wrap the heading error and the Mariner is
-  /// nonlinear.
+  /// Linear between events on a Nomoto ship steered to setpoints by a law affine between
+  /// its events whose output never passes the rudder limit (the bare relay SMC: its level
+  /// is the rudder angle); the other laws meet the limit, the routes wrap the heading
+  /// error and the Mariner is nonlinear.
   bool affine() const override {
-    const auto* relay = law_.law.get<RelaySmc>();
-    return c_.model != ShipModel::mariner && !c_.route && relay && !relay->filter &&
-           relay->relay.amplitude <= c_.rudder_limit;
+    return c_.model != ShipModel::mariner && !c_.route && law_.law.affine() && law_.law.output_bound() <= c_.rudder_limit;
   }
 
   int root_count() const override { return 2; }
