@@ -1,8 +1,6 @@
 // The block layer: diagrams (ports checked by name and size, algebraic loops, nesting,
 // the composed linear model, independent parts), and diagrams run on every engine.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <complex>
 #include <tfc/control/lqr.hpp>
 #include <tfc/control/servo_feedback.hpp>
 #include <tfc/control/state_feedback.hpp>
@@ -316,13 +314,17 @@ TEST_CASE("diagram: the LQR servo as a block tracks a stepped reference, its clo
   REQUIRE(system.affine());
   Eigen::MatrixXd closed(3, 3);
   REQUIRE(system.state_matrix(closed.data()));
-  std::vector<std::complex<double>> poles(design.poles.data(), design.poles.data() + 3), found;
-  const Eigen::VectorXcd eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(closed).eigenvalues();
-  found.assign(eigenvalues.data(), eigenvalues.data() + eigenvalues.size());
-  const auto order = [](std::complex<double> a, std::complex<double> z) { return a.real() != z.real() ? a.real() < z.real() : a.imag() < z.imag(); };
-  std::sort(poles.begin(), poles.end(), order);
-  std::sort(found.begin(), found.end(), order);
-  for (std::size_t k = 0; k < 3; ++k) CHECK(std::abs(poles[k] - found[k]) < 1e-9);
+  // Its characteristic polynomial s^3 - tr s^2 + m2 s - det is the poles' (no eigen-solver
+  // compiled for a 3 x 3: the coefficients from the trace, the principal minors, the
+  // determinant).
+  const auto& p = design.poles;
+  const double trace = closed.trace(), det = Eigen::Matrix3d(closed).determinant();
+  double minors = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j) minors += closed(i, i) * closed(j, j) - closed(i, j) * closed(j, i);
+  CHECK(std::abs((p(0) + p(1) + p(2)) - trace) < 1e-9);
+  CHECK(std::abs((p(0) * p(1) + p(0) * p(2) + p(1) * p(2)) - minors) < 1e-9);
+  CHECK(std::abs(p(0) * p(1) * p(2) - det) < 1e-9);
   tfc::sim::SimulationOptions options(0, 40, 0.1);
   options.solver.relative_tolerance = 1e-11, options.solver.absolute_tolerance = 1e-12;
   const auto cvode = tfc::sim::simulate(system, options), exact = tfc::sim::simulate_exact(system, options);
