@@ -326,8 +326,6 @@ class Formation final : public sim::HybridSystem {
   bool outside(int vehicle) const { return outside_[std::size_t(vehicle)]; }
   /// The followers, every parent before its followers (the order positions are placed in).
   const std::vector<int>& chain_order() const { return tree_->order(); }
-  /// Who hangs on whom (after initial_state).
-  const LinkTree& tree() const { return *tree_; }
   /// The network of the run (none without one).
   const FormationNetwork* network() const { return network_ ? &*network_ : nullptr; }
 

@@ -79,10 +79,8 @@ class AffineLink {
   /// b at the inputs of the moment (the relay's level included).
   static Vector constant(const Formation& f, int vehicle, double setpoint, double w) {
     const Eigen::Index n = size(f.link_size());
-    const Vector zero = Vector::Zero(n);
-    Vector b = Vector::Zero(n);
-    f.link_derivatives(vehicle, setpoint, w, zero.data(), b.data());
-    return b;
+    return sim::constant_part<N, N>([&](const double* l, double* dl) { f.link_derivatives(vehicle, setpoint, w, l, dl); },
+                                    n, n);
   }
   static RowVector switching_row(const Formation& f, int vehicle) {
     const Eigen::Index n = size(f.link_size());
@@ -90,8 +88,8 @@ class AffineLink {
                                   1, n);
   }
   static double switching_constant(const Formation& f, int vehicle, double setpoint) {
-    const Vector zero = Vector::Zero(size(f.link_size()));
-    return f.link_switching_function(vehicle, setpoint, zero.data());
+    return sim::constant_part<1, N>([&](const double* l, double* g) { *g = f.link_switching_function(vehicle, setpoint, l); },
+                                    1, size(f.link_size()))(0);
   }
 };
 
@@ -113,6 +111,7 @@ class ExactLinks {
         relay_(f.link_law().switching()),
         flow_(Link::dynamics(f), options.output_interval),
         batch_(flow_),
+        columns_(Flow::Batch::Columns::Zero(Link::size(n_), m_ - 1)),
         c_(relay_ ? Link::switching_row(f, 2) : Flow::RowVector::Zero(Link::size(n_))),
         w_(std::size_t(m_) + 1, 0.0),
         b_(std::size_t(m_) + 1),
@@ -147,8 +146,7 @@ class ExactLinks {
   bool propagate_all(double t, double target, double* x) {
     if (relay_) return false;
     Eigen::Map<Eigen::MatrixXd> links(x + f_.link_offset(2), n_, m_ - 1);
-    columns_.setZero(Link::size(n_), m_ - 1);
-    columns_.topRows(n_) = links;
+    columns_.topRows(n_) = links;  // the padding's rows stay zero: A and b are zero there
     batch_.advance(columns_, target - t);
     for (int i = 2; i <= m_; ++i)
       if (f_.active(i)) links.col(i - 2) = columns_.col(i - 2).head(n_);
@@ -197,7 +195,7 @@ class ExactLinks {
   bool relay_;
   Flow flow_;
   typename Flow::Batch batch_;  ///< the links' b as its inputs
-  typename Flow::Batch::Columns columns_;  ///< the links' states, padded, during propagate_all
+  typename Flow::Batch::Columns columns_;  ///< the links' states, padded (zero rows), for propagate_all
   typename Flow::RowVector c_;
   double setpoint_ = 0;  ///< the setpoint since the last event
   std::vector<double> w_;  ///< each link's disturbance since the last event

@@ -68,12 +68,12 @@ void difference_jacobian(const F& f, const double* x, int n, double* J) {
     detail::difference_jacobian_with<Eigen::VectorXd>(f, x, n, J);
 }
 
-/// m = f(0) of an affine f: R^cols -> R^rows.
+/// m = f(0) of an affine f: R^cols -> R^rows; rows f leaves unwritten are zero (a padded
+/// system's).
 template <int Rows, int N, typename F>
 Eigen::Matrix<double, Rows, 1> constant_part(const F& f, Eigen::Index rows = Rows, Eigen::Index cols = N) {
   const Eigen::Matrix<double, N, 1> zero = Eigen::Matrix<double, N, 1>::Zero(cols);
-  Eigen::Matrix<double, Rows, 1> m;
-  m.resize(rows);
+  Eigen::Matrix<double, Rows, 1> m = Eigen::Matrix<double, Rows, 1>::Zero(rows);
   f(zero.data(), m.data());
   return m;
 }

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <limits>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "tfc/sim/affine_flow.hpp"
@@ -109,8 +110,8 @@ class ExactRun {
     const auto off_model = [](const auto& value, const auto& M, const Vector& x, const auto& m) {
       if (m.size() == 0) return false;  // no root functions: nothing to compare (nor a max of nothing)
       const double scale = (M.cwiseAbs() * x.cwiseAbs() + m.cwiseAbs()).maxCoeff();
-      Eigen::VectorXd model = m;  // GCC 12 misreads the temporaries of M x + m
-      model.noalias() += M * x;  // as a use after free (-Wuse-after-free)
+      std::decay_t<decltype(m)> model = m;  // m's own type: fixed-size for f's, nothing allocated at an event
+      model.noalias() += M * x;  // apart, not M x + m: GCC 12 misreads its temporaries as a use after free
       return (value - model).cwiseAbs().maxCoeff() > 1e-8 * scale;
     };
     Vector f;
