@@ -61,10 +61,14 @@ endif()
 # The Riccati stack's units: tfc_riccati here, tfc::riccati for an installed consumer.
 set(TFC_RICCATI_SOURCES src/riccati.cpp src/riccati_dare.cpp src/riccati_doubling.cpp src/decompositions.cpp)
 set(TFC_GEOMETRY_SOURCES src/geometry.cpp)
+set(TFC_OWN_PROGRAMS OFF)
 if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPLES)
-  include(cmake/tfcIo.cmake)
-  # The Riccati stack compiled once for all of tfc's own programs (TFC_PRECOMPILED_RICCATI,
-  # include/tfc/linalg/care.hpp); users of the header-only target are not affected.
+  set(TFC_OWN_PROGRAMS ON)
+endif()
+if(TFC_OWN_PROGRAMS OR TFC_INSTALL)
+  # The Riccati stack compiled once for all of tfc's own programs and installed, compiled, as
+  # tfc::riccati (TFC_PRECOMPILED_RICCATI, include/tfc/linalg/care.hpp); users of the
+  # header-only target are not affected.
   # TFC_NUMERICS_FROM: a Release build folder of this checkout whose tfc_riccati and
   # tfc_geometry a sanitizer build links instead of compiling them again (.ci/run; about 400 s
   # of compile time under the sanitizers). Those two stay uninstrumented there, and their
@@ -90,7 +94,9 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
     target_compile_definitions(tfc_build_flags INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   else()
     add_library(tfc_riccati STATIC ${TFC_RICCATI_SOURCES})
-    target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE tfc_build_flags)
+    # PIC: a consumer may link it into a shared library (a Python module).
+    set_target_properties(tfc_riccati PROPERTIES EXPORT_NAME riccati POSITION_INDEPENDENT_CODE ON)
+    target_link_libraries(tfc_riccati PUBLIC tfc::tfc PRIVATE $<BUILD_INTERFACE:tfc_build_flags>)
     target_compile_definitions(tfc_riccati PUBLIC TFC_PRECOMPILED_RICCATI)
     # -O2: a quarter less compile time than -O3 (solve times in docs/riccati.md).
     target_compile_options(tfc_riccati PRIVATE $<$<CONFIG:Release>:-O2>)
@@ -103,9 +109,13 @@ if(TFC_BUILD_APPS OR TFC_BUILD_TESTS OR TFC_BUILD_BENCHMARKS OR TFC_BUILD_EXAMPL
     # its QP (TFC_PRECOMPILED_GEOMETRY,
     # include/tfc/formation/safe_area.hpp); a consumer of the headers is not affected.
     add_library(tfc_geometry STATIC ${TFC_GEOMETRY_SOURCES})
-    target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE tfc_build_flags)
+    set_target_properties(tfc_geometry PROPERTIES EXPORT_NAME geometry POSITION_INDEPENDENT_CODE ON)
+    target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE $<BUILD_INTERFACE:tfc_build_flags>)
     target_compile_definitions(tfc_geometry PUBLIC TFC_PRECOMPILED_GEOMETRY)
   endif()
+endif()
+if(TFC_OWN_PROGRAMS)
+  include(cmake/tfcIo.cmake)
   # The scenario layer compiled once for tfc's own programs (TFC_PRECOMPILED_SCENARIOS,
   # include/tfc/io/run.hpp); a consumer of the headers is not affected.
   add_library(tfc_scenarios STATIC src/scenarios.cpp)

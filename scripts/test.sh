@@ -31,7 +31,8 @@ if [ -n "${TFC_SANITIZE:-}" ]; then
          -DTFC_BUILD_BENCHMARKS=OFF -DTFC_BUILD_EXAMPLES=OFF -DTFC_LONG_TESTS=OFF)
   exclude='benchmark|smoke|long|packaging'
   label="sanitizer "
-  [ -n "${TFC_NUMERICS_FROM:-}" ] && args+=(-DTFC_NUMERICS_FROM="$TFC_NUMERICS_FROM")
+  # Linking another build's numerics, it has none of its own to install.
+  [ -n "${TFC_NUMERICS_FROM:-}" ] && args+=(-DTFC_NUMERICS_FROM="$TFC_NUMERICS_FROM" -DTFC_INSTALL=OFF)
 fi
 stage "${label}configure" cmake -S . -B "$build" -G Ninja "${args[@]}"
 stage "${label}build" cmake --build "$build" --parallel 2

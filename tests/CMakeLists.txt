@@ -158,13 +158,15 @@ foreach(case injection user_folders failed_run_keeps_result interrupt concurrent
 endforeach()
 
 # Installs tfc into a temporary prefix and builds and runs an outside consumer against it.
-add_test(NAME install_and_consume
-  COMMAND ${CMAKE_COMMAND}
-    -DTFC_BINARY_DIR=${PROJECT_BINARY_DIR}
-    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-    -DTFC_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_consume
-    -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-# The longest test (the consumers compile the Riccati stack): started first (COST), beside the rest.
-set_tests_properties(install_and_consume PROPERTIES LABELS packaging COST 10000)
+if(TFC_INSTALL)
+  add_test(NAME install_and_consume
+    COMMAND ${CMAKE_COMMAND}
+      -DTFC_BINARY_DIR=${PROJECT_BINARY_DIR}
+      -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DTFC_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_consume
+      -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+  # A long test (four consumer programs to compile): started first (COST), beside the rest.
+  set_tests_properties(install_and_consume PROPERTIES LABELS packaging COST 10000)
+endif()

@@ -1,6 +1,6 @@
 # An outside project: finds the installed tfc. The design program links tfc::tfc, which
 # needs Eigen alone; the closed loop links tfc::sim, which adds CVODE. Both link
-# tfc::riccati, the Riccati solvers compiled once for the two; the formation program adds
+# tfc::riccati, the Riccati solvers as installed, compiled; the formation program adds
 # tfc::geometry.
 cmake_minimum_required(VERSION 3.16)
 project(tfc_consumer LANGUAGES CXX)
