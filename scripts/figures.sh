@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -G Ninja > /dev/null
+cmake -S . -B build -G Ninja -DTFC_BUILD_EXAMPLES=ON > /dev/null
 cmake --build build --parallel 2 --target formation_sim
 mkdir -p docs/figures
 # The block diagrams, drawn from the diagrams themselves (Graphviz).

@@ -20,7 +20,9 @@ stage install-deps bash scripts/install-deps.sh
 build=${BUILD_DIR:-build}
 # Sources reach ccache relative to the checkout, so that another clone hits the cache.
 export CCACHE_BASEDIR="$PWD"
-args=(-DTFC_BUILD_TESTS=ON -DTFC_BUILD_BENCHMARKS=ON
+# The examples are built and run once, by the installed package's consumer
+# (install_and_consume), as a user builds them, not a second time in the build tree.
+args=(-DTFC_BUILD_TESTS=ON -DTFC_BUILD_BENCHMARKS=ON -DTFC_BUILD_EXAMPLES=OFF
       -DTFC_WERROR="$([ "${CI:-}" = true ] && echo ON || echo OFF)")
 exclude='benchmark|smoke'
 label=""
@@ -28,7 +30,7 @@ if [ -n "${TFC_SANITIZE:-}" ]; then
   # Sanitizers want frame pointers and little inlining; -O1 keeps the tests quick (-O0
   # saved 4 % of the build and cost five times the test time, docs/development.md).
   args+=(-DTFC_SANITIZE="$TFC_SANITIZE" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1
-         -DTFC_BUILD_BENCHMARKS=OFF -DTFC_BUILD_EXAMPLES=OFF -DTFC_LONG_TESTS=OFF)
+         -DTFC_BUILD_BENCHMARKS=OFF -DTFC_LONG_TESTS=OFF)
   exclude='benchmark|smoke|long|packaging'
   label="sanitizer "
   # Linking another build's numerics, it has none of its own to install.

@@ -224,6 +224,41 @@ TEST_CASE("feedback: a 2-state plant under an LQR servo tracks a step with zero 
   CHECK(result.stats.scheduled_events == 1);
 }
 
+namespace {
+// A user's own plant, written against the plant concept (tfc/core/plant.hpp) without any
+// tfc base class: a DC motor's speed, J w' = -b w + k i, L i' = -R i - k w + v.
+struct DcMotor {
+  double J = 0.01, b = 0.1, k = 0.01, R = 1, L = 0.5;
+  int states() const { return 2; }  // [w, i]
+  void derivatives(const double* x, double v, double* dx) const {
+    dx[0] = (-b * x[0] + k * x[1]) / J;
+    dx[1] = (-R * x[1] - k * x[0] + v) / L;
+  }
+  double output(const double* x) const { return x[0]; }
+  double output_rate(const double* x) const { return (-b * x[0] + k * x[1]) / J; }
+  Eigen::Matrix2d A() const { return (Eigen::Matrix2d() << -b / J, k / J, -k / L, -R / L).finished(); }
+  Eigen::Vector2d B() const { return {0, 1 / L}; }
+};
+}  // namespace
+
+TEST_CASE("feedback: a user's plant struct of the plant concept under an LQR servo settles as its poles say") {
+  const DcMotor motor;
+  const auto design = tfc::lqr_servo(motor.A(), motor.B(), Eigen::RowVector2d(1, 0),
+                                     Eigen::Matrix3d(Eigen::Vector3d(100, 1, 0.1).asDiagonal()),
+                                     Eigen::Matrix<double, 1, 1>::Constant(0.01));
+  auto loop = tfc::sim::feedback(motor, tfc::LqrServoLaw::from(design), 1.0);  // 1 rad/s
+  const auto result = tfc::sim::simulate(loop, {0, 10, 0.005});
+  const auto m = tfc::sim::step_metrics(result.table.column("t"), result.table.column("y"), 0, 10, 0, 1);
+  double slowest = 1e9;
+  for (int i = 0; i < 3; ++i) slowest = std::min(slowest, -design.poles(i).real());
+  REQUIRE(m.settling_time);
+  INFO("slowest pole " << slowest << ", settling " << *m.settling_time << " s");
+  // A 2 % band is reached within 4 / |Re p| of a dominant real pole, give or take the others.
+  CHECK(*m.settling_time > 0.5 / slowest);
+  CHECK(*m.settling_time < 6 / slowest);
+  CHECK(result.table.column("y").back() == Approx(1).margin(1e-3));
+}
+
 TEST_CASE("feedback: a relay SMC on a double integrator switches at located events and reaches the surface") {
   Eigen::Matrix2d A;
   A << 0, 1, 0, 0;

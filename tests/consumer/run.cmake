@@ -13,9 +13,14 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${CMAKE_G
     -DTFC_EXAMPLES_DIR=${TFC_EXAMPLES_DIR})
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
-run(${WORK_DIR}/build/consumer_loop)
 run(${WORK_DIR}/build/consumer_formation)
-run(${WORK_DIR}/build/consumer_mimo)
+include(${TFC_EXAMPLES_DIR}/expected_output.cmake)
+foreach(example ${TFC_EXAMPLES})
+  execute_process(COMMAND ${WORK_DIR}/build/example_${example} OUTPUT_VARIABLE output RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0 OR NOT output MATCHES "${TFC_EXAMPLE_${example}_OUTPUT}")
+    message(FATAL_ERROR "example ${example} (${rc}) did not print '${TFC_EXAMPLE_${example}_OUTPUT}':\n${output}")
+  endif()
+endforeach()
 # tfc::tfc alone, where neither SUNDIALS nor Boost can be found.
 run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR}/core_only -B ${WORK_DIR}/core_only -G ${CMAKE_GENERATOR}
     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
