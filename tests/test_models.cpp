@@ -1,5 +1,10 @@
-// Linear plant models against the dissertation's equations.
+// Plant models against the dissertation's equations; the nonlinear models' blocks and
+// their exact linearisations against differences.
+#include <tfc/control/state_feedback.hpp>
 #include <tfc/guidance/point_tracking.hpp>
+#include <tfc/models/model_blocks.hpp>
+#include <tfc/sim/diagram.hpp>
+#include <tfc/sim/linearise.hpp>
 #include <tfc/models/fixed_wing.hpp>
 #include <tfc/models/linear_models.hpp>
 #include <tfc/models/nomoto.hpp>
@@ -212,3 +217,105 @@ TEST_CASE("linear models: derivatives, A, B and the StateSpace block agree") {
   CHECK(dx.tail<3>().norm() == Approx(1.0 / 2));
 }
 }  // namespace tfc_test_models_linear
+
+namespace tfc_test_model_blocks {
+
+namespace {
+// The block's own linearisation (dual numbers) against central differences of its
+// derivatives and outputs at p: agreement to the differences' own error, 1e-6 of the
+// largest entry's scale.
+void check_linearisation(const tfc::sim::Block& block, const tfc::sim::OperatingPoint& p) {
+  const auto own = tfc::sim::at_point(block, p, [&](const tfc::sim::BlockContext& c) { return block.linearisation(c); });
+  REQUIRE(own);
+  const auto reference = tfc::sim::difference_linearisation(block, p);
+  const auto close = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const char* name) {
+    REQUIRE(a.rows() == b.rows());
+    REQUIRE(a.cols() == b.cols());
+    if (b.size() == 0) return;
+    const double scale = std::max(1.0, b.cwiseAbs().maxCoeff());
+    INFO(name << ": own\n" << a << "\ndifferences\n" << b);
+    CHECK((a - b).cwiseAbs().maxCoeff() <= 1e-6 * scale);
+  };
+  close(own->A, reference.A, "A");
+  close(own->B, reference.B, "B");
+  close(own->C, reference.C, "C");
+  close(own->D, reference.D, "D");
+}
+tfc::sim::OperatingPoint point(std::initializer_list<double> x, std::initializer_list<double> u) {
+  tfc::sim::OperatingPoint p;
+  p.x = Eigen::Map<const Eigen::VectorXd>(x.begin(), Eigen::Index(x.size()));
+  p.u = Eigen::Map<const Eigen::VectorXd>(u.begin(), Eigen::Index(u.size()));
+  return p;
+}
+}  // namespace
+
+TEST_CASE("model blocks: each nonlinear model's exact linearisation agrees with differences of its derivatives") {
+  SECTION("Mariner, turning with sway and a surge loss, the rudder inside its rate limit") {
+    check_linearisation(tfc::MarinerBlock{}, point({0.3, 0.004, -0.4, 0.2, 0.05, 100, -50}, {0.06}));
+  }
+  SECTION("differential drive, turning") {
+    check_linearisation(tfc::DifferentialDriveBlock{}, point({0.5, -0.2, 0.7, 0.2, 0.3}, {40, 60}));
+  }
+  SECTION("fixed wing, banked and climbing") {
+    check_linearisation(tfc::FixedWingBlock{}, point({0.4, 0.2, 0.05, 10, 20, 100}, {0.3, 0.1}));
+  }
+  SECTION("rudder-limited ship, inside the limit") {
+    check_linearisation(tfc::RudderLimitedShipBlock{}, point({0.2, 0.01, 0.001, 5, 5, 1.2}, {0.3, 0.5}));
+  }
+  SECTION("rudder-limited ship, the rudder and the throttle beyond their limits: their columns are zero") {
+    const tfc::RudderLimitedShipBlock ship;
+    const auto p = point({0.2, 0.01, 0.001, 5, 5, 1.2}, {1.0, 1.5});
+    check_linearisation(ship, p);
+    CHECK(tfc::sim::linearise(ship, p).B.cwiseAbs().maxCoeff() == 0);
+  }
+}
+
+TEST_CASE("model blocks: the Mariner's linearisation at service speed has the Nomoto constants of SPEC section 1") {
+  const tfc::MarinerBlock mariner;
+  const auto L = tfc::sim::linearise(mariner, point({0, 0, 0, 0, 0, 0, 0}, {0}));
+  // Sway v (state 3) and yaw rate r (state 1) under the rudder angle delta (state 4).
+  Eigen::Matrix2d A;
+  A << L.A(3, 3), L.A(3, 1), L.A(1, 3), L.A(1, 1);
+  const Eigen::Vector2d B(L.A(3, 4), L.A(1, 4));
+  const double det = A.determinant(), sum = -A.trace() / det, product = 1 / det;
+  const double K = (A(1, 0) * B(0) - A(0, 0) * B(1)) / det, root = std::sqrt(sum * sum - 4 * product);
+  const double T1 = (sum + root) / 2, T2 = (sum - root) / 2, T3 = B(1) / (K * det);
+  // The model's own reading by central differences, and SPEC's rounded constants.
+  const auto nomoto = mariner.ship.linearised_nomoto();
+  CHECK(K == Approx(nomoto.K).epsilon(1e-6));
+  CHECK(T1 == Approx(nomoto.T1).epsilon(1e-6));
+  CHECK(T2 == Approx(nomoto.T2).epsilon(1e-6));
+  CHECK(T3 == Approx(nomoto.T3).epsilon(1e-6));
+  const auto spec = tfc::NomotoSecondOrder::mariner();
+  INFO("K " << K << " T1 " << T1 << " T2 " << T2 << " T3 " << T3);
+  CHECK(K == Approx(spec.K).epsilon(0.03));
+  CHECK(T1 == Approx(spec.T1).epsilon(0.03));
+  CHECK(T2 == Approx(spec.T2).epsilon(0.03));
+  CHECK(T3 == Approx(spec.T3).epsilon(0.03));
+  // The rudder servo inside its rate limit: delta' = (command - delta) / its time constant.
+  CHECK(L.B(4, 0) == Approx(1 / mariner.ship.rudder_time_constant));
+  CHECK(L.A(4, 4) == Approx(-1 / mariner.ship.rudder_time_constant));
+}
+
+TEST_CASE("model blocks: a diagram's linearisation composes its blocks' and agrees with differences of the whole") {
+  // The Mariner under a heading PD on its states, u = -K x (psi and r), at a turning point.
+  Eigen::Matrix<double, 1, 7> K = Eigen::Matrix<double, 1, 7>::Zero();
+  K(0) = 2;
+  K(1) = 60;
+  tfc::sim::DiagramBuilder b;
+  b.add("ship", tfc::MarinerBlock{});
+  b.add("pd", tfc::state_feedback(K));
+  b.connect("ship.x", "pd.x");
+  b.connect("pd.u", "ship.u");
+  b.export_output("ship.y", "heading");
+  const auto loop = b.build();
+  const auto p = point({0.3, 0.004, -0.4, 0.2, 0.05, 100, -50}, {});
+  const auto own = tfc::sim::at_point(loop, p, [&](const tfc::sim::BlockContext& c) { return loop.linearisation(c); });
+  REQUIRE(own);
+  // The loop's A: the ship's A - B K, the ship linearised where the PD holds its rudder, -K x.
+  const auto ship = tfc::sim::linearise(tfc::MarinerBlock{}, point({0.3, 0.004, -0.4, 0.2, 0.05, 100, -50}, {-K.dot(p.x)}));
+  CHECK((own->A - (ship.A - ship.B * K)).cwiseAbs().maxCoeff() <= 1e-12);
+  check_linearisation(loop, p);
+}
+
+}  // namespace tfc_test_model_blocks

@@ -13,6 +13,7 @@
 #include "tfc/sim/exact_simulator.hpp"
 #include "tfc/sim/feedback.hpp"
 #include "tfc/sim/hybrid_system.hpp"
+#include "tfc/sim/linearise.hpp"
 #include "tfc/sim/metrics.hpp"
 #include "tfc/sim/random.hpp"
 #include "tfc/sim/recorder.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// A ship as a follower: the second-order Nomoto model at its own speed, a first-order
-/// surge under a throttle (tfc/models/surge.hpp), pure pursuit of its tensegrity point
+/// A ship as a follower: the rudder-limited ship (tfc/models/rudder_limited_ship.hpp: the
+/// second-order Nomoto model at its own speed, a first-order surge under a throttle), pure pursuit of its tensegrity point
 /// (tfc/guidance/point_tracking.hpp), a heading autopilot (any tfc::Law without switches,
 /// designed on the Nomoto model; by default a PD placed on it) and a speed loop. States [psi, r, x3, x, y, u, the autopilot's states]; the rudder and the throttle
 /// are clipped to their limits.
@@ -13,8 +13,7 @@
 
 #include "tfc/control/law_design.hpp"
 #include "tfc/formation/follower.hpp"
-#include "tfc/models/nomoto.hpp"
-#include "tfc/models/surge.hpp"
+#include "tfc/models/rudder_limited_ship.hpp"
 
 namespace tfc {
 
@@ -40,13 +39,15 @@ struct ShipFollowerConfig {
 
 class ShipFollower final : public Follower {
  public:
-  enum : int { psi, r, x3, px, py, u, law };
+  enum : int { psi = RudderLimitedShip::psi, r, x3, px, py, u, law };
+  static_assert(int(law) == RudderLimitedShip::states, "the autopilot's states follow the hull's");
 
   explicit ShipFollower(ShipFollowerConfig c)
       : c_(std::move(c)),
         law_(design_law(c_.autopilot.value_or(nomoto_heading_pd(c_.ship, c_.heading_bandwidth)), c_.ship.A(), c_.ship.B(), Eigen::RowVector3d(1, 0, 0),
                         c_.rudder_limit, "ship follower autopilot")
-                 .law) {
+                 .law),
+        hull_{c_.ship, c_.surge, c_.rudder_limit} {
     c_.surge.check();
     c_.pursuit.check();
     if (!(c_.rudder_limit > 0))
@@ -75,18 +76,12 @@ class ShipFollower final : public Follower {
 
   void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
     const auto s = loop(target, x);
-    c_.ship.derivatives(x, law_.output(s.signals, x + law), dx);
-    dx[px] = x[u] * std::cos(x[psi]);
-    dx[py] = x[u] * std::sin(x[psi]);
-    dx[u] = c_.surge.acceleration(x[u], throttle(s.command, x));
+    hull_.derivatives(x, law_.output(s.signals, x + law), throttle(s.command, x), dx);
     law_.derivatives(s.signals, x + law, dx + law);
   }
 
   void coast(const double* x, double* dx) const override {
-    c_.ship.derivatives(x, 0.0, dx);
-    dx[px] = x[u] * std::cos(x[psi]);
-    dx[py] = x[u] * std::sin(x[psi]);
-    dx[u] = c_.surge.acceleration(x[u], 0.0);
+    hull_.derivatives(x, 0.0, 0.0, dx);
     std::fill(dx + law, dx + states(), 0.0);  // the autopilot holds its states
   }
   bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone
@@ -128,6 +123,7 @@ class ShipFollower final : public Follower {
 
   ShipFollowerConfig c_;
   Law law_;
+  RudderLimitedShip hull_;  ///< the plant: c_'s ship, surge and rudder limit
 };
 
 }  // namespace tfc

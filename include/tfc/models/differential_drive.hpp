@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "tfc/core/angles.hpp"
+#include "tfc/core/scalar.hpp"
 
 namespace tfc {
 
@@ -29,14 +30,19 @@ struct DifferentialDrive {
   static constexpr int states = 5;
   /// Rim speed at 100 % power [m/s].
   double top_speed() const { return motor.top_speed_rad_s() * wheel_diameter / 2; }
-  static double speed(const double* x) { return (x[3] + x[4]) / 2; }
-  double yaw_rate(const double* x) const { return (x[4] - x[3]) / track; }
+  template <typename T = double>
+  static T speed(const T* x) { return (x[3] + x[4]) / 2; }
+  template <typename T = double>
+  T yaw_rate(const T* x) const { return (x[4] - x[3]) / track; }
 
-  /// Powers in percent (the caller clips them).
-  void derivatives(const double* x, double left_pct, double right_pct, double* dx) const {
-    const double v = speed(x);
-    dx[0] = v * std::cos(x[2]);
-    dx[1] = v * std::sin(x[2]);
+  /// Powers in percent (the caller clips them). T: double, or a dual number for the exact
+  /// linearisation (tfc/core/scalar.hpp).
+  template <typename T = double>
+  void derivatives(const T* x, detail::scalar_t<T> left_pct, detail::scalar_t<T> right_pct, T* dx) const {
+    using std::cos, std::sin;
+    const T v = speed(x);
+    dx[0] = v * cos(x[2]);
+    dx[1] = v * sin(x[2]);
     dx[2] = yaw_rate(x);
     dx[3] = (left_efficiency * top_speed() * left_pct / 100 - x[3]) / motor.time_constant;
     dx[4] = (right_efficiency * top_speed() * right_pct / 100 - x[4]) / motor.time_constant;

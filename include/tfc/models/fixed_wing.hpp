@@ -14,6 +14,7 @@
 
 #include "tfc/core/angles.hpp"
 #include "tfc/core/error.hpp"
+#include "tfc/core/scalar.hpp"
 
 namespace tfc {
 
@@ -48,22 +49,29 @@ struct FixedWingKinematics {
   }
 
   /// The turn rate at a bank angle [rad/s].
-  double turn_rate(double bank) const { return gravity / speed * std::tan(bank); }
+  template <typename T = double>
+  T turn_rate(detail::scalar_t<T> bank) const {
+    using std::tan;
+    return gravity / speed * tan(bank);
+  }
   /// The flight-path angle that climbs at `rate` [m/s] (clipped to the limit).
   double flight_path_for_climb(double rate) const {
     const double s = std::clamp(rate / speed, -1.0, 1.0);
     return std::clamp(std::asin(s), -flight_path_limit, flight_path_limit);
   }
 
-  /// x' for the commanded bank and flight-path angle [rad], each clipped to its limit.
-  void derivatives(const double* x, double bank_command, double flight_path_command, double* dx) const {
-    const double heading = x[psi], g = x[gamma];
-    dx[px] = speed * std::cos(g) * std::cos(heading);
-    dx[py] = speed * std::cos(g) * std::sin(heading);
-    dx[h] = speed * std::sin(g);
-    dx[psi] = turn_rate(x[bank]);
-    dx[bank] = (std::clamp(bank_command, -bank_limit, bank_limit) - x[bank]) / bank_time_constant;
-    dx[gamma] = (std::clamp(flight_path_command, -flight_path_limit, flight_path_limit) - g) / flight_path_time_constant;
+  /// x' for the commanded bank and flight-path angle [rad], each clipped to its limit. T:
+  /// double, or a dual number for the exact linearisation (tfc/core/scalar.hpp).
+  template <typename T = double>
+  void derivatives(const T* x, detail::scalar_t<T> bank_command, detail::scalar_t<T> flight_path_command, T* dx) const {
+    using std::cos, std::sin;
+    const T heading = x[psi], g = x[gamma];
+    dx[px] = speed * cos(g) * cos(heading);
+    dx[py] = speed * cos(g) * sin(heading);
+    dx[h] = speed * sin(g);
+    dx[psi] = turn_rate<T>(x[bank]);
+    dx[bank] = (detail::clip<T>(bank_command, -bank_limit, bank_limit) - x[bank]) / bank_time_constant;
+    dx[gamma] = (detail::clip<T>(flight_path_command, -flight_path_limit, flight_path_limit) - g) / flight_path_time_constant;
   }
 };
 

@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "tfc/core/angles.hpp"
+#include "tfc/core/scalar.hpp"
 #include "tfc/models/nomoto.hpp"
 
 namespace tfc {
@@ -47,18 +48,21 @@ struct MarinerNonlinear {
   enum : int { psi, r, u, v, delta, x, y };
 
   /// (u', v', r') accelerations in m/s^2 and rad/s^2 for perturbations u, v, yaw rate
-  /// r and rudder angle delta (Nomoto sign) — the dynamics without the servo.
-  std::array<double, 3> accelerations(double du, double dv, double yaw_rate, double rudder) const {
+  /// r and rudder angle delta (Nomoto sign) — the dynamics without the servo. T: double,
+  /// or a dual number for the exact linearisation (tfc/core/scalar.hpp).
+  template <typename T = double>
+  std::array<T, 3> accelerations(detail::scalar_t<T> du, detail::scalar_t<T> dv, detail::scalar_t<T> yaw_rate,
+                                 detail::scalar_t<T> rudder) const {
     const double s = 1e-5, L = length;
-    const double U = std::hypot(service_speed + du, dv);
-    const double up = du / U, vp = dv / U, rp = yaw_rate * L / U, d = -rudder;
-    const double X = s * (k.Xu * up + k.Xuu * up * up + k.Xuuu * up * up * up + k.Xvv * vp * vp + k.Xrr * rp * rp +
+    const T U = detail::hypot<T>(service_speed + du, dv);
+    const T up = du / U, vp = dv / U, rp = yaw_rate * L / U, d = -rudder;
+    const T X = s * (k.Xu * up + k.Xuu * up * up + k.Xuuu * up * up * up + k.Xvv * vp * vp + k.Xrr * rp * rp +
                           k.Xrv * rp * vp + k.Xdd * d * d + k.Xudd * up * d * d + k.Xvd * vp * d + k.Xuvd * up * vp * d);
     const double c = constant_terms ? 1.0 : 0.0;
-    const double Y = s * (k.Yv * vp + k.Yr * rp + k.Yvvv * vp * vp * vp + k.Yvvr * vp * vp * rp + k.Yvu * vp * up +
+    const T Y = s * (k.Yv * vp + k.Yr * rp + k.Yvvv * vp * vp * vp + k.Yvvr * vp * vp * rp + k.Yvu * vp * up +
                           k.Yru * rp * up + k.Yd * d + k.Yddd * d * d * d + k.Yud * up * d + k.Yuud * up * up * d +
                           k.Yvdd * vp * d * d + k.Yvvd * vp * vp * d + c * (k.Y0 + k.Y0u * up + k.Y0uu * up * up));
-    const double N = s * (k.Nv * vp + k.Nr * rp + k.Nvvv * vp * vp * vp + k.Nvvr * vp * vp * rp + k.Nvu * vp * up +
+    const T N = s * (k.Nv * vp + k.Nr * rp + k.Nvvv * vp * vp * vp + k.Nvvr * vp * vp * rp + k.Nvu * vp * up +
                           k.Nru * rp * up + k.Nd * d + k.Nddd * d * d * d + k.Nud * up * d + k.Nuud * up * up * d +
                           k.Nvdd * vp * d * d + k.Nvvd * vp * vp * d + c * (k.N0 + k.N0u * up + k.N0uu * up * up));
     // Rigid body plus added mass; sway and yaw couple through a 2x2 block.
@@ -66,29 +70,32 @@ struct MarinerNonlinear {
     const double m11 = m - s * k.Xudot, m22 = m - s * k.Yvdot, m23 = m * xG - s * k.Yrdot,
                  m32 = m * xG - s * k.Nvdot, m33 = Iz - s * k.Nrdot;
     const double det = m22 * m33 - m23 * m32;
-    const double udot_p = X / m11, vdot_p = (m33 * Y - m23 * N) / det, rdot_p = (m22 * N - m32 * Y) / det;
+    const T udot_p = X / m11, vdot_p = (m33 * Y - m23 * N) / det, rdot_p = (m22 * N - m32 * Y) / det;
     return {U * U / L * udot_p, U * U / L * vdot_p, U * U / (L * L) * rdot_p};
   }
 
   /// Rudder servo: first order towards the (clipped) command, rate limited.
-  double rudder_rate(double rudder, double command) const {
-    const double target = std::clamp(command, -rudder_limit, rudder_limit);
-    return std::clamp((target - rudder) / rudder_time_constant, -rudder_rate_limit, rudder_rate_limit);
+  template <typename T = double>
+  T rudder_rate(detail::scalar_t<T> rudder, detail::scalar_t<T> command) const {
+    const T target = detail::clip<T>(command, -rudder_limit, rudder_limit);
+    return detail::clip<T>((target - rudder) / rudder_time_constant, -rudder_rate_limit, rudder_rate_limit);
   }
 
   static double output(const double* s) { return s[psi]; }     ///< (tfc/core/plant.hpp)
   static double output_rate(const double* s) { return s[r]; }
   /// x = [psi, r, u, v, delta, x, y]; rudder command in the Nomoto sign.
-  void derivatives(const double* s, double rudder_command, double* ds) const {
-    const auto a = accelerations(s[u], s[v], s[r], s[delta]);
+  template <typename T = double>
+  void derivatives(const T* s, detail::scalar_t<T> rudder_command, T* ds) const {
+    using std::cos, std::sin;
+    const auto a = accelerations<T>(s[u], s[v], s[r], s[delta]);
     ds[psi] = s[r];
     ds[r] = a[2];
     ds[u] = a[0];
     ds[v] = a[1];
-    ds[delta] = rudder_rate(s[delta], rudder_command);
+    ds[delta] = rudder_rate<T>(s[delta], rudder_command);
     // North-east-down: x north, y east, psi clockwise from north.
-    ds[x] = (service_speed + s[u]) * std::cos(s[psi]) - s[v] * std::sin(s[psi]);
-    ds[y] = (service_speed + s[u]) * std::sin(s[psi]) + s[v] * std::cos(s[psi]);
+    ds[x] = (service_speed + s[u]) * cos(s[psi]) - s[v] * sin(s[psi]);
+    ds[y] = (service_speed + s[u]) * sin(s[psi]) + s[v] * cos(s[psi]);
   }
   double speed(const double* s) const { return std::hypot(service_speed + s[u], s[v]); }
 

@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include "tfc/core/scalar.hpp"
+
 namespace tfc {
 
 /// First-order Nomoto model T psi'' + psi' = K delta (eq. 3.9-3.11); states [psi, r].
@@ -61,7 +63,9 @@ struct NomotoSecondOrder {
   }
   Eigen::Vector3d B() const { return {0, b0(), b1() - a1() * b0()}; }
 
-  void derivatives(const double* x, double delta, double* dx) const {
+  /// T: double, or a dual number (tfc/core/scalar.hpp).
+  template <typename T = double>
+  void derivatives(const T* x, detail::scalar_t<T> delta, T* dx) const {
     dx[0] = x[1];
     dx[1] = x[2] + b0() * delta;
     dx[2] = -a2() * x[1] - a1() * x[2] + (b1() - a1() * b0()) * delta;

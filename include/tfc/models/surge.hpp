@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "tfc/core/error.hpp"
+#include "tfc/core/scalar.hpp"
 
 namespace tfc {
 
@@ -31,8 +32,9 @@ struct FirstOrderSurge {
                        detail::concat("surge: time_constant must be > 0, got ", time_constant));
   }
   /// u' at speed u for a throttle in [0, 1] (clipped).
-  double acceleration(double u, double throttle) const {
-    return (top_speed * std::clamp(throttle, 0.0, 1.0) - u) / time_constant;
+  template <typename T = double>
+  T acceleration(detail::scalar_t<T> u, detail::scalar_t<T> throttle) const {
+    return (top_speed * detail::clip<T>(throttle, 0.0, 1.0) - u) / time_constant;
   }
   /// The throttle (unclipped) that brings u to `command` as a first-order lag of
   /// `response_time` [s]: feed-forward of the command plus a proportional term.

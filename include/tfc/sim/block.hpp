@@ -9,7 +9,8 @@
 ///  - root functions g(t, x, u) with directions, and scheduled times, with their handlers;
 ///  - whether its outputs feed through from its inputs (an algebraic loop is found from it);
 ///  - where it is linear between its events, its A, B, C, D: x' = A x + B u + b,
-///    y = C x + D u + c, with b and c constant between events, so that no engine probes f.
+///    y = C x + D u + c, with b and c constant between events, so that no engine probes f;
+///    where it is not, optionally its linearisation about a point.
 /// Signals are doubles; the ports' sizes are runtime values that a block may fix at compile
 /// time (tfc::StateSpace does).
 
@@ -95,6 +96,11 @@ class Block {
   /// and root functions affine in its states and inputs, with matrices fixed for the run);
   /// none: it is not.
   virtual std::optional<LinearModel> linear() const { return std::nullopt; }
+  /// Its linearisation about the point c (its states c.x, its inputs c.u):
+  /// dx' = A dx + B du, dy = C dx + D du. By default linear()'s matrices; a nonlinear block
+  /// that knows its Jacobians gives them (tfc/models/model_blocks.hpp); none: the caller
+  /// takes differences (tfc/sim/linearise.hpp).
+  virtual std::optional<LinearModel> linearisation(const BlockContext& /*c*/) const { return linear(); }
 
   /// The first time > t at which the block acts: a tick or an event of its own.
   double next_scheduled(double t) const {

@@ -142,15 +142,35 @@ class Diagram final : public Block {
   /// with the blocks' outputs Y = M (Cb x + Db E w), M = (I - Db S)^-1 (S the connections,
   /// E the exported inputs; I - Db S is invertible as no loop is algebraic).
   std::optional<LinearModel> linear() const override {
-    Eigen::Index nu = 0, ny = 0;
     std::vector<LinearModel> parts;
     for (const auto& b : children_) {
       auto model = b.block->linear();
       if (!model) return std::nullopt;
-      nu += model->B.cols();
-      ny += model->C.rows();
       parts.push_back(std::move(*model));
     }
+    return compose(parts);
+  }
+  /// The same composition of the blocks' linearisations about c (each at its own states
+  /// and inputs there); none where a block has none.
+  std::optional<LinearModel> linearisation(const BlockContext& c) const override {
+    evaluate(c);
+    std::vector<LinearModel> parts;
+    for (const auto& b : children_) {
+      auto model = b.block->linearisation(context_of(b, c));
+      if (!model) return std::nullopt;
+      parts.push_back(std::move(*model));
+    }
+    return compose(parts);
+  }
+
+ private:
+  friend class DiagramBuilder;
+  Diagram() = default;
+
+  /// The diagram's A, B, C, D from its blocks' (parts[i]: block i's).
+  LinearModel compose(const std::vector<LinearModel>& parts) const {
+    Eigen::Index nu = 0, ny = 0;
+    for (const auto& m : parts) nu += m.B.cols(), ny += m.C.rows();
     const Eigen::Index nw = total_size(inputs_), nz = total_size(outputs_);
     Eigen::MatrixXd Ab = Eigen::MatrixXd::Zero(states_, states_), Bb = Eigen::MatrixXd::Zero(states_, nu),
                     Cb = Eigen::MatrixXd::Zero(ny, states_), Db = Eigen::MatrixXd::Zero(ny, nu),
@@ -185,10 +205,6 @@ class Diagram final : public Block {
     d.D = P * M * Db * E;
     return d;
   }
-
- private:
-  friend class DiagramBuilder;
-  Diagram() = default;
 
   struct Child {
     std::string name;
