@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tfc/control/law_design.hpp"
+#include "tfc/core/error.hpp"
 #include "tfc/formation/network.hpp"
 #include "tfc/formation/safe_area.hpp"
 #include "tfc/formation/virtual_vehicle.hpp"
@@ -78,6 +79,57 @@ struct FormationConfig {
 /// A formation moves in space when an aircraft leads it or a link has an elevation.
 inline bool in_space(const FormationConfig& c) {
   return c.leader.aircraft.has_value() || std::any_of(c.phi.begin(), c.phi.end(), [](double phi) { return phi != 0; });
+}
+
+/// Throws InputError naming the first part of c that makes no formation.
+inline void check_formation(const FormationConfig& c) {
+  if (c.vehicles < 2) throw InputError(ErrorCode::invalid_argument, "formation: needs at least 2 vehicles");
+  if (int(c.theta.size()) != c.vehicles - 1)
+    throw InputError(ErrorCode::dimension_mismatch,
+                     detail::concat("formation: ", c.vehicles - 1, " relative orientations needed, got ", c.theta.size()));
+  if (!c.phi.empty() && int(c.phi.size()) != c.vehicles - 1)
+    throw InputError(ErrorCode::dimension_mismatch,
+                     detail::concat("formation: ", c.vehicles - 1, " link elevations needed, got ", c.phi.size()));
+  if (!c.setpoints) throw InputError(ErrorCode::invalid_argument, "formation: no setpoints");
+  for (const auto& e : c.events)
+    if (e.vehicle < 2 || e.vehicle > c.vehicles)
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("formation: event for vehicle ", e.vehicle, ", which is not a follower (2..", c.vehicles, ")"));
+  for (const auto& g : c.gusts)
+    if (g.vehicle < 2 || g.vehicle > c.vehicles || !(g.duration > 0))
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("formation: a gust needs a follower (2..", c.vehicles, ") and a duration > 0, got vehicle ",
+                                      g.vehicle, ", ", g.duration, " s"));
+  for (const auto& v : c.visitors) {
+    if (v.vehicle < 2 || v.vehicle > c.vehicles)
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("formation: visitor ", v.vehicle, " is not a follower (2..", c.vehicles, ")"));
+    if (!c.safe_area)
+      throw InputError(ErrorCode::invalid_argument, "formation: visitors join on entering the safe area: give one");
+  }
+}
+
+/// The gusts' force on vehicle i's link at t (their edges passed at the edge, as a signal's).
+inline double gust_force(const std::vector<LinkGust>& gusts, int vehicle, double t) {
+  double f = 0;
+  for (const auto& g : gusts)
+    if (g.vehicle == vehicle && t >= g.t - sim::time_tolerance(g.t) &&
+        t < g.t + g.duration - sim::time_tolerance(g.t + g.duration))
+      f += g.force;
+  return f;
+}
+
+/// The first time > t at which c's inputs change: a setpoint or disturbance step, a
+/// scheduled failure or re-join, a gust's edge.
+inline double next_input_change(const FormationConfig& c, double t) {
+  double next = c.setpoints->next_change(t);
+  if (c.disturbance) next = std::min(next, c.disturbance->next_change(t));
+  const auto after = [&](double s) {
+    if (s > t && !sim::same_instant(s, t)) next = std::min(next, s);
+  };
+  for (const auto& e : c.events) after(e.t);
+  for (const auto& g : c.gusts) after(g.t), after(g.t + g.duration);
+  return next;
 }
 
 /// A vehicle's crossing of the safe area's boundary, as it was acted on.

@@ -88,7 +88,7 @@ class VehicleFormation final : public sim::HybridSystem {
     reference_.initial_state(x);
     double* dx = scratch_.data();
     reference_.derivatives(0.0, x, dx);
-    poses_[1] = reference_.leader_pose(x, dx);
+    poses_[1] = reference_.leader().pose(x, dx);
     for (int i : reference_.chain_order()) {
       auto target = reference_.active(i) ? target_of(i, 0.0, x) : TrackingTarget{};
       for (const auto& v : c_.formation.visitors)
@@ -232,7 +232,7 @@ class VehicleFormation final : public sim::HybridSystem {
   /// The followers in chain order (every parent before its followers): each one's target
   /// from its parent's pose, its derivatives, its own pose.
   void track(double t, const double* x, double* dx) const {
-    poses_[1] = reference_.leader_pose(x, dx);
+    poses_[1] = reference_.leader().pose(x, dx);
     if (filter_)  // where every vehicle is, for the others' barriers
       for (int i = 2; i <= vehicles(); ++i) poses_[std::size_t(i)] = follower_->pose(x + follower_offset(i), zeros());
     for (int i : reference_.chain_order()) {
