@@ -18,13 +18,14 @@ int main(int argc, char** argv) {
   CLI::App app{"tfc formation simulator: runs a scenario and writes CSV, JSON and plots"};
   std::string scenario_file, out_dir, answer_file, write_answer,
       scenario_dir = tfc::io::default_scenario_dir(tfc::paths::scenario_dir).string();
-  bool plot = false, list = false;
+  bool plot = false, list = false, dot = false;
   std::vector<std::string> overrides;
   app.add_option("--scenario", scenario_file, "scenario file (TOML)");
   app.add_option("--out", out_dir, "output folder (default out/<scenario name>)");
   app.add_flag("--plot", plot, "also draw PNG figures with gnuplot");
   app.add_option("--set", overrides, "override a scenario key: --set controller.lambda=5");
   app.add_flag("--list", list, "list the scenarios in the scenario folder");
+  app.add_flag("--dot", dot, "print a formation scenario's parts as Graphviz text (dot -Tpng) and exit");
   app.add_option("--answer", answer_file, "compare the run's metrics with this answer file (exit 5 if they differ)");
   app.add_option("--write-answer", write_answer, "write the run's metrics as an answer file (tests/answers)");
   app.add_option("--scenario-dir", scenario_dir, "folder searched by --list")->capture_default_str();
@@ -55,6 +56,15 @@ int main(int argc, char** argv) {
   } catch (const tfc::Error& e) {
     std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
     return 2;
+  }
+  if (dot) {
+    try {
+      std::cout << tfc::io::scenario_dot(scenario);
+    } catch (const tfc::Error& e) {  // another kind, or a start the formation refuses
+      std::cerr << "formation_sim: invalid scenario: " << e.what() << "\n";
+      return 2;
+    }
+    return 0;
   }
   if (out_dir.empty()) out_dir = "out/" + scenario.name;
   try {

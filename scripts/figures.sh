@@ -11,6 +11,10 @@ mkdir -p docs/figures
 # The block diagrams, drawn from the diagrams themselves (Graphviz).
 cmake --build build --parallel 2 --target mimo_lqr
 ./build/examples/mimo_lqr --dot | sed -n '/^digraph/,$p' | dot -Tpng -o docs/figures/mimo_lqr_diagram.png
+# The formations' parts, drawn from the formations themselves (formation_sim --dot).
+for name in ch4_dropout ch6_safe_area; do
+  ./build/apps/formation_sim --scenario "scenarios/$name.toml" --dot | dot -Tpng -o "docs/figures/${name}_formation.png"
+done
 for file in scenarios/*.toml; do
   name=$(basename "$file" .toml)
   ./build/apps/formation_sim --scenario "$file" --out "out/$name" --plot

@@ -117,6 +117,9 @@ add_test(NAME formation_sim_plot COMMAND formation_sim --scenario ${PROJECT_SOUR
 add_test(NAME formation_sim_nxt_plot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch5_nxt_pid_hold.toml
   --out ${CMAKE_CURRENT_BINARY_DIR}/nxt_plot_run --plot)
 set_tests_properties(formation_sim_plot formation_sim_nxt_plot PROPERTIES LABELS long)
+# The formation's parts as Graphviz text: the chain as it hangs (UV4 on UV3), the event sources.
+add_test(NAME formation_sim_dot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch6_safe_area.toml --dot)
+set_tests_properties(formation_sim_dot PROPERTIES PASS_REGULAR_EXPRESSION "UV3 -> UV4.*gusts -> UV4.*area -> UV5")
 
 # Refusals: the exit status (through tests/expect_failure.cmake) and the message.
 function(tfc_add_refusal name status message)
@@ -144,6 +147,8 @@ tfc_add_refusal(formation_sim_refuses_fractional_count 2 "invalid scenario: .*'f
 tfc_add_refusal(formation_sim_refuses_huge_output 2 "invalid scenario: simulate: the output would hold 7000002 samples x [0-9]+ columns = .*sample less often"
   --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch4_scaling.toml --set formation.vehicles=10000 --set simulation.output_interval_s=0.0001
   --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_huge_output_run)
+tfc_add_refusal(formation_sim_refuses_dot_of_heading 2 "--dot draws a formation"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch3_heading_smc.toml --dot)
 tfc_add_refusal(formation_sim_requires_scenario 1 "--scenario FILE is required")
 tfc_add_refusal(formation_sim_refuses_unknown_option 1 "The following argument was not expected: --bogus|--bogus"
   --bogus)

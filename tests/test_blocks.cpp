@@ -339,6 +339,46 @@ TEST_CASE("diagram: the LQR servo as a block tracks a stepped reference, its clo
                     "servo feedback: Ki is 1 x 1, Kx 1 x 2 and C 2 x 2; they must be m x p, m x n and p x n");
 }
 
+TEST_CASE("exact engine: a 20-state loop runs at its own size, as CVODE runs it") {
+  // Ten unit masses on unit springs in a row, the last pushed by u under an LQR (tfc::lqr):
+  // past the 5 states the engine pads to, it runs at run-time size (no capacity).
+  const int masses = 10, n = 2 * masses;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B = Eigen::MatrixXd::Zero(n, 1);
+  for (int i = 0; i < masses; ++i) {
+    A(i, masses + i) = 1;  // positions, then velocities
+    A(masses + i, i) = -2;
+    if (i > 0) A(masses + i, i - 1) = 1;
+    if (i + 1 < masses) A(masses + i, i + 1) = 1;
+  }
+  A(2 * masses - 1, masses - 1) = -1;  // the last mass has one spring
+  B(n - 1, 0) = 1;
+  const auto design = tfc::lqr(A, B, Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Identity(1, 1));
+  tfc::StateSpace<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> plant(A, B, Eigen::MatrixXd::Identity(1, n),
+                                                                              Eigen::MatrixXd::Zero(1, 1));
+  plant.x0 = Eigen::VectorXd::Zero(n);
+  plant.x0(0) = 1;
+  tfc::sim::DiagramBuilder b;
+  b.add("plant", plant);
+  b.add("lqr", tfc::state_feedback(design.K));
+  b.connect("plant.x", "lqr.x");
+  b.connect("lqr.u", "plant.u");
+  b.export_output("plant.y", "first");
+  tfc::sim::BlockSystem system(b.build());
+  REQUIRE(system.affine());
+  tfc::sim::SimulationOptions options(0, 30, 0.1);
+  options.solver.relative_tolerance = 1e-11, options.solver.absolute_tolerance = 1e-12;
+  const auto cvode = tfc::sim::simulate(system, options), exact = tfc::sim::simulate_exact(system, options);
+  const auto y = cvode.table.column("first"), z = exact.table.column("first");
+  REQUIRE(y.size() == z.size());
+  double gap = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) gap = std::max(gap, std::abs(y[k] - z[k]));
+  INFO("largest gap " << gap << ", first mass at 30 s " << z.back());
+  CHECK(gap < 1e-8);
+  CHECK(std::abs(z.front() - 1) < 1e-15);
+  CHECK(std::abs(z.back()) < 0.5);  // the LQR takes energy out of the chain through its last mass
+  CHECK(exact.stats.solver.steps == 0);
+}
+
 TEST_CASE("diagram: the discrete LQR servo (tfc::dlqr_servo) sampled every T is the discrete servo loop") {
   // z = [xi; x]: z[k+1] = (A_aug - B_aug K) z[k] + [T r; 0] at the samples of the
   // continuous double integrator, on CVODE and on the exact engine.

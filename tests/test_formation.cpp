@@ -1,6 +1,7 @@
 // Chapter 4 formation: link gains, setpoint tracking per controller, disturbance
 // rejection, rest length, eq. 4.1 geometry, vehicle loss and re-joining.
 #include <filesystem>
+#include <tfc/formation/formation_dot.hpp>
 #include <tfc/io/formation_report.hpp>
 
 #include "test_helpers.hpp"
@@ -209,6 +210,23 @@ TEST_CASE("vehicle events at t = 0 act before the first step") {
   CHECK(active.front() == 0);
   CHECK(active.back() == 0);
   CHECK(r.formation->parent(3) == 1);
+}
+
+TEST_CASE("formation diagram: drawn from the chain as it hangs, with the event sources that act on it") {
+  auto c = tfc::io::read_scenario(tfc::paths::scenario("ch4_dropout"), {"events=[{vehicle = 3, t_s = 0, action = \"fail\"}]"})
+               .as<tfc::io::FormationScenario>()
+               .formation;
+  tfc::Formation formation(c);
+  REQUIRE_TFC_ERROR(tfc::to_dot(formation, "ch4"), tfc::ErrorCode::invalid_argument, "lay out the chain first");
+  std::vector<double> x(formation.state_size());
+  formation.initial_state(x.data());
+  const auto dot = tfc::to_dot(formation, "ch4 \"dropout\"");
+  CHECK_THAT(dot, Catch::Contains("digraph \"ch4 \\\"dropout\\\"\""));  // the title quoted
+  CHECK_THAT(dot, Catch::Contains("UV1 -> UV2"));
+  CHECK_THAT(dot, Catch::Contains("UV2 -> UV4"));  // UV3 failed at t = 0: UV4 hangs on UV2
+  CHECK_FALSE(dot.find("-> UV3 [label=\"reference vehicle\"]") != std::string::npos);
+  CHECK_THAT(dot, Catch::Contains("out of the chain"));
+  CHECK_THAT(dot, Catch::Contains("events -> UV3 [style=dashed]"));
 }
 
 TEST_CASE("formation defaults: one source, the library's, for the reader as for code") {

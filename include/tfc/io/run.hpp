@@ -12,6 +12,7 @@
 
 #include "tfc/io/scenario.hpp"
 #else
+#include "tfc/formation/formation_dot.hpp"
 #include "tfc/io/formation_report.hpp"
 #include "tfc/io/heading_report.hpp"
 #include "tfc/io/manoeuvre_report.hpp"
@@ -35,6 +36,26 @@ nlohmann::json run_scenario(const Scenario& scenario, const std::filesystem::pat
       return run_scenario(run, folder, plot);
     });
   return std::visit([&](const auto& system) { return run_kind(scenario, system, dir, plot); }, scenario.system);
+}
+#endif
+
+/// A formation scenario's parts as Graphviz DOT text, its chain laid out as at t = 0
+/// (tfc/formation/formation_dot.hpp; formation_sim --dot). Throws ScenarioError for a
+/// scenario of another kind.
+#if defined(TFC_PRECOMPILED_SCENARIOS) && !defined(TFC_INSTANTIATE_SCENARIOS)
+std::string scenario_dot(const Scenario& scenario);
+#else
+#ifndef TFC_INSTANTIATE_SCENARIOS
+inline
+#endif
+std::string scenario_dot(const Scenario& scenario) {
+  const auto* kind = std::get_if<FormationScenario>(&scenario.system);
+  if (!kind)
+    throw ScenarioError(scenario.file + ": --dot draws a formation (kind = \"formation\"); this scenario is another kind");
+  Formation formation(kind->formation);
+  std::vector<double> x(formation.state_size());
+  formation.initial_state(x.data());
+  return to_dot(formation, scenario.name, kind->follower ? kind->follower->model() : "");
 }
 #endif
 

@@ -2,9 +2,9 @@
 /// \file
 /// Runs a system on the engine its options name; Engine::automatic, the scenarios'
 /// default, picks the fastest engine that runs it exactly: the exact engine where the
-/// system is linear between its events (HybridSystem::affine) and small enough for it,
-/// else CVODE. The result's statistics say which engine ran and why. Formations have a
-/// choice of their own (tfc/formation/run_by_parts.hpp: simulate_formation).
+/// system is linear between its events (HybridSystem::affine), of any size, else CVODE.
+/// The result's statistics say which engine ran and why. Formations have a choice of their
+/// own (tfc/formation/run_by_parts.hpp: simulate_formation).
 
 #include "tfc/sim/exact_simulator.hpp"
 #include "tfc/sim/simulator.hpp"
@@ -14,10 +14,6 @@ namespace tfc::sim {
 /// What Engine::automatic picks for `system`.
 inline EngineChoice choose_engine(const HybridSystem& system) {
   if (!system.affine()) return {Engine::monolithic, "not linear between its events: CVODE"};
-  if (system.state_size() > std::size_t(detail::exact_states))
-    return {Engine::monolithic, tfc::detail::concat("linear between its events, but ", system.state_size(),
-                                                    " states, more than the exact engine's ", detail::exact_states,
-                                                    ": CVODE")};
   return {Engine::exact, "linear between its events: its exact flow, the switches located on it"};
 }
 

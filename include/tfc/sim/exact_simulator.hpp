@@ -27,7 +27,7 @@ namespace tfc::sim {
 
 namespace detail {
 
-/// The exact run of an N-state system.
+/// The exact run of a system padded to N states, or at its own size (N = Eigen::Dynamic).
 template <int N>
 class ExactRun {
   using Flow = AffineFlow<N>;
@@ -39,11 +39,12 @@ class ExactRun {
       : system_(system),
         options_(options),
         roots_(system.root_count()),
+        n_(N == Eigen::Dynamic ? Eigen::Index(system.state_size()) : N),
         t_(options.t_start),
         x_(initial_state(system)),
         declared_(declared_matrix(system)),
-        A_(declared_ ? *declared_ : linear_part<N, N>(derivatives())),
-        C_(linear_part<Eigen::Dynamic, N>(root_functions(), roots_)),
+        A_(declared_ ? *declared_ : linear_part<N, N>(derivatives(), n_, n_)),
+        C_(linear_part<Eigen::Dynamic, N>(root_functions(), roots_, n_)),
         flow_(A_, options.output_interval),
         directions_(system.root_directions()),
         crossed_(std::size_t(roots_), 0),
@@ -74,16 +75,16 @@ class ExactRun {
 
  private:
   /// A as the system declares it (its blocks' matrices), padded; none: read off f.
-  static std::optional<typename Flow::Matrix> declared_matrix(const HybridSystem& system) {
+  std::optional<typename Flow::Matrix> declared_matrix(const HybridSystem& system) const {
     const auto n = Eigen::Index(system.state_size());
     Eigen::MatrixXd A(n, n);
     if (!system.state_matrix(A.data())) return std::nullopt;
-    typename Flow::Matrix padded = Flow::Matrix::Zero();
+    typename Flow::Matrix padded = Flow::Matrix::Zero(n_, n_);
     padded.topLeftCorner(n, n) = A;
     return padded;
   }
-  static Vector initial_state(HybridSystem& system) {
-    Vector x = Vector::Zero();
+  Vector initial_state(HybridSystem& system) const {
+    Vector x = Vector::Zero(n_);
     system.initial_state(x.data());
     return x;
   }
@@ -91,7 +92,7 @@ class ExactRun {
   // padding's derivatives are zero, so those states stay at zero.
   auto derivatives() const {
     return [this](const double* x, double* dx) {
-      std::fill(dx, dx + N, 0.0);
+      std::fill(dx, dx + n_, 0.0);
       system_.derivatives(t_, x, dx);
     };
   }
@@ -102,8 +103,8 @@ class ExactRun {
   /// After an event: b and g0 anew, and the affine model checked: A and C as at the start,
   /// and f and g at the state of the moment as the model gives them.
   void refresh() {
-    b_ = constant_part<N, N>(derivatives());
-    g0_ = constant_part<Eigen::Dynamic, N>(root_functions(), roots_);
+    b_ = constant_part<N, N>(derivatives(), n_, n_);
+    g0_ = constant_part<Eigen::Dynamic, N>(root_functions(), roots_, n_);
     const auto changed = [](const auto& now, const auto& then) {  // beyond the probe's rounding
       return then.size() > 0 && (now - then).cwiseAbs().maxCoeff() > 1e-9 * then.cwiseAbs().maxCoeff();
     };
@@ -114,11 +115,12 @@ class ExactRun {
       model.noalias() += M * x;  // apart, not M x + m: GCC 12 misreads its temporaries as a use after free
       return (value - model).cwiseAbs().maxCoeff() > 1e-8 * scale;
     };
-    Vector f;
+    Vector f(n_);
     derivatives()(x_.data(), f.data());
     Eigen::VectorXd g(roots_);
     system_.roots(t_, x_.data(), g.data());
-    if ((!declared_ && changed(linear_part<N, N>(derivatives()), A_)) || changed(linear_part<Eigen::Dynamic, N>(root_functions(), roots_), C_) ||
+    if ((!declared_ && changed(linear_part<N, N>(derivatives(), n_, n_), A_)) ||
+        changed(linear_part<Eigen::Dynamic, N>(root_functions(), roots_, n_), C_) ||
         off_model(f, A_, x_, b_) || off_model(g, C_, x_, g0_))
       throw SolverError(ErrorCode::solver_failure,
                         tfc::detail::concat("simulate: at t = ", t_, " s the system is not affine in its states with "
@@ -185,6 +187,7 @@ class ExactRun {
   HybridSystem& system_;
   const SimulationOptions& options_;
   int roots_;
+  Eigen::Index n_;  ///< the states run: N, or the system's own at run-time size
   double t_;
   Vector x_;  ///< set before A_ and C_: the system's functions are probed only once it is initialised
   std::optional<typename Flow::Matrix> declared_;
@@ -199,18 +202,18 @@ class ExactRun {
   double applied_ = -std::numeric_limits<double>::infinity();  ///< a scheduled time applied at a root
 };
 
-/// The exact engine's size: every system of up to this many states runs padded to it, so
-/// that the flow's code is compiled once (each size costs a unit some 6 s of compile
-/// time), and it is a formation link's size, whose flow the formation's engine compiles
-/// anyway.
+/// The exact engine's padded size: every system of up to this many states runs padded to
+/// it, in registers, so that the flow's code is compiled once for them (each size costs a
+/// unit some 6 s of compile time; it is a formation link's size, whose flow the formation's
+/// engine compiles anyway); a larger one runs at its own size (Eigen::Dynamic).
 constexpr int exact_states = 5;
 
 }  // namespace detail
 
 /// Runs `system`, affine between its events (HybridSystem::affine), by its exact flow: the
 /// same table and statistics as simulate(system, options) to the integration tolerance,
-/// without the integrator. Throws InputError for a system that is not affine or has more
-/// than 5 states, naming the engine to use instead.
+/// without the integrator; any number of states. Throws InputError for a system that is
+/// not affine, naming the engine to use instead.
 inline SimulationResult simulate_exact(HybridSystem& system, const SimulationOptions& options) {
   detail::require_span(options);
   if (!system.affine())
@@ -218,12 +221,10 @@ inline SimulationResult simulate_exact(HybridSystem& system, const SimulationOpt
                      "simulate: the engine 'exact' needs a system that is linear between its events, with a "
                      "constant input (e.g. a Nomoto ship under the bare relay SMC); this one is not: use the "
                      "engine 'monolithic'");
-  if (system.state_size() > std::size_t(detail::exact_states))
-    throw InputError(ErrorCode::invalid_argument,
-                     tfc::detail::concat("simulate: the engine 'exact' takes systems of 1 to ", detail::exact_states,
-                                         " states; this one has ", system.state_size(), ": use the engine 'monolithic'"));
   const auto wall_start = std::chrono::steady_clock::now();
-  auto result = detail::ExactRun<detail::exact_states>(system, options).run();
+  auto result = system.state_size() <= std::size_t(detail::exact_states)
+                    ? detail::ExactRun<detail::exact_states>(system, options).run()
+                    : detail::ExactRun<Eigen::Dynamic>(system, options).run();
   result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
