@@ -30,6 +30,17 @@ tfc::StateSpace<double, 1, 1, 1> integrator(double x0 = 0) {
 tfc::StateSpace<double, 0, 1, 1> gain(double k) {
   return {Eigen::Matrix<double, 0, 0>(), Eigen::Matrix<double, 0, 1>(), Eigen::Matrix<double, 1, 0>(), Scalar1::Constant(k)};
 }
+/// `plant` under u = -K x, its output y exported as `output`.
+template <typename Plant>
+tfc::sim::BlockSystem lqr_loop(const Plant& plant, const Eigen::MatrixXd& K, const std::string& output) {
+  DiagramBuilder loop;
+  loop.add("plant", plant);
+  loop.add("lqr", tfc::state_feedback(K));
+  loop.connect("plant.x", "lqr.x");
+  loop.connect("lqr.u", "plant.u");
+  loop.export_output("plant.y", output);
+  return tfc::sim::BlockSystem(loop.build());
+}
 
 /// A zero-order hold: samples its input every `period` s and holds it (a discrete state).
 class Hold final : public tfc::sim::Block {
@@ -357,13 +368,7 @@ TEST_CASE("exact engine: a 20-state loop runs at its own size, as CVODE runs it"
                                                                               Eigen::MatrixXd::Zero(1, 1));
   plant.x0 = Eigen::VectorXd::Zero(n);
   plant.x0(0) = 1;
-  tfc::sim::DiagramBuilder b;
-  b.add("plant", plant);
-  b.add("lqr", tfc::state_feedback(design.K));
-  b.connect("plant.x", "lqr.x");
-  b.connect("lqr.u", "plant.u");
-  b.export_output("plant.y", "first");
-  tfc::sim::BlockSystem system(b.build());
+  auto system = lqr_loop(plant, design.K, "first");
   REQUIRE(system.affine());
   tfc::sim::SimulationOptions options(0, 30, 0.1);
   options.solver.relative_tolerance = 1e-11, options.solver.absolute_tolerance = 1e-12;
@@ -435,13 +440,7 @@ TEST_CASE("examples/mimo_lqr's loop: a 2-input, 2-output plant under an LQR, CVO
   tfc::StateSpace<double, 4, 2, 2> plant(A, B, Eigen::Matrix<double, 2, 4>::Identity(), Eigen::Matrix2d::Zero());
   plant.x0 << 10, -5, 0, 0;
   const auto design = tfc::lqr(A, B, Eigen::MatrixXd(Eigen::Vector4d(1, 1, 0.1, 0.1).asDiagonal()), Eigen::MatrixXd::Identity(2, 2));
-  DiagramBuilder loop;
-  loop.add("plant", plant);
-  loop.add("lqr", tfc::state_feedback(design.K));
-  loop.connect("plant.x", "lqr.x");
-  loop.connect("lqr.u", "plant.u");
-  loop.export_output("plant.y", "position");
-  tfc::sim::BlockSystem system(loop.build());
+  auto system = lqr_loop(plant, design.K, "position");
   const auto model = system.block().linear();
   REQUIRE(model);
   CHECK((model->A - (A - B * design.K)).cwiseAbs().maxCoeff() < 1e-14);
