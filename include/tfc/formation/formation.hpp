@@ -338,7 +338,7 @@ class Formation final : public sim::HybridSystem {
       fail(vehicle, t, x, setpoint);
       area_->record({t, vehicle, false, 0});
     } else if (crossing == AreaWatch::Crossing::joins) {
-      if (c_.safe_area->join() == SafeArea::Join::slot) {
+      if (area_->area().join() == SafeArea::Join::slot) {
         rejoin(vehicle, t, x, setpoint);
       } else {  // hung on the chain's last vehicle, at rest, at the bearing it joined at: coming
                 // from afar, a turn to its designed one would sweep its point through the outside

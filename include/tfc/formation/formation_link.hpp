@@ -23,7 +23,6 @@ class FormationLink {
         rest_at_setpoint_(c.rest_at_setpoint),
         law_(std::move(law)) {}
 
-  int size() const { return 3 + law_.states(); }
   const Law& law() const { return law_; }
 
   /// l' at the setpoint, with the force w beside the law's (the disturbance, a gust).

@@ -207,9 +207,9 @@ class ExactLinks {
 /// One link as a system of its own, on an integrator of its own (the partitioned engine):
 /// its states, its relay's root; it stops at the formation's scheduled times, whose
 /// events the formation applies to every link at once (run_by_parts).
-class FormationLink final : public sim::HybridSystem {
+class IntegratedLink final : public sim::HybridSystem {
  public:
-  FormationLink(Formation& f, int vehicle, const double* l0)
+  IntegratedLink(Formation& f, int vehicle, const double* l0)
       : f_(f), vehicle_(vehicle), l0_(l0, l0 + f.link_size()) {}
   std::size_t state_size() const override { return l0_.size(); }
   void initial_state(double* l) override { std::copy(l0_.begin(), l0_.end(), l); }
@@ -237,7 +237,7 @@ class IntegratedLinks {
   IntegratedLinks(Formation& f, const sim::SimulationOptions& options, const std::vector<double>& x)
       : f_(f), m_(f.config().vehicles) {
     for (int i = 2; i <= m_; ++i) {
-      systems_.push_back(std::make_unique<FormationLink>(f, i, x.data() + f.link_offset(i)));
+      systems_.push_back(std::make_unique<IntegratedLink>(f, i, x.data() + f.link_offset(i)));
       runs_.push_back(std::make_unique<sim::Simulation>(*systems_.back(), options));
     }
   }
@@ -281,7 +281,7 @@ class IntegratedLinks {
   const Formation& f_;
   int m_;
   bool started_ = false;
-  std::vector<std::unique_ptr<FormationLink>> systems_;
+  std::vector<std::unique_ptr<IntegratedLink>> systems_;
   std::vector<std::unique_ptr<sim::Simulation>> runs_;
 };
 
