@@ -113,13 +113,21 @@ if(TFC_OWN_PROGRAMS OR TFC_INSTALL)
     target_link_libraries(tfc_geometry PUBLIC tfc::tfc Boost::headers PRIVATE $<BUILD_INTERFACE:tfc_build_flags>)
     target_compile_definitions(tfc_geometry PUBLIC TFC_PRECOMPILED_GEOMETRY)
   endif()
+  # The engines compiled once (TFC_PRECOMPILED_ENGINES, include/tfc/sim/simulation_options.hpp):
+  # CVODE/ARKODE on one system, the exact engine, the formation's engines by parts. Every
+  # unit that simulated compiled them again (20 to 40 s each). Compiled under the sanitizers
+  # too: it is the code the sanitizer stage is for.
+  add_library(tfc_engines STATIC src/engines.cpp)
+  set_target_properties(tfc_engines PROPERTIES EXPORT_NAME engines POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(tfc_engines PUBLIC tfc_sim tfc_riccati tfc_geometry PRIVATE $<BUILD_INTERFACE:tfc_build_flags>)
+  target_compile_definitions(tfc_engines PUBLIC TFC_PRECOMPILED_ENGINES)
 endif()
 if(TFC_OWN_PROGRAMS)
   include(cmake/tfcIo.cmake)
   # The scenario layer compiled once for tfc's own programs (TFC_PRECOMPILED_SCENARIOS,
   # include/tfc/io/run.hpp); a consumer of the headers is not affected.
   add_library(tfc_scenarios STATIC src/scenarios.cpp)
-  target_link_libraries(tfc_scenarios PUBLIC tfc::io tfc_riccati tfc_geometry PRIVATE tfc_build_flags)
+  target_link_libraries(tfc_scenarios PUBLIC tfc::io tfc_engines PRIVATE tfc_build_flags)
   target_compile_definitions(tfc_scenarios PUBLIC TFC_PRECOMPILED_SCENARIOS)
   # Paths of the checkout, kept out of the compile lines of every other unit (ccache).
   configure_file(src/paths.cpp.in ${PROJECT_BINARY_DIR}/tfc_paths.cpp @ONLY)

@@ -6,7 +6,7 @@ find_package(benchmark REQUIRED)
 function(tfc_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE tfc::sim tfc_riccati tfc_geometry tfc_paths benchmark::benchmark tfc_build_flags
+  target_link_libraries(${name} PRIVATE tfc_engines tfc_paths benchmark::benchmark tfc_build_flags
     ${ARG_LIBS})
   add_test(NAME ${name} COMMAND ${name} --benchmark_out=${CMAKE_CURRENT_BINARY_DIR}/${name}.json
     --benchmark_out_format=json)

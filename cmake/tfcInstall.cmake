@@ -9,9 +9,10 @@ if(_tfc_imported)
                       "install from that build (or configure with -DTFC_INSTALL=OFF)")
 endif()
 # tfc::tfc and tfc::riccati need Eigen alone; tfc::sim SUNDIALS and Boost's headers;
-# tfc::geometry Boost's headers: a set of its own, imported only where Boost is found.
+# tfc::geometry Boost's headers, and tfc::engines (the engines compiled, on the geometry)
+# both: a set of their own, imported only where Boost is found.
 install(TARGETS tfc tfc_sim tfc_riccati EXPORT tfcTargets)
-install(TARGETS tfc_geometry EXPORT tfcGeometryTargets)
+install(TARGETS tfc_geometry tfc_engines EXPORT tfcGeometryTargets)
 # tfc/io is the programs' layer (tfc_io, not exported): not installed.
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN io EXCLUDE)
 # The shipped scenarios, where the installed formation_sim looks for them.

@@ -26,7 +26,7 @@ function(tfc_add_test name)
   if(TFC_TEST_BATCH GREATER 1 AND NOT ARG_SEPARATE)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${TFC_TEST_BATCH})
   endif()
-  target_link_libraries(${name} PRIVATE tfc::tfc tfc_riccati tfc_geometry tfc_paths Catch2::Catch2 tfc_build_flags
+  target_link_libraries(${name} PRIVATE tfc_engines tfc_paths Catch2::Catch2 tfc_build_flags
     ${ARG_LIBS})
   # GCC 12 at -O1 reports -Wmaybe-uninitialized inside Eigen's and std::variant's copies
   # (false positives, as under the sanitizers); the programs at -O3 keep the warning.

@@ -7,6 +7,7 @@
 /// systems built on it have headers of their own: tfc/systems/heading_autopilot.hpp,
 /// tfc/formation/formation.hpp, tfc/nxt/experiment.hpp.
 
+#include "tfc/sim/arkode.hpp"
 #include "tfc/sim/block_system.hpp"
 #include "tfc/sim/cvode.hpp"
 #include "tfc/sim/diagram.hpp"
@@ -18,4 +19,5 @@
 #include "tfc/sim/random.hpp"
 #include "tfc/sim/recorder.hpp"
 #include "tfc/sim/signals.hpp"
+#include "tfc/sim/simulation.hpp"
 #include "tfc/sim/simulator.hpp"

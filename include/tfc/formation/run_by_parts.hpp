@@ -11,20 +11,52 @@
 /// table and statistics as sim::simulate on the whole formation (the monolithic engine),
 /// to the integration tolerance (tests/test_exact_engine.cpp).
 
+#include "tfc/formation/formation.hpp"
+#include "tfc/sim/simulator.hpp"
+#ifndef TFC_ENGINES_DECLARED
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "tfc/formation/formation.hpp"
 #include "tfc/sim/affine_flow.hpp"
 #include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/parallel_for.hpp"
-#include "tfc/sim/simulator.hpp"
+#include "tfc/sim/simulation.hpp"
+#endif
 
 namespace tfc {
 
+/// The parts of a formation the engines by parts do not model: they run the links apart
+/// from the chain's located events (a safe-area crossing is a root of the whole: the
+/// virtual vehicle's states and every link's up to the vehicle) and the network's ticks
+/// (each reads and stops links across the chain). Refused by name rather than dropped in
+/// silence. Gusts are scheduled edges of one link's input: modelled.
+TFC_ENGINE_FUNCTION void require_by_parts(const Formation& formation, const char* engine);
+/// Runs the formation on the exact engine: the same table and statistics as
+/// sim::simulate(formation, options), to the integration tolerance. The links run on
+/// options.threads threads (0: up to one per hardware thread, where there are links
+/// enough), with bit-identical results for any count. Needs links whose law is affine
+/// between events (Law::affine: an LQR servo or PID without a limit, the relay SMC with or
+/// without its filter); throws InputError otherwise, naming the engines to use instead.
+TFC_ENGINE_FUNCTION sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options);
+/// Runs the formation on the partitioned engine: the virtual vehicle and every link each
+/// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
+/// A switch or a step of one link's integrator is that link's alone.
+TFC_ENGINE_FUNCTION sim::SimulationResult simulate_partitioned(Formation& formation,
+                                                               const sim::SimulationOptions& options);
+/// What Engine::automatic picks for a formation: the exact engine where every link's law
+/// is linear between its events; else CVODE on the whole (for the boundary-layer and
+/// super-twisting SMC the partitioned engine measured 1.0-2.6x slower for 4 to 64
+/// vehicles, docs/engine.md), as where the formation has a part the engines by parts do not
+/// model.
+TFC_ENGINE_FUNCTION sim::EngineChoice choose_engine(const Formation& formation);
+/// sim::simulate, simulate_exact or simulate_partitioned as options.engine says
+/// (automatic: choose_engine; the statistics then say which ran and why).
+TFC_ENGINE_FUNCTION sim::SimulationResult simulate_formation(Formation& formation, const sim::SimulationOptions& options);
+
+#ifndef TFC_ENGINES_DECLARED
 namespace detail {
 
 /// The virtual vehicle of a formation as a system of its own: its six states, the
@@ -360,12 +392,7 @@ sim::SimulationResult run_by_parts(Formation& formation, const sim::SimulationOp
 
 }  // namespace detail
 
-/// The parts of a formation the engines by parts do not model: they run the links apart
-/// from the chain's located events (a safe-area crossing is a root of the whole: the
-/// virtual vehicle's states and every link's up to the vehicle) and the network's ticks
-/// (each reads and stops links across the chain). Refused by name rather than dropped in
-/// silence. Gusts are scheduled edges of one link's input: modelled.
-inline void require_by_parts(const Formation& formation, const char* engine) {
+TFC_ENGINE_FUNCTION void require_by_parts(const Formation& formation, const char* engine) {
   const auto& c = formation.config();
   const char* part = c.safe_area  ? "a safe area ([safe_area])"
                      : c.network  ? "a network ([network])"
@@ -376,13 +403,7 @@ inline void require_by_parts(const Formation& formation, const char* engine) {
                             " of this formation: run it on the engine 'monolithic' (sim::simulate)"));
 }
 
-/// Runs the formation on the exact engine: the same table and statistics as
-/// sim::simulate(formation, options), to the integration tolerance. The links run on
-/// options.threads threads (0: up to one per hardware thread, where there are links
-/// enough), with bit-identical results for any count. Needs links whose law is affine
-/// between events (Law::affine: an LQR servo or PID without a limit, the relay SMC with or
-/// without its filter); throws InputError otherwise, naming the engines to use instead.
-inline sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
+TFC_ENGINE_FUNCTION sim::SimulationResult simulate_exact(Formation& formation, const sim::SimulationOptions& options) {
   require_by_parts(formation, "exact");
   // Up to 5 link states (every law of the library's) in registers, padded; past that at
   // run-time size.
@@ -391,20 +412,12 @@ inline sim::SimulationResult simulate_exact(Formation& formation, const sim::Sim
   return detail::run_by_parts<detail::ExactLinks<Eigen::Dynamic>>(formation, options);
 }
 
-/// Runs the formation on the partitioned engine: the virtual vehicle and every link each
-/// on an integrator of its own (options.solver), in parallel as simulate_exact; any law.
-/// A switch or a step of one link's integrator is that link's alone.
-inline sim::SimulationResult simulate_partitioned(Formation& formation, const sim::SimulationOptions& options) {
+TFC_ENGINE_FUNCTION sim::SimulationResult simulate_partitioned(Formation& formation, const sim::SimulationOptions& options) {
   require_by_parts(formation, "partitioned");
   return detail::run_by_parts<detail::IntegratedLinks>(formation, options);
 }
 
-/// What Engine::automatic picks for a formation: the exact engine where every link's law
-/// is linear between its events; else CVODE on the whole (for the boundary-layer and
-/// super-twisting SMC the partitioned engine measured 1.0-2.6x slower for 4 to 64
-/// vehicles, docs/engine.md), as where the formation has a part the engines by parts do not
-/// model.
-inline sim::EngineChoice choose_engine(const Formation& formation) {
+TFC_ENGINE_FUNCTION sim::EngineChoice choose_engine(const Formation& formation) {
   const auto& c = formation.config();
   if (c.network) return {sim::Engine::monolithic, "a [network]: its ticks and the chain's events couple the links; CVODE on the whole"};
   if (c.safe_area) return {sim::Engine::monolithic, "a [safe_area]: its crossings are located on the whole; CVODE on the whole"};
@@ -415,9 +428,7 @@ inline sim::EngineChoice choose_engine(const Formation& formation) {
                                    "than the partitioned engine for these laws)"};
 }
 
-/// sim::simulate, simulate_exact or simulate_partitioned as options.engine says
-/// (automatic: choose_engine; the statistics then say which ran and why).
-inline sim::SimulationResult simulate_formation(Formation& formation, const sim::SimulationOptions& options) {
+TFC_ENGINE_FUNCTION sim::SimulationResult simulate_formation(Formation& formation, const sim::SimulationOptions& options) {
   sim::EngineChoice choice{options.engine, ""};
   if (options.engine == sim::Engine::automatic) choice = choose_engine(formation);
   auto result = choice.engine == sim::Engine::exact         ? simulate_exact(formation, options)
@@ -426,5 +437,6 @@ inline sim::SimulationResult simulate_formation(Formation& formation, const sim:
   if (options.engine == sim::Engine::automatic) result.ran_on(std::move(choice));
   return result;
 }
+#endif
 
 }  // namespace tfc

@@ -12,6 +12,8 @@
 /// rather than being answered wrongly. Same table and statistics as simulate()
 /// (the solver's counters stay zero).
 
+#include "tfc/sim/simulator.hpp"
+#ifndef TFC_ENGINES_DECLARED
 #include <algorithm>
 #include <chrono>
 #include <limits>
@@ -21,9 +23,12 @@
 
 #include "tfc/sim/affine_flow.hpp"
 #include "tfc/sim/affine_map.hpp"
-#include "tfc/sim/simulator.hpp"
+#include "tfc/sim/simulation.hpp"
+#endif
 
 namespace tfc::sim {
+
+#ifndef TFC_ENGINES_DECLARED
 
 namespace detail {
 
@@ -209,12 +214,16 @@ class ExactRun {
 constexpr int exact_states = 5;
 
 }  // namespace detail
+#endif
 
 /// Runs `system`, affine between its events (HybridSystem::affine), by its exact flow: the
 /// same table and statistics as simulate(system, options) to the integration tolerance,
 /// without the integrator; any number of states. Throws InputError for a system that is
 /// not affine, naming the engine to use instead.
-inline SimulationResult simulate_exact(HybridSystem& system, const SimulationOptions& options) {
+TFC_ENGINE_FUNCTION SimulationResult simulate_exact(HybridSystem& system, const SimulationOptions& options);
+
+#ifndef TFC_ENGINES_DECLARED
+TFC_ENGINE_FUNCTION SimulationResult simulate_exact(HybridSystem& system, const SimulationOptions& options) {
   detail::require_span(options);
   if (!system.affine())
     throw InputError(ErrorCode::invalid_argument,
@@ -228,5 +237,6 @@ inline SimulationResult simulate_exact(HybridSystem& system, const SimulationOpt
   result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
+#endif
 
 }  // namespace tfc::sim
