@@ -30,13 +30,15 @@
 #include "tfc/control/law_design.hpp"
 #include "tfc/formation/area_watch.hpp"
 #include "tfc/formation/chain_geometry.hpp"
+#include "tfc/formation/formation_blocks.hpp"
 #include "tfc/formation/formation_config.hpp"
-#include "tfc/formation/formation_link.hpp"
 #include "tfc/formation/link_tree.hpp"
 #include "tfc/formation/network.hpp"
 #include "tfc/formation/virtual_vehicle.hpp"
 #include "tfc/sim/affine_map.hpp"
+#include "tfc/sim/diagram.hpp"
 #include "tfc/sim/hybrid_system.hpp"
+#include "tfc/sim/signal_source.hpp"
 
 namespace tfc {
 
@@ -46,10 +48,10 @@ class Formation final : public sim::HybridSystem {
 
   explicit Formation(FormationConfig config)
       : c_((check_formation(config), std::move(config))),
-        leader_(c_.leader),
         design_(design_law(c_.link_law, c_.link_dynamics.A(), c_.link_dynamics.B(), Eigen::RowVector2d(1, 0), 0.0,
                            "formation link")),
         link_size_(3 + design_.law.states()),
+        parts_(build_parts()),
         geometry_(c_) {
     if (c_.safe_area) area_.emplace(*c_.safe_area);
   }
@@ -65,23 +67,27 @@ class Formation final : public sim::HybridSystem {
   const Eigen::MatrixXd& link_matrix() const { return link_jacobian_; }
   /// The links' LQR servo design (an LQR law only).
   const std::optional<DynamicServoDesign>& link_design() const { return design_.lqr; }
-  const std::vector<double>& waypoint_times() const { return leader_.waypoint_times(); }
+  const std::vector<double>& waypoint_times() const { return leader().waypoint_times(); }
   /// UV1 (its states are the first VirtualVehicle::states).
-  const VirtualVehicle& leader() const { return leader_; }
-  VirtualVehicle& leader() { return leader_; }
+  const VirtualVehicle& leader() const { return leader_->vehicle(); }
+  VirtualVehicle& leader() { return leader_->vehicle(); }
+  /// The formation's blocks (tfc/formation/formation_blocks.hpp): UV1, the setpoint, the
+  /// link forces, and a link per follower, "UV2" ... "UVm"; the states are laid out by it.
+  const sim::Diagram& parts() const { return parts_; }
   /// In space: an aircraft leads, or a link has an elevation (the outputs gain uv<i>_z_m).
   bool spatial() const { return geometry_.spatial(); }
   /// Bandwidth of the block-diagonal Jacobian for a banded linear solver: the virtual
   /// vehicle's block; the solver widens it to a larger link's (sim::Simulation).
   static constexpr long bandwidth() { return leader_states - 1; }
 
-  std::size_t state_size() const override { return link_offset(c_.vehicles + 1); }
+  std::size_t state_size() const override { return std::size_t(parts_.state_size()); }
 
   void initial_state(double* x) override {
     std::fill(x, x + state_size(), 0.0);
-    leader_.initial_state(x);
+    leader().initial_state(x + parts_.state_offset(0));
     geometry_.start(c_.vehicles);
-    links_.assign(std::size_t(c_.vehicles) + 1, FormationLink(c_, design_.law));
+    for (int i = 2; i <= c_.vehicles; ++i) links_[std::size_t(i)]->link() = FormationLink(c_, design_.law);
+    network_.reset();
     std::vector<int> visitors;
     for (const auto& v : c_.visitors) {  // out of the chain, waiting where they are
       visitors.push_back(v.vehicle);
@@ -89,14 +95,16 @@ class Formation final : public sim::HybridSystem {
     }
     if (area_) area_->start(c_.vehicles, c_.visitors);
     tree_.emplace(c_.vehicles, visitors);  // the chain skips the visitors
+    sync_links();
     for (int i = 2; i <= c_.vehicles; ++i) {
       double* l = link(i, x);
       l[0] = c_.initial_distance;
       l[2] = c_.initial_distance;  // the setpoint filter starts where the link is
     }
     if (c_.network) {  // every follower starts holding its link's true state
-      network_.emplace(*c_.network, c_.vehicles);
+      network_ = std::make_unique<FormationNetwork>(*c_.network, c_.vehicles);
       network_->start([&](int i) { return std::pair{link(i, x)[0], link(i, x)[1]}; });
+      sync_links();  // the measurements exist from the start on
       for (int i = 2; i <= c_.vehicles; ++i) {
         if (parent(i) != i - 1) network_->rehang(i, parent(i), 0.0, link(i, x)[0], 0.0);
         network_->set_active(i, active(i));
@@ -107,7 +115,7 @@ class Formation final : public sim::HybridSystem {
       for (int i = 2; i <= c_.vehicles; ++i) area_->check_start(i, q[std::size_t(i)], active(i));
     }
     const double setpoint = this->setpoint(0.0);
-    for (int i = 2; i <= c_.vehicles; ++i) links_[std::size_t(i)].rebase(0.0, setpoint, link(i, x), seen(i));
+    for (int i = 2; i <= c_.vehicles; ++i) links_[std::size_t(i)]->link().rebase(0.0, setpoint, link(i, x), seen(i));
     if (design_.law.affine())  // every link's law is a copy of one design: one A for all
       link_jacobian_ = sim::linear_part<Eigen::Dynamic, Eigen::Dynamic>(
           [&](const double* l, double* dl) { link_derivatives(2, 0.0, 0.0, l, dl); }, link_size_, link_size_);
@@ -116,17 +124,7 @@ class Formation final : public sim::HybridSystem {
       if (sim::same_instant(e.t, 0.0)) e.rejoin ? rejoin(e.vehicle, 0.0, x, setpoint) : fail(e.vehicle, 0.0, x, setpoint);
   }
 
-  void derivatives(double t, const double* x, double* dx) const override {
-    leader_.derivatives(x, dx);
-    const double setpoint = this->setpoint(t), w = disturbance(t);  // once: a sum of signals
-    for (int i = 2; i <= c_.vehicles; ++i) {
-      double* dl = link(i, dx);
-      if (active(i))
-        link_derivatives(i, setpoint, w + gust(i, t), link(i, x), dl);
-      else
-        std::fill(dl, dl + link_size_, 0.0);
-    }
-  }
+  void derivatives(double t, const double* x, double* dx) const override { parts_.derivatives({t, x}, dx); }
 
   /// The virtual vehicle, then every link: none depends on another's states.
   std::vector<int> jacobian_blocks() const override {
@@ -141,7 +139,7 @@ class Formation final : public sim::HybridSystem {
   bool knows_jacobian_blocks() const override { return true; }
   void jacobian_block(double t, const double* x, std::size_t block, double* J) const override {
     if (block == 0) {
-      sim::difference_jacobian([&](const double* l, double* dl) { leader_.derivatives(l, dl); }, x, leader_states, J);
+      sim::difference_jacobian([&](const double* l, double* dl) { leader().derivatives(l, dl); }, x, leader_states, J);
       return;
     }
     const int i = int(block) + 1;
@@ -161,27 +159,18 @@ class Formation final : public sim::HybridSystem {
   /// (with one, tfc/formation/area_watch.hpp).
   int root_count() const override { return area_root() + (area_ ? links() : 0); }
   void roots(double t, const double* x, double* g) const override {
-    g[0] = leader_.waypoint_function(x);
-    if (design_.law.switching()) {
-      const double setpoint = this->setpoint(t);
-      for (int i = 2; i <= c_.vehicles; ++i)
-        g[i - 1] = active(i) ? links_[std::size_t(i)].switching_function(setpoint, link(i, x), seen(i)) : 1.0;
-    }
+    parts_.roots({t, x}, g);
     if (!area_) return;
     const auto q = event_positions(t, x);
     for (int i = 2; i <= c_.vehicles; ++i) g[area_root() + i - 2] = area_->root(i, q[std::size_t(i)], active(i));
   }
   std::vector<int> root_directions() const override {
-    std::vector<int> directions(std::size_t(root_count()), 0);  // a relay's function changes with its state
-    directions[0] = WaypointGuidance::acceptance_direction;
+    auto directions = parts_.root_directions();  // the area's: both ways
+    directions.resize(std::size_t(root_count()), 0);
     return directions;
   }
   int on_roots(double t, double* x, const int* crossed) override {
-    if (crossed[0]) leader_.on_waypoint(t, x);
-    int switches = 0;
-    if (design_.law.switching())
-      for (int i = 2; i <= c_.vehicles; ++i)
-        if (crossed[i - 1]) switches += switch_link(i);
+    const int switches = parts_.on_roots({t, x}, x, nullptr, crossed);
     if (area_)
       for (int i = 2; i <= c_.vehicles; ++i)
         if (const int c = crossed[area_root() + i - 2]) on_area_crossing(i, t, x, c > 0);
@@ -193,34 +182,37 @@ class Formation final : public sim::HybridSystem {
 
   /// The setpoint and the disturbance every link sees at t.
   double setpoint(double t) const { return c_.setpoints->value(t); }
-  double disturbance(double t) const { return c_.disturbance ? c_.disturbance->value(t) : 0.0; }
+  double disturbance(double t) const { return forces_->disturbance(t); }
   /// The gusts' force on vehicle i's link at t, beside the disturbance.
-  double gust(int vehicle, double t) const { return gust_force(c_.gusts, vehicle, t); }
+  double gust(int vehicle, double t) const { return forces_->gust(vehicle, t); }
   /// Vehicle i's link (2..m): the derivatives of its link_size() states l, active or not.
   void link_derivatives(int vehicle, double setpoint, double w, const double* l, double* dl) const {
-    links_[std::size_t(vehicle)].derivatives(setpoint, w, l, seen(vehicle), dl);
+    links_[std::size_t(vehicle)]->link().derivatives(setpoint, w, l, seen(vehicle), dl);
   }
   /// Zero where the relay of vehicle i's link switches next (a switching law only).
   double link_switching_function(int vehicle, double setpoint, const double* l) const {
-    return links_[std::size_t(vehicle)].switching_function(setpoint, l, seen(vehicle));
+    return links_[std::size_t(vehicle)]->link().switching_function(setpoint, l, seen(vehicle));
   }
   /// The located switch of vehicle i's relay; returns the switches.
-  int switch_link(int vehicle) { return links_[std::size_t(vehicle)].on_switch(); }
-  /// Where vehicle i's link states start in the state vector.
-  std::size_t link_offset(int vehicle) const { return std::size_t(leader_states + link_size_ * (vehicle - 2)); }
+  int switch_link(int vehicle) { return links_[std::size_t(vehicle)]->link().on_switch(); }
+  /// Where vehicle i's link states start in the state vector (the diagram's layout; m + 1:
+  /// where the links end).
+  std::size_t link_offset(int vehicle) const { return offsets_[std::size_t(vehicle)]; }
 
+  /// The source blocks' changes, the failures and re-joins, the network's ticks.
   double next_scheduled(double t) const override {
-    const double next = next_input_change(c_, t);
+    const double next = std::min(parts_.next_scheduled(t), next_vehicle_event(c_, t));
     return network_ ? std::min(next, network_->next_tick(t)) : next;
   }
   int on_scheduled(double t, double* x) override {
+    parts_.on_event({t, x}, x, nullptr);
     const double setpoint = this->setpoint(t);
     for (const auto& e : c_.events)
       if (sim::same_instant(e.t, t)) e.rejoin ? rejoin(e.vehicle, t, x, setpoint) : fail(e.vehicle, t, x, setpoint);
     if (network_) on_network_tick(t, x);
     int switches = 0;
     for (int i = 2; i <= c_.vehicles; ++i)
-      if (active(i)) switches += links_[std::size_t(i)].settle(setpoint, link(i, x), seen(i));
+      if (active(i)) switches += links_[std::size_t(i)]->link().settle(setpoint, link(i, x), seen(i));
     return switches;
   }
 
@@ -240,8 +232,8 @@ class Formation final : public sim::HybridSystem {
   /// virtual vehicle's heading and flight-path angle).
   std::vector<Point3> positions(double t, const double* x) const {
     std::vector<Point3> q(std::size_t(c_.vehicles) + 1);
-    const double gamma = leader_.flight_path(x);
-    q[1] = leader_.position(x);
+    const double gamma = leader().flight_path(x);
+    q[1] = leader().position(x);
     for (int i : tree_->order())
       q[std::size_t(i)] = active(i) ? geometry_.place(i, q[std::size_t(parent(i))], link(i, x)[0], t, x[0], gamma)
                                     : geometry_.frozen(i);
@@ -256,7 +248,7 @@ class Formation final : public sim::HybridSystem {
   /// The followers, every parent before its followers (the order positions are placed in).
   const std::vector<int>& chain_order() const { return tree_->order(); }
   /// The network of the run (none without one).
-  const FormationNetwork* network() const { return network_ ? &*network_ : nullptr; }
+  const FormationNetwork* network() const { return network_.get(); }
 
   int parent(int vehicle) const { return tree_->parent(vehicle); }
   /// Whether initial_state has laid out the chain (parent() is known).
@@ -291,7 +283,7 @@ class Formation final : public sim::HybridSystem {
       *out++ = q[std::size_t(i)].y;
     }
     *out++ = rad2deg(x[0]);
-    *out++ = double(leader_.active_waypoint());
+    *out++ = double(leader().active_waypoint());
     const double setpoint = this->setpoint(t), w = disturbance(t);
     for (int i = 2; i <= c_.vehicles; ++i) {
       const double* l = link(i, x);
@@ -310,7 +302,7 @@ class Formation final : public sim::HybridSystem {
       }
     if (spatial()) {
       for (int i = 1; i <= c_.vehicles; ++i) *out++ = q[std::size_t(i)].z;
-      *out++ = rad2deg(leader_.flight_path(x));
+      *out++ = rad2deg(leader().flight_path(x));
     }
   }
 
@@ -321,10 +313,10 @@ class Formation final : public sim::HybridSystem {
   /// What vehicle i's law sees through the network (null without one: its link itself).
   const LinkMeasurement* seen(int vehicle) const { return network_ ? &network_->measurement(vehicle) : nullptr; }
   double link_force(int vehicle, const double* l, double setpoint) const {
-    return links_[std::size_t(vehicle)].force(setpoint, l, seen(vehicle));
+    return links_[std::size_t(vehicle)]->link().force(setpoint, l, seen(vehicle));
   }
-  /// Where the safe area's root functions start.
-  int area_root() const { return 1 + (design_.law.switching() ? links() : 0); }
+  /// Where the safe area's root functions start: after the blocks'.
+  int area_root() const { return parts_.root_count(); }
   std::vector<Point3> event_positions(double t, const double* x) const {
     return positions_source_ ? positions_source_(t, x) : positions(t, x);
   }
@@ -345,6 +337,7 @@ class Formation final : public sim::HybridSystem {
         const auto q = event_positions(t, x);
         const auto joined = tree_->join_at_tail(vehicle);
         if (network_) network_->set_active(vehicle, true);
+        sync_links();
         attach(vehicle, joined.parent, t, x, q, setpoint, 0.0, false);
       }
       area_->record({t, vehicle, true, parent(vehicle)});
@@ -364,6 +357,7 @@ class Formation final : public sim::HybridSystem {
       if (active(i) && network_->diverges(i, t, l[0] - l[2])) {
         geometry_.freeze(i, positions(t, x)[std::size_t(i)]);
         tree_->stop(i);  // the vehicle is still there: it goes on relaying
+        links_[std::size_t(i)]->set_active(false);
         l[1] = 0;        // the link stopped where it crossed the bound
       }
     }
@@ -375,14 +369,14 @@ class Formation final : public sim::HybridSystem {
               double force, bool restore) {
     double* l = link(vehicle, x);
     l[0] = geometry_.rehang(vehicle, q[std::size_t(new_parent)], q[std::size_t(vehicle)], t, x[0],
-                            leader_.flight_path(x), restore);
+                            leader().flight_path(x), restore);
     l[1] = 0;
     // The setpoint filter restarts from the new distance, so the link walks to its
     // setpoint with the filter's time constant instead of seeing a step; the law is
     // re-based so that the force stays continuous.
     l[2] = l[0];
     if (network_) network_->rehang(vehicle, new_parent, t, l[0], l[1]);
-    links_[std::size_t(vehicle)].rebase(force, setpoint, l, seen(vehicle));
+    links_[std::size_t(vehicle)]->link().rebase(force, setpoint, l, seen(vehicle));
   }
   /// Vehicle k leaves the chain: its followers hang on its parent, keeping their forces.
   void fail(int k, double t, double* x, double setpoint) {
@@ -390,7 +384,9 @@ class Formation final : public sim::HybridSystem {
     const auto q = event_positions(t, x);
     geometry_.freeze(k, q[std::size_t(k)]);
     if (network_) network_->set_active(k, false);
-    for (const auto& r : tree_->fail(k))
+    const auto moves = tree_->fail(k);
+    sync_links();
+    for (const auto& r : moves)
       attach(r.vehicle, r.parent, t, x, q, setpoint, link_force(r.vehicle, link(r.vehicle, x), setpoint), false);
   }
   /// Vehicle k re-joins in its slot at rest (not with the force it failed with); whoever
@@ -399,22 +395,55 @@ class Formation final : public sim::HybridSystem {
     if (active(k)) return;
     const auto q = event_positions(t, x);
     const auto moves = tree_->rejoin(k);
+    sync_links();
     if (network_) network_->set_active(k, true);
     for (const auto& r : moves)
       attach(r.vehicle, r.parent, t, x, q, setpoint, r.vehicle == k ? 0.0 : link_force(r.vehicle, link(r.vehicle, x), setpoint),
              true);
   }
 
+  /// The blocks: UV1, the setpoint, the link forces, then a link per follower, each fed
+  /// the setpoint and its force.
+  sim::Diagram build_parts() {
+    sim::DiagramBuilder b;
+    leader_ = &b.add("UV1", LeaderBlock(c_.leader));
+    b.add("setpoint", sim::SignalSource(c_.setpoints));
+    forces_ = &b.add("forces", LinkForces(c_));
+    links_.assign(std::size_t(c_.vehicles) + 1, nullptr);
+    for (int i = 2; i <= c_.vehicles; ++i) {
+      const std::string name = "UV" + std::to_string(i);
+      links_[std::size_t(i)] =
+          &b.add(name, LinkBlock(FormationLink(c_, design_.law), link_size_, design_.law.switching()));
+      b.connect("setpoint.y", name + ".setpoint");
+      b.connect("forces.uv" + std::to_string(i), name + ".force");
+    }
+    auto parts = b.build();
+    offsets_.assign(std::size_t(c_.vehicles) + 2, 0);  // [m + 1]: where the links end
+    for (int i = 2; i <= c_.vehicles; ++i) offsets_[std::size_t(i)] = std::size_t(parts.state_offset(std::size_t(i + 1)));
+    offsets_.back() = std::size_t(parts.state_size());
+    return parts;
+  }
+  /// The links run as the chain says, and read through the network if there is one.
+  void sync_links() {
+    for (int i = 2; i <= c_.vehicles; ++i) {
+      links_[std::size_t(i)]->set_active(active(i));
+      links_[std::size_t(i)]->see(seen(i));
+    }
+  }
+
   FormationConfig c_;
-  VirtualVehicle leader_;
   DesignedLaw design_;                ///< the links' law as designed
   int link_size_;
-  std::vector<FormationLink> links_;  ///< each with its own copy of the law, index 2..m
+  LeaderBlock* leader_ = nullptr;     ///< the blocks, owned by parts_
+  LinkForces* forces_ = nullptr;
+  std::vector<LinkBlock*> links_;     ///< each with its own copy of the law, index 2..m
+  std::vector<std::size_t> offsets_;  ///< where each link's states start, index 2..m + 1
+  sim::Diagram parts_;
   Eigen::MatrixXd link_jacobian_;     ///< an affine law's A
   std::optional<LinkTree> tree_;
   ChainGeometry geometry_;
   std::optional<AreaWatch> area_;
-  std::optional<FormationNetwork> network_;
+  std::unique_ptr<FormationNetwork> network_;  ///< on the heap: the links hold its measurements
   PositionSource positions_source_;
   inline static const std::vector<AreaEvent> no_area_events_{};
 };

@@ -119,16 +119,12 @@ inline double gust_force(const std::vector<LinkGust>& gusts, int vehicle, double
   return f;
 }
 
-/// The first time > t at which c's inputs change: a setpoint or disturbance step, a
-/// scheduled failure or re-join, a gust's edge.
-inline double next_input_change(const FormationConfig& c, double t) {
-  double next = c.setpoints->next_change(t);
-  if (c.disturbance) next = std::min(next, c.disturbance->next_change(t));
-  const auto after = [&](double s) {
-    if (s > t && !sim::same_instant(s, t)) next = std::min(next, s);
-  };
-  for (const auto& e : c.events) after(e.t);
-  for (const auto& g : c.gusts) after(g.t), after(g.t + g.duration);
+/// The first time > t of a scheduled failure or re-join (the inputs' changes are the
+/// formation's source blocks' events, tfc/formation/formation_blocks.hpp).
+inline double next_vehicle_event(const FormationConfig& c, double t) {
+  double next = sim::never;
+  for (const auto& e : c.events)
+    if (e.t > t && !sim::same_instant(e.t, t)) next = std::min(next, e.t);
   return next;
 }
 
