@@ -20,6 +20,7 @@
 /// independent parts) and a banded solver keeps the cost linear in m.
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
