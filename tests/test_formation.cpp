@@ -229,6 +229,32 @@ TEST_CASE("formation diagram: drawn from the chain as it hangs, with the event s
   CHECK_THAT(dot, Catch::Contains("events -> UV3 [style=dashed]"));
 }
 
+TEST_CASE("formation blocks: UV1, the sources and a link per follower, the states and roots laid out by the diagram") {
+  auto c = tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_smc")).as<tfc::io::FormationScenario>().formation;
+  c.vehicles = 5;
+  c.theta.resize(4, c.theta.back());
+  tfc::Formation formation(c);
+  const auto& parts = formation.parts();
+  REQUIRE(parts.block_count() == 7);  // UV1, setpoint, forces, UV2..UV5
+  CHECK(parts.block_name(0) == "UV1");
+  CHECK(parts.block_name(2) == "forces");
+  CHECK(parts.block_name(6) == "UV5");
+  // UV1 and each link are independent parts: the Jacobian's blocks, in the order of the states.
+  const int n = formation.link_size();
+  CHECK(parts.independent_parts() == std::vector<int>{6, n, n, n, n});
+  CHECK(formation.jacobian_blocks() == parts.independent_parts());
+  for (int i = 2; i <= 5; ++i) CHECK(formation.link_offset(i) == std::size_t(6 + n * (i - 2)));
+  CHECK(formation.state_size() == std::size_t(6 + 4 * n));
+  // The waypoint's root, then a relay's per link; each link reads the setpoint and its force.
+  CHECK(formation.root_count() == 5);
+  CHECK(formation.root_directions() == std::vector<int>{tfc::WaypointGuidance::acceptance_direction, 0, 0, 0, 0});
+  int feeds = 0;
+  for (const auto& k : parts.connections()) feeds += (k.from == "setpoint.y") + (k.from.rfind("forces.uv", 0) == 0);
+  CHECK(feeds == 8);
+  REQUIRE_TFC_ERROR(tfc::sim::DiagramBuilder().add("UV 2", tfc::LinkForces(c)), tfc::ErrorCode::invalid_argument,
+                    "must be letters");
+}
+
 TEST_CASE("formation defaults: one source, the library's, for the reader as for code") {
   const auto s = tfc::io::read_scenario(tfc::paths::scenario("ch4_formation_smc"),
                                         {"formation={}", "controller={type = \"smc\", lambda = 1, beta = 1}"});

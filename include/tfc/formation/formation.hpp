@@ -160,13 +160,14 @@ class Formation final : public sim::HybridSystem {
   /// where the links end).
   std::size_t link_offset(int vehicle) const { return offsets_[std::size_t(vehicle)]; }
 
-  /// The source blocks' changes, the failures and re-joins, the network's ticks.
+  /// The source blocks' changes, the failures and re-joins, the network's ticks (asked of
+  /// the sources alone: UV1 and the links schedule nothing, and a link integrated on its
+  /// own asks at every step).
   double next_scheduled(double t) const override {
-    const double next = std::min(parts_.next_scheduled(t), next_vehicle_event(c_, t));
+    const double next = std::min({setpoint_->next_event(t), forces_->next_event(t), next_vehicle_event(c_, t)});
     return chain_.network() ? std::min(next, chain_.network()->next_tick(t)) : next;
   }
   int on_scheduled(double t, double* x) override {
-    parts_.on_event({t, x}, x, nullptr);
     const double setpoint = this->setpoint(t);
     for (const auto& e : c_.events)
       if (sim::same_instant(e.t, t)) e.rejoin ? chain_.rejoin(e.vehicle, t, x, setpoint) : chain_.fail(e.vehicle, t, x, setpoint);
@@ -265,7 +266,7 @@ class Formation final : public sim::HybridSystem {
   sim::Diagram build_parts() {
     sim::DiagramBuilder b;
     leader_ = &b.add("UV1", LeaderBlock(c_.leader));
-    b.add("setpoint", sim::SignalSource(c_.setpoints));
+    setpoint_ = &b.add("setpoint", sim::SignalSource(c_.setpoints));
     forces_ = &b.add("forces", LinkForces(c_));
     links_.assign(std::size_t(c_.vehicles) + 1, nullptr);
     for (int i = 2; i <= c_.vehicles; ++i) {
@@ -285,6 +286,7 @@ class Formation final : public sim::HybridSystem {
   DesignedLaw design_;                ///< the links' law as designed
   int link_size_;
   LeaderBlock* leader_ = nullptr;     ///< the blocks, owned by parts_
+  sim::SignalSource* setpoint_ = nullptr;
   LinkForces* forces_ = nullptr;
   std::vector<LinkBlock*> links_;     ///< each with its own copy of the law, index 2..m
   std::vector<std::size_t> offsets_;  ///< where each link's states start, index 2..m + 1

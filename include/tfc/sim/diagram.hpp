@@ -17,6 +17,7 @@
 #include <numeric>
 #include <string>
 #include <type_traits>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -263,6 +264,10 @@ class DiagramBuilder {
     c.out = block->output_ports();
     c.block = std::move(block);
     sources_.emplace_back(c.in.size());
+    const int index = int(d_.children_.size());
+    names_.emplace(name, index);
+    for (std::size_t k = 0; k < c.in.size(); ++k) inputs_by_ref_.emplace(name + "." + c.in[k].name, std::pair{index, k});
+    for (std::size_t k = 0; k < c.out.size(); ++k) outputs_by_ref_.emplace(name + "." + c.out[k].name, std::pair{index, k});
     d_.children_.push_back(std::move(c));
     return *d_.children_.back().block;
   }
@@ -362,12 +367,13 @@ class DiagramBuilder {
   };
 
   int find(const std::string& name) const {
-    for (std::size_t i = 0; i < d_.children_.size(); ++i)
-      if (d_.children_[i].name == name) return int(i);
-    return -1;
+    const auto it = names_.find(name);
+    return it == names_.end() ? -1 : it->second;
   }
   /// "block.port" -> (block, port), of the inputs or of the outputs.
   std::pair<std::size_t, std::size_t> port(const std::string& ref, bool input) const {
+    const auto& known_refs = input ? inputs_by_ref_ : outputs_by_ref_;
+    if (const auto it = known_refs.find(ref); it != known_refs.end()) return {std::size_t(it->second.first), it->second.second};
     const auto dot = ref.find('.');
     const char* kind = input ? "input" : "output";
     if (dot == std::string::npos)
@@ -471,17 +477,20 @@ class DiagramBuilder {
       deps[i].erase(std::unique(deps[i].begin(), deps[i].end()), deps[i].end());
       for (int j : deps[i]) part[std::size_t(root(j))] = root(int(i));
     }
-    // The states part by part, in the order of each part's first block.
-    Eigen::Index x = 0;
-    std::vector<char> placed(n, 0);
+    // The states part by part, in the order of each part's first block (one pass: a
+    // formation has thousands of parts).
+    std::vector<std::vector<std::size_t>> members(n);
+    std::vector<std::size_t> firsts;  // each part's root, in the order of its first block
     for (std::size_t i = 0; i < n; ++i) {
-      if (placed[i] || ch[i].block->state_size() == 0) continue;
+      if (ch[i].block->state_size() == 0) continue;
+      const auto r = std::size_t(root(int(i)));
+      if (members[r].empty()) firsts.push_back(r);
+      members[r].push_back(i);
+    }
+    Eigen::Index x = 0;
+    for (const std::size_t r : firsts) {
       Eigen::Index size = 0;
-      for (std::size_t j = i; j < n; ++j)
-        if (!placed[j] && ch[j].block->state_size() > 0 && root(int(j)) == root(int(i))) {
-          ch[j].x = x, x += ch[j].block->state_size(), size += ch[j].block->state_size();
-          placed[j] = 1;
-        }
+      for (const std::size_t j : members[r]) ch[j].x = x, x += ch[j].block->state_size(), size += ch[j].block->state_size();
       d_.parts_.push_back(int(size));
     }
     d_.states_ = x;
@@ -490,6 +499,9 @@ class DiagramBuilder {
   Diagram d_;
   std::vector<std::vector<Source>> sources_;
   std::vector<Source> exports_;
+  // Blocks and ports by name: a formation has thousands.
+  std::unordered_map<std::string, int> names_;
+  std::unordered_map<std::string, std::pair<int, std::size_t>> inputs_by_ref_, outputs_by_ref_;  ///< "block.port"
 };
 
 }  // namespace tfc::sim
