@@ -52,16 +52,15 @@ class FormationChain {
     }
     if (area_) area_->start(vehicles_, visitors_);
     tree_.emplace(vehicles_, visitors);  // the chain skips the visitors
-    sync_links();
     if (network_config_) {  // every follower starts holding its link's true state
       network_ = std::make_unique<FormationNetwork>(*network_config_, vehicles_);
       network_->start([&](int i) { return std::pair{link(i, x)[0], link(i, x)[1]}; });
-      sync_links();  // the measurements exist from the start on
       for (int i = 2; i <= vehicles_; ++i) {
         if (parent(i) != i - 1) network_->rehang(i, parent(i), 0.0, link(i, x)[0], 0.0);
         network_->set_active(i, active(i));
       }
     }
+    sync_links();  // the chain laid out, the network's measurements in place
     if (area_) {
       const auto q = positions(0.0, x);
       for (int i = 2; i <= vehicles_; ++i) area_->check_start(i, q[std::size_t(i)], active(i));
