@@ -7,6 +7,9 @@
 #include <tfc/core/state_space.hpp>
 #include <tfc/sim/block_system.hpp>
 #include <tfc/sim/diagram_dot.hpp>
+#include <tfc/sim/diagram_part.hpp>
+#include <tfc/sim/engine.hpp>
+#include <tfc/sim/run_by_parts.hpp>
 #include <tfc/sim/exact_simulator.hpp>
 #include <tfc/sim/signal_source.hpp>
 #include <tfc/sim/simulator.hpp>
@@ -430,6 +433,86 @@ TEST_CASE("diagram: a block's root functions are located, on both engines") {
     CHECK(x[6] == Approx(-1).epsilon(1e-7));   // t = 3
     CHECK(x[20] == Approx(0).margin(1e-6));    // t = 10
   }
+}
+
+/// Three independent parts: a 2-state plant under u = -K x (fed back through a block
+/// without states), an integrator under its own gain, and a lag driven by a stepped source.
+tfc::sim::Diagram three_parts() {
+  DiagramBuilder b;
+  tfc::StateSpace<double, 2, 1, 2> plant((Eigen::Matrix2d() << 0, 1, -2, -0.5).finished(), Eigen::Vector2d(0, 1),
+                                        Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero());
+  plant.x0 << 1, 0;
+  b.add("plant", plant);
+  b.add("lqr", tfc::state_feedback(Eigen::RowVector2d(1, 0.5)));
+  b.connect("plant.y", "lqr.x");
+  b.connect("lqr.u", "plant.u");
+  b.add("other", integrator(2));
+  b.add("k", gain(-0.5));
+  b.connect("other.y", "k.u");
+  b.connect("k.y", "other.u");
+  b.add("step", tfc::sim::SignalSource(std::make_shared<tfc::sim::StepSequence>(std::vector<double>{0.0, 2.0}, std::vector<double>{0.0, 1.0})));
+  b.add("lag", tfc::StateSpace<double, 1, 1, 1>(Scalar1::Constant(-1), Scalar1::Ones(), Scalar1::Ones(), Scalar1::Zero()));
+  b.connect("step.y", "lag.u");
+  b.export_output("plant.y", "p");
+  b.export_output("other.y", "z");
+  b.export_output("lag.y", "w");
+  return b.build();
+}
+
+TEST_CASE("engines by parts: any diagram's independent parts, each on its own flow or integrator, run as the whole") {
+  tfc::sim::BlockSystem whole(three_parts());
+  auto& d = dynamic_cast<tfc::sim::Diagram&>(whole.block());
+  REQUIRE(d.independent_parts() == std::vector<int>{2, 1, 1});
+  const auto parts = tfc::sim::DiagramPart::split(d);
+  REQUIRE(parts.size() == 3);
+  // Each part's A composed from its own blocks: the closed loop, the integrator's, the lag's.
+  const auto A = parts[0]->state_matrix();
+  REQUIRE(A);
+  CHECK((*A - (Eigen::Matrix2d() << 0, 1, -3, -1).finished()).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK((*parts[1]->state_matrix())(0, 0) == -0.5);
+  CHECK((*parts[2]->state_matrix())(0, 0) == -1);
+  CHECK(parts[2]->name() == "lag");
+  CHECK(parts[2]->offset() == 3);
+
+  tfc::sim::SimulationOptions options(0, 8, 0.25);
+  options.solver.relative_tolerance = 1e-10;
+  options.solver.absolute_tolerance = 1e-12;
+  const auto reference = tfc::sim::simulate(whole, options);
+  for (const auto engine : {tfc::sim::Engine::exact, tfc::sim::Engine::partitioned}) {
+    INFO(tfc::sim::to_string(engine));
+    auto o = options;
+    o.engine = engine;
+    const auto r = engine == tfc::sim::Engine::exact ? tfc::sim::simulate_by_parts(whole, d, o, engine)
+                                                     : tfc::sim::simulate_on_engine(whole, o);
+    REQUIRE(r.table.rows() == reference.table.rows());
+    for (const char* column : {"p_1", "p_2", "z", "w"}) {
+      const auto a = reference.table.column(column), b = r.table.column(column);
+      for (std::size_t i = 0; i < a.size(); ++i) CHECK(b[i] == Approx(a[i]).margin(1e-8));
+    }
+    CHECK(r.stats.scheduled_events == 1);  // the step at t = 2
+    if (engine == tfc::sim::Engine::exact) CHECK(r.stats.solver.steps == 0);  // every part linear: no integrator
+    else CHECK(r.stats.solver.steps > 0);
+  }
+  // The lag's closed form: w = 1 - e^-(t - 2) after the step.
+  const auto w = reference.table.column("w");
+  CHECK(w[32] == Approx(1 - std::exp(-6.0)).epsilon(1e-8));
+}
+
+TEST_CASE("engines by parts: a block they cannot run is refused by name", "[errors]") {
+  DiagramBuilder b;
+  b.add("plant", integrator(0));
+  b.add("hold", Hold(0.5));
+  b.connect("plant.y", "hold.u");
+  b.connect("hold.y", "plant.u");
+  b.export_output("plant.y", "x");
+  tfc::sim::BlockSystem system(b.build());
+  auto& d = dynamic_cast<tfc::sim::Diagram&>(system.block());
+  REQUIRE_TFC_ERROR(tfc::sim::simulate_by_parts(system, d, tfc::sim::SimulationOptions(0, 1, 0.5), tfc::sim::Engine::exact),
+                    ErrorCode::invalid_argument, "block 'hold' has discrete states");
+  tfc::sim::BlockSystem whole(three_parts());
+  auto o = tfc::sim::SimulationOptions(0, 1, 0.5);
+  o.engine = tfc::sim::Engine::partitioned;
+  CHECK_NOTHROW(tfc::sim::simulate_on_engine(whole, o));
 }
 
 TEST_CASE("examples/mimo_lqr's loop: a 2-input, 2-output plant under an LQR, CVODE against exact to 1e-8") {

@@ -235,9 +235,9 @@ TEST_CASE("formation blocks: UV1, the sources and a link per follower, the state
   c.theta.resize(4, c.theta.back());
   tfc::Formation formation(c);
   const auto& parts = formation.parts();
-  REQUIRE(parts.block_count() == 7);  // UV1, setpoint, forces, UV2..UV5
+  REQUIRE(parts.block_count() == 7);  // UV1, setpoint, disturbance, UV2..UV5 (no gusts)
   CHECK(parts.block_name(0) == "UV1");
-  CHECK(parts.block_name(2) == "forces");
+  CHECK(parts.block_name(2) == "disturbance");
   CHECK(parts.block_name(6) == "UV5");
   // UV1 and each link are independent parts: the Jacobian's blocks, in the order of the states.
   const int n = formation.link_size();
@@ -249,10 +249,18 @@ TEST_CASE("formation blocks: UV1, the sources and a link per follower, the state
   CHECK(formation.root_count() == 5);
   CHECK(formation.root_directions() == std::vector<int>{tfc::WaypointGuidance::acceptance_direction, 0, 0, 0, 0});
   int feeds = 0;
-  for (const auto& k : parts.connections()) feeds += (k.from == "setpoint.y") + (k.from.rfind("forces.uv", 0) == 0);
+  for (const auto& k : parts.connections()) feeds += (k.from == "setpoint.y") + (k.from == "disturbance.y");
   CHECK(feeds == 8);
-  REQUIRE_TFC_ERROR(tfc::sim::DiagramBuilder().add("UV 2", tfc::LinkForces(c)), tfc::ErrorCode::invalid_argument,
+  REQUIRE_TFC_ERROR(tfc::sim::DiagramBuilder().add("UV 2", tfc::GustForce(c.gusts, 2)), tfc::ErrorCode::invalid_argument,
                     "must be letters");
+  // A gust on UV3: its force block between the disturbance and the link, its edges scheduled.
+  c.gusts = {{3, 4.0, 2.0, 50.0}};
+  tfc::Formation gusty(c);
+  REQUIRE(gusty.parts().block_count() == 8);
+  CHECK(gusty.parts().block_name(4) == "gust3");
+  CHECK(gusty.parts().independent_parts() == parts.independent_parts());
+  CHECK(gusty.next_scheduled(3.0) == Approx(4.0));
+  CHECK(gusty.next_scheduled(4.0) == Approx(6.0));
 }
 
 TEST_CASE("formation defaults: one source, the library's, for the reader as for code") {

@@ -9,7 +9,7 @@
 /// In space (chapter 6) the virtual vehicle is a fixed-wing aircraft flying a route with
 /// altitudes, and each link has an elevation phi too (tfc/formation/link_geometry.hpp).
 /// It is a sim::Diagram of blocks (tfc/formation/formation_blocks.hpp: UV1, the setpoint,
-/// the link forces with their gusts, a link per follower, each its own copy of the law),
+/// the disturbance, the gusts' forces, a link per follower, each its own copy of the law),
 /// which lays out the states and composes the derivatives, roots and scheduled events,
 /// and the chain (tfc/formation/formation_chain.hpp), whose events act on several
 /// blocks at once: a vehicle lost (its follower takes its reference; the chain re-forms
@@ -20,6 +20,7 @@
 /// independent parts) and a banded solver keeps the cost linear in m.
 
 #include <algorithm>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,7 @@
 #include "tfc/formation/formation_config.hpp"
 #include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/diagram.hpp"
+#include "tfc/sim/diagram_part.hpp"
 #include "tfc/sim/hybrid_system.hpp"
 #include "tfc/sim/signal_source.hpp"
 
@@ -45,6 +47,7 @@ class Formation final : public sim::HybridSystem {
                            "formation link")),
         link_size_(3 + design_.law.states()),
         parts_(build_parts()),
+        views_(sim::DiagramPart::split(parts_)),
         chain_(c_, links_, offsets_, leader()) {}
 
   int links() const { return c_.vehicles - 1; }
@@ -53,9 +56,6 @@ class Formation final : public sim::HybridSystem {
   const Law& link_law() const { return design_.law; }
   /// A link's states: d, d', the filtered setpoint, then its law's (any number).
   int link_size() const { return link_size_; }
-  /// Every link's A, l' = A l + b between events, where the law is affine (Law::affine;
-  /// read off the link once, in initial_state): the Jacobian's blocks and the exact flow.
-  const Eigen::MatrixXd& link_matrix() const { return link_jacobian_; }
   /// The links' LQR servo design (an LQR law only).
   const std::optional<DynamicServoDesign>& link_design() const { return design_.lqr; }
   const std::vector<double>& waypoint_times() const { return leader().waypoint_times(); }
@@ -63,8 +63,11 @@ class Formation final : public sim::HybridSystem {
   const VirtualVehicle& leader() const { return leader_->vehicle(); }
   VirtualVehicle& leader() { return leader_->vehicle(); }
   /// The formation's blocks (tfc/formation/formation_blocks.hpp): UV1, the setpoint, the
-  /// link forces, and a link per follower, "UV2" ... "UVm"; the states are laid out by it.
+  /// disturbance, a gust force per follower with gusts ("gust<i>"), and a link per
+  /// follower, "UV2" ... "UVm"; the states are laid out by it. The engines by parts run
+  /// its independent parts (tfc/formation/run_by_parts.hpp).
   const sim::Diagram& parts() const { return parts_; }
+  sim::Diagram& parts() { return parts_; }
   /// In space: an aircraft leads, or a link has an elevation (the outputs gain uv<i>_z_m).
   bool spatial() const { return chain_.geometry().spatial(); }
   /// Bandwidth of the block-diagonal Jacobian for a banded linear solver: the virtual
@@ -84,9 +87,6 @@ class Formation final : public sim::HybridSystem {
     }
     const double setpoint = this->setpoint(0.0);
     chain_.start(x, setpoint);
-    if (design_.law.affine())  // every link's law is a copy of one design: one A for all
-      link_jacobian_ = sim::linear_part<Eigen::Dynamic, Eigen::Dynamic>(
-          [&](const double* l, double* dl) { link_derivatives(2, 0.0, 0.0, l, dl); }, link_size_, link_size_);
     // Events at the start act before the first step (the engine schedules only t > t0).
     for (const auto& e : c_.events)
       if (sim::same_instant(e.t, 0.0))
@@ -98,26 +98,14 @@ class Formation final : public sim::HybridSystem {
   /// The virtual vehicle, then every link: none depends on another's states.
   std::vector<int> jacobian_blocks() const override { return parts_.independent_parts(); }
 
-  /// The links' blocks: their A where the law is affine (read once, exact), else by
-  /// differences of the link alone; the virtual vehicle's by differences of its six
-  /// states alone. Never the whole right-hand side per column.
+  /// Each part's own: a link's A where its law is affine (declared by its block, exact),
+  /// else by differences of the part alone; never the whole right-hand side per column.
   bool knows_jacobian_blocks() const override { return true; }
   void jacobian_block(double t, const double* x, std::size_t block, double* J) const override {
-    if (block == 0) {
-      sim::difference_jacobian([&](const double* l, double* dl) { leader().derivatives(l, dl); }, x, leader_states, J);
-      return;
-    }
-    const int i = int(block) + 1;
-    Eigen::Map<Eigen::MatrixXd> out(J, link_size_, link_size_);
-    if (!active(i)) {
-      out.setZero();
-    } else if (design_.law.affine()) {
-      out = link_jacobian_;
-    } else {
-      const double setpoint = this->setpoint(t), w = disturbance(t) + gust(i, t);
-      sim::difference_jacobian([&](const double* l, double* dl) { link_derivatives(i, setpoint, w, l, dl); },
-                               link(i, x), link_size_, J);
-    }
+    const auto& part = *views_[block];
+    if (!part.state_matrix(J))
+      sim::difference_jacobian([&](const double* l, double* dl) { part.derivatives(t, l, dl); }, x + part.offset(),
+                               int(part.state_size()), J);
   }
 
   /// The waypoint's, every relay's (a switching law), every follower's of the safe area
@@ -138,24 +126,8 @@ class Formation final : public sim::HybridSystem {
     return switches;
   }
 
-  // The parts, for an engine that runs the virtual vehicle and the links apart
-  // (tfc/formation/run_by_parts.hpp): the links depend on t and their own states only.
-
-  /// The setpoint and the disturbance every link sees at t.
+  /// The setpoint every link sees at t.
   double setpoint(double t) const { return c_.setpoints->value(t); }
-  double disturbance(double t) const { return forces_->disturbance(t); }
-  /// The gusts' force on vehicle i's link at t, beside the disturbance.
-  double gust(int vehicle, double t) const { return forces_->gust(vehicle, t); }
-  /// Vehicle i's link (2..m): the derivatives of its link_size() states l, active or not.
-  void link_derivatives(int vehicle, double setpoint, double w, const double* l, double* dl) const {
-    links_[std::size_t(vehicle)]->link().derivatives(setpoint, w, l, seen(vehicle), dl);
-  }
-  /// Zero where the relay of vehicle i's link switches next (a switching law only).
-  double link_switching_function(int vehicle, double setpoint, const double* l) const {
-    return links_[std::size_t(vehicle)]->link().switching_function(setpoint, l, seen(vehicle));
-  }
-  /// The located switch of vehicle i's relay; returns the switches.
-  int switch_link(int vehicle) { return links_[std::size_t(vehicle)]->link().on_switch(); }
   /// Where vehicle i's link states start in the state vector (the diagram's layout; m + 1:
   /// where the links end).
   std::size_t link_offset(int vehicle) const { return offsets_[std::size_t(vehicle)]; }
@@ -164,7 +136,8 @@ class Formation final : public sim::HybridSystem {
   /// the sources alone: UV1 and the links schedule nothing, and a link integrated on its
   /// own asks at every step).
   double next_scheduled(double t) const override {
-    const double next = std::min({setpoint_->next_event(t), forces_->next_event(t), next_vehicle_event(c_, t)});
+    const double next = std::min({setpoint_->next_event(t), disturbance_->next_event(t), next_gust_edge(c_.gusts, t),
+                                  next_vehicle_event(c_, t)});
     return chain_.network() ? std::min(next, chain_.network()->next_tick(t)) : next;
   }
   int on_scheduled(double t, double* x) override {
@@ -229,7 +202,7 @@ class Formation final : public sim::HybridSystem {
     }
     *out++ = rad2deg(x[0]);
     *out++ = double(leader().active_waypoint());
-    const double setpoint = this->setpoint(t), w = disturbance(t);
+    const double setpoint = this->setpoint(t), w = c_.disturbance ? c_.disturbance->value(t) : 0.0;
     for (int i = 2; i <= c_.vehicles; ++i) {
       const double* l = link(i, x);
       *out++ = l[0];
@@ -237,7 +210,7 @@ class Formation final : public sim::HybridSystem {
       *out++ = setpoint;
       *out++ = l[1];
       *out++ = active(i) ? link_force(i, l, setpoint) : 0.0;
-      *out++ = active(i) ? w + gust(i, t) : 0.0;
+      *out++ = active(i) ? w + gust_force(c_.gusts, i, t) : 0.0;
       *out++ = active(i) ? 1.0 : 0.0;
     }
     if (const auto* network = chain_.network())
@@ -261,24 +234,31 @@ class Formation final : public sim::HybridSystem {
     return links_[std::size_t(vehicle)]->link().force(setpoint, l, seen(vehicle));
   }
 
-  /// The blocks: UV1, the setpoint, the link forces, then a link per follower, each fed
-  /// the setpoint and its force.
+  /// The blocks: UV1, the setpoint, the disturbance, then per follower its gust force
+  /// (where gusts act on it) and its link, fed the setpoint and its force.
   sim::Diagram build_parts() {
     sim::DiagramBuilder b;
     leader_ = &b.add("UV1", LeaderBlock(c_.leader));
     setpoint_ = &b.add("setpoint", sim::SignalSource(c_.setpoints));
-    forces_ = &b.add("forces", LinkForces(c_));
+    disturbance_ = &b.add("disturbance", sim::SignalSource(c_.disturbance ? c_.disturbance : std::make_shared<sim::Constant>(0.0)));
     links_.assign(std::size_t(c_.vehicles) + 1, nullptr);
+    std::vector<std::size_t> index(links_.size());
     for (int i = 2; i <= c_.vehicles; ++i) {
-      const std::string name = "UV" + std::to_string(i);
-      links_[std::size_t(i)] =
-          &b.add(name, LinkBlock(FormationLink(c_, design_.law), link_size_, design_.law.switching()));
+      const std::string name = "UV" + std::to_string(i), gust = "gust" + std::to_string(i);
+      std::string force = "disturbance.y";
+      if (std::any_of(c_.gusts.begin(), c_.gusts.end(), [i](const LinkGust& g) { return g.vehicle == i; })) {
+        b.add(gust, GustForce(c_.gusts, i));
+        b.connect("disturbance.y", gust + ".disturbance");
+        force = gust + ".f";
+      }
+      index[std::size_t(i)] = b.size();
+      links_[std::size_t(i)] = &b.add(name, LinkBlock(FormationLink(c_, design_.law), link_size_, design_.law.switching()));
       b.connect("setpoint.y", name + ".setpoint");
-      b.connect("forces.uv" + std::to_string(i), name + ".force");
+      b.connect(force, name + ".force");
     }
     auto parts = b.build();
     offsets_.assign(std::size_t(c_.vehicles) + 2, 0);  // [m + 1]: where the links end
-    for (int i = 2; i <= c_.vehicles; ++i) offsets_[std::size_t(i)] = std::size_t(parts.state_offset(std::size_t(i + 1)));
+    for (int i = 2; i <= c_.vehicles; ++i) offsets_[std::size_t(i)] = std::size_t(parts.state_offset(index[std::size_t(i)]));
     offsets_.back() = std::size_t(parts.state_size());
     return parts;
   }
@@ -287,11 +267,11 @@ class Formation final : public sim::HybridSystem {
   int link_size_;
   LeaderBlock* leader_ = nullptr;     ///< the blocks, owned by parts_
   sim::SignalSource* setpoint_ = nullptr;
-  LinkForces* forces_ = nullptr;
+  sim::SignalSource* disturbance_ = nullptr;
   std::vector<LinkBlock*> links_;     ///< each with its own copy of the law, index 2..m
   std::vector<std::size_t> offsets_;  ///< where each link's states start, index 2..m + 1
   sim::Diagram parts_;
-  Eigen::MatrixXd link_jacobian_;     ///< an affine law's A
+  std::vector<std::unique_ptr<sim::DiagramPart>> views_;  ///< its independent parts, for their Jacobians
   FormationChain chain_;
 };
 

@@ -3,14 +3,16 @@
 /// The tensegrity formation's parts as blocks (tfc/sim/block.hpp), which the formation
 /// composes into a sim::Diagram (tfc/formation/formation.hpp):
 ///  - UV1, the virtual vehicle: its six states, the waypoint acceptance root and its event;
-///  - the link forces beside the laws': the disturbance and the gusts on each follower's
-///    link, an event source whose changes are scheduled events;
+///  - the setpoint and the disturbance, signal sources (tfc/sim/signal_source.hpp), and
+///    per follower on which gusts act its force beside its law's, the disturbance plus
+///    its gusts, whose edges are scheduled events;
 ///  - one link per follower: the spring-mass-damper, its setpoint filter and its own law
 ///    (tfc/formation/formation_link.hpp), with the setpoint and its force as inputs, and
 ///    a relay's switching function as its root.
 /// The chain itself (who hangs on whom, failures, re-joins, the safe area's crossings and
 /// the network's ticks) acts on several blocks' states at once: the formation's.
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +20,7 @@
 #include "tfc/formation/formation_config.hpp"
 #include "tfc/formation/formation_link.hpp"
 #include "tfc/formation/virtual_vehicle.hpp"
+#include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/block.hpp"
 
 namespace tfc {
@@ -45,38 +48,28 @@ class LeaderBlock final : public sim::Block {
   VirtualVehicle vehicle_;
 };
 
-/// The force on each follower's link beside its law's: the disturbance plus the gusts on
-/// that vehicle. One output port per follower ("uv2" ... "uvm"); the disturbance's changes
-/// and the gusts' edges are its scheduled events.
-class LinkForces final : public sim::Block {
+/// The force on one follower's link beside its law's where gusts act on it: the
+/// disturbance (input "disturbance") plus the vehicle's gusts (output "f"); their edges are
+/// its scheduled events. A link without gusts reads the disturbance itself.
+class GustForce final : public sim::Block {
  public:
-  explicit LinkForces(const FormationConfig& c) : disturbance_(c.disturbance), gusts_(c.gusts), vehicles_(c.vehicles) {}
+  GustForce(const std::vector<LinkGust>& gusts, int vehicle) : vehicle_(vehicle) {
+    for (const auto& g : gusts)
+      if (g.vehicle == vehicle) gusts_.push_back(g);
+  }
 
-  std::vector<sim::PortInfo> output_ports() const override {
-    std::vector<sim::PortInfo> ports;
-    for (int i = 2; i <= vehicles_; ++i) ports.push_back({"uv" + std::to_string(i), 1});
-    return ports;
+  std::vector<sim::PortInfo> input_ports() const override { return {{"disturbance", 1}}; }
+  std::vector<sim::PortInfo> output_ports() const override { return {{"f", 1}}; }
+  void output(const sim::BlockContext& c, double* y) const override { y[0] = c.u[0][0] + gust_force(gusts_, vehicle_, c.t); }
+  double next_event(double t) const override { return next_gust_edge(gusts_, t); }
+  /// f = disturbance + a constant between the edges.
+  std::optional<sim::LinearModel> linear() const override {
+    return sim::LinearModel{Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, 1), Eigen::MatrixXd(1, 0), Eigen::MatrixXd::Ones(1, 1)};
   }
-  bool feeds_through() const override { return false; }
-  void output(const sim::BlockContext& c, double* y) const override {
-    const double w = disturbance(c.t);  // once: a sum of signals
-    for (int i = 2; i <= vehicles_; ++i) y[i - 2] = w + gust_force(gusts_, i, c.t);
-  }
-  double next_event(double t) const override {
-    double next = disturbance_ ? disturbance_->next_change(t) : sim::never;
-    const auto after = [&](double s) {
-      if (s > t && !sim::same_instant(s, t)) next = std::min(next, s);
-    };
-    for (const auto& g : gusts_) after(g.t), after(g.t + g.duration);
-    return next;
-  }
-  double disturbance(double t) const { return disturbance_ ? disturbance_->value(t) : 0.0; }
-  double gust(int vehicle, double t) const { return gust_force(gusts_, vehicle, t); }
 
  private:
-  sim::SignalPtr disturbance_;
   std::vector<LinkGust> gusts_;
-  int vehicles_;
+  int vehicle_;
 };
 
 /// One follower's link: inputs "setpoint" and "force" (beside its law's), its states
@@ -112,6 +105,25 @@ class LinkBlock final : public sim::Block {
   int on_roots(const sim::BlockContext& /*c*/, double* /*x*/, double* /*xd*/, const int* /*crossed*/) override {
     return link_.on_switch();
   }
+  /// Where its law is affine (Law::affine): A and B over (setpoint, force), read off its own
+  /// affine derivatives once per way of running (in the chain or held still; its own link
+  /// or the network's sample read): zero while held still.
+  std::optional<sim::LinearModel> linear() const override {
+    if (!link_.law().affine()) return std::nullopt;
+    const int mode = (active_ ? 1 : 0) + (seen_ ? 2 : 0);
+    if (mode != linear_mode_) {
+      const Eigen::Index n = size_;
+      const auto f = [&](const double* v, double* dl) {  // v: the states, then the inputs
+        const double setpoint = v[n], force = v[n + 1];
+        const double* u[] = {&setpoint, &force};
+        derivatives({0.0, v, nullptr, u}, dl);
+      };
+      const Eigen::MatrixXd AB = sim::linear_part<Eigen::Dynamic, Eigen::Dynamic>(f, n, n + 2);
+      linear_ = sim::LinearModel{AB.leftCols(n), AB.rightCols(2), Eigen::MatrixXd(0, n), Eigen::MatrixXd(0, 2)};
+      linear_mode_ = mode;
+    }
+    return linear_;
+  }
 
  private:
   FormationLink link_;
@@ -119,6 +131,8 @@ class LinkBlock final : public sim::Block {
   bool switching_;
   bool active_ = true;
   const LinkMeasurement* seen_ = nullptr;
+  mutable sim::LinearModel linear_;  ///< linear()'s, in the mode it was read for
+  mutable int linear_mode_ = -1;
 };
 
 }  // namespace tfc

@@ -123,8 +123,13 @@ inline double gust_force(const std::vector<LinkGust>& gusts, int vehicle, double
 /// formation's source blocks' events, tfc/formation/formation_blocks.hpp).
 inline double next_vehicle_event(const FormationConfig& c, double t) {
   double next = sim::never;
-  for (const auto& e : c.events)
-    if (e.t > t && !sim::same_instant(e.t, t)) next = std::min(next, e.t);
+  for (const auto& e : c.events) next = sim::earlier_after(t, e.t, next);
+  return next;
+}
+/// The first gust edge (a start or an end) > t.
+inline double next_gust_edge(const std::vector<LinkGust>& gusts, double t) {
+  double next = sim::never;
+  for (const auto& g : gusts) next = sim::earlier_after(t, g.t + g.duration, sim::earlier_after(t, g.t, next));
   return next;
 }
 

@@ -34,7 +34,7 @@ struct ChannelConfig {
   static double max_burst_loss(double burst_length) { return burst_length / (burst_length + 1); }
   void check() const {
     const auto fail = [](const char* what, double v) {
-      throw InputError(ErrorCode::invalid_argument, detail::concat("channel: ", what, ", got ", v));
+      throw InputError(ErrorCode::invalid_argument, tfc::detail::concat("channel: ", what, ", got ", v));
     };
     if (!(period > 0) || !std::isfinite(period)) fail("period must be > 0", period);
     if (!(latency >= 0) || !std::isfinite(latency)) fail("latency must be >= 0", latency);
@@ -47,7 +47,7 @@ struct ChannelConfig {
     // for p <= L / (L + 1); past it the loss rate would be 1 / (1 + r), not p.
     if (burst_length > 0 && loss_probability > max_burst_loss(burst_length))
       throw InputError(ErrorCode::invalid_argument,
-                       detail::concat("channel: loss_probability ", loss_probability, " with burst_length ", burst_length,
+                       tfc::detail::concat("channel: loss_probability ", loss_probability, " with burst_length ", burst_length,
                                       ": bursts of mean length L lose at most L / (L + 1) = ", max_burst_loss(burst_length),
                                       " of the messages"));
     if (!(bandwidth > 0)) fail("bandwidth must be > 0", bandwidth);

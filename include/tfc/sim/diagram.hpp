@@ -166,6 +166,7 @@ class Diagram final : public Block {
 
  private:
   friend class DiagramBuilder;
+  friend class DiagramPart;
   Diagram() = default;
 
   /// The diagram's A, B, C, D from its blocks' (parts[i]: block i's).
@@ -271,6 +272,9 @@ class DiagramBuilder {
     d_.children_.push_back(std::move(c));
     return *d_.children_.back().block;
   }
+
+  /// The blocks added so far (the index the next one will have).
+  std::size_t size() const { return d_.children_.size(); }
 
   /// Connects output port `from` ("block.port") to input port `to`.
   void connect(const std::string& from, const std::string& to) {

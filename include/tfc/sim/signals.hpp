@@ -29,6 +29,11 @@ using SignalPtr = std::shared_ptr<const Signal>;
 /// an edge, an event or a root there happens at the same time.
 inline double time_tolerance(double t) { return 1e-9 * std::max(1.0, std::abs(t)); }
 inline bool same_instant(double a, double b) { return std::abs(a - b) <= time_tolerance(b); }
+/// `s` where it is after t (not the same instant) and before `next`; else `next`: the
+/// step of a search for the first scheduled time after t.
+inline double earlier_after(double t, double s, double next) {
+  return s > t && !same_instant(s, t) && s < next ? s : next;
+}
 
 namespace detail {
 /// Edge counting tolerant of rounding: an edge at t counts as passed at t.
