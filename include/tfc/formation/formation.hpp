@@ -47,7 +47,6 @@ class Formation final : public sim::HybridSystem {
                            "formation link")),
         link_size_(3 + design_.law.states()),
         parts_(build_parts()),
-        views_(sim::DiagramPart::split(parts_)),
         chain_(c_, links_, offsets_, leader()) {}
 
   int links() const { return c_.vehicles - 1; }
@@ -102,6 +101,8 @@ class Formation final : public sim::HybridSystem {
   /// else by differences of the part alone; never the whole right-hand side per column.
   bool knows_jacobian_blocks() const override { return true; }
   void jacobian_block(double t, const double* x, std::size_t block, double* J) const override {
+    if (views_.empty())  // on the first Jacobian (the engines by parts take parts of their own); the views only evaluate
+      views_ = sim::DiagramPart::split(const_cast<sim::Diagram&>(parts_));
     const auto& part = *views_[block];
     if (!part.state_matrix(J))
       sim::difference_jacobian([&](const double* l, double* dl) { part.derivatives(t, l, dl); }, x + part.offset(),
@@ -271,7 +272,7 @@ class Formation final : public sim::HybridSystem {
   std::vector<LinkBlock*> links_;     ///< each with its own copy of the law, index 2..m
   std::vector<std::size_t> offsets_;  ///< where each link's states start, index 2..m + 1
   sim::Diagram parts_;
-  std::vector<std::unique_ptr<sim::DiagramPart>> views_;  ///< its independent parts, for their Jacobians
+  mutable std::vector<std::unique_ptr<sim::DiagramPart>> views_;  ///< its independent parts, for their Jacobians
   FormationChain chain_;
 };
 

@@ -83,10 +83,16 @@ class LinkBlock final : public sim::Block {
   FormationLink& link() { return link_; }
   const FormationLink& link() const { return link_; }
   /// Whether the link runs (the formation's chain says).
-  void set_active(bool active) { active_ = active; }
+  void set_active(bool active) {
+    revision_ += active != active_;
+    active_ = active;
+  }
   bool active() const { return active_; }
   /// What its law reads through the network (null: the link itself).
-  void see(const LinkMeasurement* seen) { seen_ = seen; }
+  void see(const LinkMeasurement* seen) {
+    revision_ += (seen == nullptr) != (seen_ == nullptr);
+    seen_ = seen;
+  }
   const LinkMeasurement* seen() const { return seen_; }
 
   std::vector<sim::PortInfo> input_ports() const override { return {{"setpoint", 1}, {"force", 1}}; }
@@ -124,6 +130,7 @@ class LinkBlock final : public sim::Block {
     }
     return linear_;
   }
+  unsigned long linear_revision() const override { return revision_; }
 
  private:
   FormationLink link_;
@@ -133,6 +140,7 @@ class LinkBlock final : public sim::Block {
   const LinkMeasurement* seen_ = nullptr;
   mutable sim::LinearModel linear_;  ///< linear()'s, in the mode it was read for
   mutable int linear_mode_ = -1;
+  unsigned long revision_ = 0;  ///< moves with the mode
 };
 
 }  // namespace tfc

@@ -9,7 +9,8 @@
 ///  - root functions g(t, x, u) with directions, and scheduled times, with their handlers;
 ///  - whether its outputs feed through from its inputs (an algebraic loop is found from it);
 ///  - where it is linear between its events, its A, B, C, D: x' = A x + B u + b,
-///    y = C x + D u + c, with b and c constant between events, so that no engine probes f;
+///    y = C x + D u + c, with b and c constant between events, so that no engine probes f
+///    (the matrices may change at the block's events, with linear_revision());
 ///    where it is not, optionally its linearisation about a point.
 /// Signals are doubles; the ports' sizes are runtime values that a block may fix at compile
 /// time (tfc::StateSpace does).
@@ -96,6 +97,10 @@ class Block {
   /// and root functions affine in its states and inputs, with matrices fixed for the run);
   /// none: it is not.
   virtual std::optional<LinearModel> linear() const { return std::nullopt; }
+  /// A count that changes whenever linear()'s matrices do (at the block's events: a link
+  /// held still, a law switched to another design); an engine that keeps A from event to
+  /// event reads it again only when some block's count moved.
+  virtual unsigned long linear_revision() const { return 0; }
   /// Its linearisation about the point c (its states c.x, its inputs c.u):
   /// dx' = A dx + B du, dy = C dx + D du. By default linear()'s matrices; a nonlinear block
   /// that knows its Jacobians gives them (tfc/models/model_blocks.hpp); none: the caller

@@ -13,6 +13,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,9 +33,27 @@ class DiagramPart final : public HybridSystem {
   /// Where the part's states start in the diagram's.
   Eigen::Index offset() const { return offset_; }
   /// The name of the part's first block with states (for messages).
-  const std::string& name() const { return d_->children_[closure_[first_]].name; }
+  const std::string& name() const { return d_->children_[items_[first_].block].name; }
   /// The synchronisation ahead, the whole's next scheduled time: the part stops there.
   void stop_at(double t) { horizon_ = t; }
+  /// Whether a block evaluated with the part has scheduled events after t (a source's
+  /// changes, ticks): the part must stop at the whole's events then; a part without any
+  /// goes on through them unless they change its states.
+  bool has_events(double t) const {
+    return std::any_of(items_.begin(), items_.end(), [&](const Item& it) {
+      return d_->children_[it.block].block->next_scheduled(t) < never;
+    });
+  }
+  /// The whole applied an event: the sources' outputs are evaluated anew (at the same t too).
+  void after_event() {
+    sources_at_ = std::numeric_limits<double>::quiet_NaN();
+    fresh_ = false;
+  }
+  /// For a part linear between its events (state_matrix()): its sources' outputs are then
+  /// constants (Block::linear's c), evaluated once after each event, for all the parts of
+  /// the split at once. That first evaluation after after_event() must not run beside
+  /// another part's (the engines make it at the synchronisation).
+  void hold_sources() { held_ = true; }
   /// The whole's states, where initial_state copies the part's from.
   void start_from(const double* whole) { start_ = whole; }
 
@@ -42,15 +61,28 @@ class DiagramPart final : public HybridSystem {
   /// (Block::linear), A composed from their matrices as Diagram::linear composes them;
   /// none otherwise. A block's matrices may change at its events: ask again after each.
   std::optional<Eigen::MatrixXd> state_matrix() const {
+    if (!feedback_) {  // one block with states, its outputs read by none: its A; the others give b
+      for (std::size_t k = 0; k < items_.size(); ++k)
+        if (k != first_ && !block(k).linear()) return std::nullopt;
+      auto m = block(first_).linear();
+      if (!m) return std::nullopt;
+      return std::move(m->A);
+    }
     std::vector<LinearModel> models;
-    models.reserve(closure_.size());
-    for (const std::size_t i : closure_) {
-      auto m = d_->children_[i].block->linear();
+    models.reserve(items_.size());
+    for (std::size_t k = 0; k < items_.size(); ++k) {
+      auto m = block(k).linear();
       if (!m) return std::nullopt;
       models.push_back(std::move(*m));
     }
-    if (!feedback_) return std::move(models[first_].A);  // one block with states, nothing fed back
     return compose(models);
+  }
+
+  /// Moves whenever the matrices of a block evaluated with the part do (Block::linear_revision).
+  unsigned long linear_revision() const {
+    unsigned long r = 0;
+    for (const auto& it : items_) r += d_->children_[it.block].block->linear_revision();
+    return r;
   }
 
   std::size_t state_size() const override { return std::size_t(size_); }
@@ -60,22 +92,22 @@ class DiagramPart final : public HybridSystem {
   }
   void derivatives(double t, const double* x, double* dx) const override {
     evaluate(t, x);
-    for (std::size_t k = 0; k < closure_.size(); ++k)
-      if (size_of(k) > 0) block(k).derivatives(context(k, t, x), dx + x_[k]);
+    for (std::size_t k = 0; k < items_.size(); ++k)
+      if (items_[k].states) block(k).derivatives(context(k, t, x), dx + items_[k].x);
   }
   int root_count() const override { return roots_; }
   void roots(double t, const double* x, double* g) const override {
     if (roots_ == 0) return;
     evaluate(t, x);
-    for (std::size_t k = 0; k < closure_.size(); ++k)
-      if (count_[k] > 0) block(k).roots(context(k, t, x), g + g_[k]);
+    for (std::size_t k = 0; k < items_.size(); ++k)
+      if (items_[k].roots > 0) block(k).roots(context(k, t, x), g + items_[k].g);
   }
   std::vector<int> root_directions() const override {
     std::vector<int> d;
-    for (std::size_t k = 0; k < closure_.size(); ++k) {
-      if (count_[k] == 0) continue;
+    for (std::size_t k = 0; k < items_.size(); ++k) {
+      if (items_[k].roots == 0) continue;
       auto own = block(k).root_directions();
-      own.resize(std::size_t(count_[k]), 0);
+      own.resize(std::size_t(items_[k].roots), 0);
       d.insert(d.end(), own.begin(), own.end());
     }
     return d;
@@ -83,9 +115,11 @@ class DiagramPart final : public HybridSystem {
   int on_roots(double t, double* x, const int* crossed) override {
     evaluate(t, x);
     int switches = 0;
-    for (std::size_t k = 0; k < closure_.size(); ++k)
-      if (count_[k] > 0 && std::any_of(crossed + g_[k], crossed + g_[k] + count_[k], [](int c) { return c != 0; }))
-        switches += d_->children_[closure_[k]].block->on_roots(context(k, t, x), x + x_[k], nullptr, crossed + g_[k]);
+    for (std::size_t k = 0; k < items_.size(); ++k) {
+      const auto& it = items_[k];
+      if (it.roots > 0 && std::any_of(crossed + it.g, crossed + it.g + it.roots, [](int c) { return c != 0; }))
+        switches += d_->children_[it.block].block->on_roots(context(k, t, x), x + it.x, nullptr, crossed + it.g);
+    }
     return switches;
   }
   double next_scheduled(double) const override { return horizon_; }
@@ -101,13 +135,39 @@ class DiagramPart final : public HybridSystem {
  private:
   DiagramPart() = default;
 
-  const Block& block(std::size_t k) const { return *d_->children_[closure_[k]].block; }
-  Eigen::Index size_of(std::size_t k) const { return d_->children_[closure_[k]].block->state_size(); }
-  BlockContext context(std::size_t k, double t, const double* x) const { return {t, x + x_[k], nullptr, u_[k].data()}; }
-  /// The outputs of the part's blocks and of those that feed them, in the diagram's order.
+  const Block& block(std::size_t k) const { return *d_->children_[items_[k].block].block; }
+  BlockContext context(std::size_t k, double t, const double* x) const {
+    return {t, x + items_[k].x, nullptr, u_.data() + items_[k].u};
+  }
+  /// The outputs of the part's blocks and of those that feed them, in the diagram's order;
+  /// those of the sources (no inputs, no states: functions of t) once per t between events.
   void evaluate(double t, const double* x) const {
-    for (std::size_t k = 0; k < closure_.size(); ++k)
-      if (has_outputs_[k]) block(k).output(context(k, t, x), signals_.data() + y_[k]);
+    if (held_) {
+      if (!fresh_) {
+        for (std::size_t k = 0; k < items_.size(); ++k) {
+          const auto& it = items_[k];
+          if (!it.source || !it.outputs) continue;
+          auto& shared = shared_->at[it.block];
+          auto& y = shared_->y[it.block];
+          if (shared != t) {
+            y.resize(std::size_t(total_size(d_->children_[it.block].out)));
+            block(k).output(context(k, t, x), y.data());
+            shared = t;
+          }
+          std::copy(y.begin(), y.end(), signals_.data() + it.y);
+        }
+        fresh_ = true;
+      }
+      for (std::size_t k = 0; k < items_.size(); ++k)
+        if (items_[k].outputs && !items_[k].source) block(k).output(context(k, t, x), signals_.data() + items_[k].y);
+      return;
+    }
+    const bool sources_known = t == sources_at_;
+    for (std::size_t k = 0; k < items_.size(); ++k) {
+      const auto& it = items_[k];
+      if (it.outputs && !(it.source && sources_known)) block(k).output(context(k, t, x), signals_.data() + it.y);
+    }
+    sources_at_ = t;
   }
   /// A = Ab + Bb S M Cb, M = (I - Db S)^-1, over the part's own signals (Diagram::compose).
   Eigen::MatrixXd compose(const std::vector<LinearModel>& models) const {
@@ -117,38 +177,55 @@ class DiagramPart final : public HybridSystem {
     Eigen::MatrixXd Ab = Eigen::MatrixXd::Zero(size_, size_), Bb = Eigen::MatrixXd::Zero(size_, nu),
                     Cb = Eigen::MatrixXd::Zero(ny, size_), Db = Eigen::MatrixXd::Zero(ny, nu), S = Eigen::MatrixXd::Zero(nu, ny);
     Eigen::Index ui = 0;
-    for (std::size_t k = 0; k < closure_.size(); ++k) {
+    for (std::size_t k = 0; k < items_.size(); ++k) {
       const auto& m = models[k];
-      const Eigen::Index n = size_of(k);
-      Ab.block(x_[k], x_[k], n, n) = m.A;
-      Bb.block(x_[k], ui, n, m.B.cols()) = m.B;
-      Cb.block(y_[k], x_[k], m.C.rows(), n) = m.C;
-      Db.block(y_[k], ui, m.D.rows(), m.D.cols()) = m.D;
-      for (std::size_t p = 0; p < source_[k].size(); ++p) {
-        const Eigen::Index size = d_->children_[closure_[k]].in[p].size;
-        for (Eigen::Index j = 0; j < size; ++j) S(ui + j, source_[k][p] + j) = 1;
-        ui += size;
+      const auto& it = items_[k];
+      const Eigen::Index n = block(k).state_size();
+      Ab.block(it.x, it.x, n, n) = m.A;
+      Bb.block(it.x, ui, n, m.B.cols()) = m.B;
+      Cb.block(it.y, it.x, m.C.rows(), n) = m.C;
+      Db.block(it.y, ui, m.D.rows(), m.D.cols()) = m.D;
+      const auto& in = d_->children_[it.block].in;
+      for (std::size_t p = 0; p < in.size(); ++p) {
+        const auto source = u_[it.u + p] - signals_.data();
+        for (Eigen::Index j = 0; j < in[p].size; ++j) S(ui + j, source + j) = 1;
+        ui += in[p].size;
       }
     }
     const Eigen::MatrixXd M = (Eigen::MatrixXd::Identity(ny, ny) - Db * S).partialPivLu().inverse();
     return Ab + Bb * S * M * Cb;
   }
 
+  /// A block evaluated with the part (in the diagram's order).
+  struct Item {
+    std::size_t block;   ///< its index in the diagram
+    Eigen::Index x = 0;  ///< its states in the part's
+    Eigen::Index y = 0;  ///< its outputs in signals_
+    int g = 0, roots = 0;  ///< its roots: offset in the part's, count
+    std::size_t u = 0;     ///< its input ports' pointers in u_
+    bool states = false, outputs = false;
+    bool source = false;  ///< no inputs and no states: its outputs a function of t
+  };
+
   Diagram* d_ = nullptr;
   Eigen::Index offset_ = 0, size_ = 0;
   int roots_ = 0;
-  std::size_t first_ = 0;  ///< the first block with states, in closure_
-  bool feedback_ = false;  ///< more than one block with states, or one feeding a block without
+  std::size_t first_ = 0;  ///< the first block with states, in items_
+  bool feedback_ = false;  ///< more than one block with states, or one whose outputs the part reads
   double horizon_ = never;
   const double* start_ = nullptr;
-  // Per block evaluated with the part (closure_[k], a diagram index, in the diagram's order):
-  std::vector<std::size_t> closure_;
-  std::vector<Eigen::Index> x_, y_;             ///< its states in the part's, its outputs in signals_
-  std::vector<int> g_, count_;                  ///< its roots: offset in the part's, and count
-  std::vector<char> has_outputs_;
-  std::vector<std::vector<Eigen::Index>> source_;  ///< per input port: where in signals_
-  std::vector<std::vector<const double*>> u_;      ///< per input port: a pointer there
+  std::vector<Item> items_;
+  std::vector<const double*> u_;  ///< per input port of each item: where in signals_
   mutable std::vector<double> signals_;
+  mutable double sources_at_ = std::numeric_limits<double>::quiet_NaN();  ///< the t of the sources' outputs
+  /// The sources' outputs of a split's held parts, per diagram block, and their time.
+  struct Held {
+    std::vector<double> at;
+    std::vector<std::vector<double>> y;
+  };
+  std::shared_ptr<Held> shared_;
+  bool held_ = false;
+  mutable bool fresh_ = false;  ///< held sources evaluated since the last event
 };
 
 inline std::vector<std::unique_ptr<DiagramPart>> DiagramPart::split(Diagram& d) {
@@ -175,21 +252,27 @@ inline std::vector<std::unique_ptr<DiagramPart>> DiagramPart::split(Diagram& d) 
   std::sort(stateful.begin(), stateful.end(), [&](std::size_t a, std::size_t b) { return ch[a].x < ch[b].x; });
 
   std::vector<std::unique_ptr<DiagramPart>> parts;
+  auto held = std::make_shared<Held>();
+  held->at.assign(n, std::numeric_limits<double>::quiet_NaN());
+  held->y.resize(n);
   std::vector<long> stamp(n, -1), local(n, 0);  // per block: the part that took it last, its place there
   Eigen::Index offset = 0;
   std::size_t next = 0;
+  std::vector<std::size_t> todo, closure;  // kept from part to part: a formation has thousands
+  parts.reserve(d.parts_.size());
   for (const int size : d.parts_) {
     std::unique_ptr<DiagramPart> p(new DiagramPart);
     p->d_ = &d;
+    p->shared_ = held;
     p->offset_ = offset;
     p->size_ = size;
     const auto id = long(parts.size());
-    std::vector<std::size_t> todo;
+    todo.clear();
     while (next < stateful.size() && ch[stateful[next]].x < offset + size) {
       stamp[stateful[next]] = id;
       todo.push_back(stateful[next++]);
     }
-    std::vector<std::size_t> closure = todo;
+    closure = todo;
     while (!todo.empty()) {  // the blocks without states that feed the part, through each other
       const std::size_t i = todo.back();
       todo.pop_back();
@@ -203,40 +286,43 @@ inline std::vector<std::unique_ptr<DiagramPart>> DiagramPart::split(Diagram& d) 
       }
     }
     std::sort(closure.begin(), closure.end(), [&](std::size_t a, std::size_t b) { return rank[a] < rank[b]; });
-    p->closure_ = closure;
     Eigen::Index y = 0;
     int g = 0, with_states = 0;
+    std::size_t u = 0;
+    p->items_.reserve(closure.size());
     for (std::size_t k = 0; k < closure.size(); ++k) {
       const auto& c = ch[closure[k]];
       local[closure[k]] = long(k);
-      p->x_.push_back(c.block->state_size() > 0 ? c.x - offset : 0);
-      p->y_.push_back(y);
+      Item it;
+      it.block = closure[k];
+      it.states = c.block->state_size() > 0;
+      it.x = it.states ? c.x - offset : 0;
+      it.y = y;
       y += total_size(c.out);
-      p->g_.push_back(g);
-      p->count_.push_back(c.roots);
+      it.g = g;
+      it.roots = c.roots;
       g += c.roots;
-      p->has_outputs_.push_back(!c.out.empty());
-      if (c.block->state_size() > 0 && with_states++ == 0) p->first_ = k;
+      it.u = u;
+      u += c.in.size();
+      it.outputs = !c.out.empty();
+      it.source = c.in.empty() && !it.states;
+      if (it.states && with_states++ == 0) p->first_ = k;
+      p->items_.push_back(it);
     }
     p->roots_ = g;
     p->feedback_ = with_states > 1;
     p->signals_.assign(std::size_t(y), 0.0);
-    for (std::size_t k = 0; k < closure.size(); ++k) {
-      const auto& c = ch[closure[k]];
-      std::vector<Eigen::Index> sources;
-      std::vector<const double*> u;
+    p->u_.reserve(u);
+    for (const auto& it : p->items_) {
+      const auto& c = ch[it.block];
       for (const auto s : c.source) {
         const auto j = std::size_t(producer[std::size_t(s)]);
-        if (j == closure[p->first_]) p->feedback_ = true;  // its outputs read in the part: composed
-        if (stamp[j] != id) continue;  // another part's: refused below
-        sources.push_back(p->y_[std::size_t(local[j])] + (s - ch[j].y));
-        u.push_back(p->signals_.data() + sources.back());
+        if (stamp[j] != id)
+          throw InputError(ErrorCode::invalid_argument,
+                           "diagram parts: block '" + c.name + "' reads another part's block with states");
+        if (j == p->items_[p->first_].block) p->feedback_ = true;  // its outputs read in the part: composed
+        p->u_.push_back(p->signals_.data() + p->items_[std::size_t(local[j])].y + (s - ch[j].y));
       }
-      if (sources.size() != c.source.size())
-        throw InputError(ErrorCode::invalid_argument,
-                         "diagram parts: block '" + c.name + "' reads another part's block with states");
-      p->source_.push_back(std::move(sources));
-      p->u_.push_back(std::move(u));
     }
     offset += size;
     parts.push_back(std::move(p));

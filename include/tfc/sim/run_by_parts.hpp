@@ -60,11 +60,16 @@ class PartsRun {
     RowVector c;
     double g0 = 0;
     long roots = 0, switches = 0;
+    unsigned long revision = ~0ul;  ///< the part's linear_revision when its A was read
   };
-  /// The parts without roots that share a flow: their states and b as the columns of one matrix.
+  /// The parts without roots that share a flow: their states and b as the columns of one
+  /// matrix (kept from event to event: the flow's steps of b are large for many parts).
   struct Batch {
+    explicit Batch(const Flow& flow) : flow(flow) {}
+    typename Flow::Batch flow;
     std::vector<std::size_t> members;  ///< into exact_
     typename Flow::Batch::Columns states;
+    Eigen::Index contiguous = -1;  ///< where the members' states start, one after the other, if they do
   };
 
  public:
@@ -76,6 +81,7 @@ class PartsRun {
     integrated_options_.solver.blocks.clear();
     for (std::size_t p = 0; p < parts_.size(); ++p) {
       if (exact[p]) {
+        parts_[p]->hold_sources();
         exact_.push_back({parts_[p].get(), 0, Vector::Zero(padded(*parts_[p])), RowVector::Zero(padded(*parts_[p])), 0, 0, 0});
         if (parts_[p]->root_count() > 0) units_.push_back({-1, long(exact_.size() - 1)});
       } else {
@@ -93,6 +99,7 @@ class PartsRun {
     for (auto* p : integrated_) {
       p->start_from(x_.data());
       runs_.push_back(std::make_unique<Simulation>(*p, integrated_options_));
+      stops_.push_back(p->has_events(options_.t_start));
     }
     // Units (an integrated part, an exact part with a root) in contiguous chunks on the
     // pool, eight or more per thread by default, where one costs a thread's wake-up (an
@@ -111,8 +118,9 @@ class PartsRun {
       const double t_out = detail::output_time(options_, k);
       const double scheduled = whole_.next_scheduled(t_);
       const double target = std::min(t_out, scheduled);
-      for (auto* p : integrated_) p->stop_at(scheduled);
-      for (auto& b : batches_) advance(b, target);
+      for (std::size_t i = 0; i < integrated_.size(); ++i)
+        if (stops_[i]) integrated_[i]->stop_at(scheduled);
+      for (auto& b : batches_) advance(*b, target);
       pool.run(units_.size(), [&](std::size_t begin, std::size_t end) {
         for (std::size_t u = begin; u < end; ++u) advance(units_[u], target);
       });
@@ -160,24 +168,34 @@ class PartsRun {
   /// integrated parts restarted from the whole's states.
   void resume(bool restart) {
     for (auto& e : exact_) {
-      const auto& p = *e.part;
-      const Eigen::Index n = Eigen::Index(p.state_size()), size = padded(p);
-      const auto A = p.state_matrix();
-      if (!A)
-        throw SolverError(ErrorCode::solver_failure,
-                          tfc::detail::concat("simulate: the part of block '", p.name(), "' is no longer linear at t = ", t_,
-                                              " s, on the engine 'exact': run it on the engine 'partitioned'"));
-      Matrix padded_A = Matrix::Zero(size, size);
-      padded_A.topLeftCorner(n, n) = *A;
-      e.flow = flow_for(padded_A);
+      auto& p = *e.part;
+      p.after_event();
+      if (const auto revision = p.linear_revision(); revision != e.revision) {  // A read again only where it moved
+        const Eigen::Index n = Eigen::Index(p.state_size()), size = padded(p);
+        const auto A = p.state_matrix();
+        if (!A)
+          throw SolverError(ErrorCode::solver_failure,
+                            tfc::detail::concat("simulate: the part of block '", p.name(), "' is no longer linear at t = ",
+                                                t_, " s, on the engine 'exact': run it on the engine 'partitioned'"));
+        Matrix padded_A = Matrix::Zero(size, size);
+        padded_A.topLeftCorner(n, n) = *A;
+        e.flow = flow_for(padded_A);
+        if (p.root_count() > 0) e.c = linear_part<1, N>([&](const double* l, double* g) { p.roots(t_, l, g); }, 1, size);
+        e.revision = revision;
+      }
       refresh(e);
-      if (p.root_count() > 0) e.c = linear_part<1, N>([&](const double* l, double* g) { p.roots(t_, l, g); }, 1, size);
     }
     rebatch();
     if (!restart) return;
     for (std::size_t i = 0; i < integrated_.size(); ++i) {
+      auto& p = *integrated_[i];
       auto& run = *runs_[i];
-      std::copy_n(x_.data() + integrated_[i]->offset(), integrated_[i]->state_size(), run.state());
+      const double* now = x_.data() + p.offset();
+      // A part without events of its own goes on through the whole's (its integrator's
+      // history intact), unless they changed its states.
+      if (!stops_[i] && std::equal(now, now + p.state_size(), run.state())) continue;
+      p.after_event();
+      std::copy_n(now, p.state_size(), run.state());
       run.restart(t_);
     }
   }
@@ -194,38 +212,52 @@ class PartsRun {
     for (std::size_t f = 0; f < flows_.size(); ++f)
       if (flows_[f]->first.rows() == A.rows() && flows_[f]->first == A) return f;
     flows_.push_back(std::make_unique<std::pair<Matrix, Flow>>(A, Flow(A, options_.output_interval)));
+    batches_.push_back(std::make_unique<Batch>(flows_.back()->second));
     return flows_.size() - 1;
   }
   /// The exact parts without roots, by flow, each batch's b its inputs.
   void rebatch() {
-    batches_.assign(flows_.size(), {});
+    for (auto& b : batches_) b->members.clear();
     for (std::size_t j = 0; j < exact_.size(); ++j)
-      if (exact_[j].part->root_count() == 0) batches_[exact_[j].flow].members.push_back(j);
-    inputs_.resize(flows_.size());
+      if (exact_[j].part->root_count() == 0) batches_[exact_[j].flow]->members.push_back(j);
     for (std::size_t f = 0; f < flows_.size(); ++f) {
-      auto& b = batches_[f];
+      auto& b = *batches_[f];
       const Eigen::Index rows = flows_[f]->first.rows(), cols = Eigen::Index(b.members.size());
-      inputs_[f] = std::make_unique<typename Flow::Batch>(flows_[f]->second);
-      auto& B = inputs_[f]->inputs();
+      auto& B = b.flow.inputs();
       B.resize(rows, cols);
       for (Eigen::Index j = 0; j < cols; ++j) B.col(j) = exact_[b.members[std::size_t(j)]].b;
-      b.states = Flow::Batch::Columns::Zero(rows, cols);
+      if (b.states.cols() != cols) b.states = Flow::Batch::Columns::Zero(rows, cols);
+      b.contiguous = cols > 0 ? exact_[b.members[0]].part->offset() : -1;
+      for (std::size_t j = 0; j < b.members.size() && b.contiguous >= 0; ++j) {
+        const auto& p = *exact_[b.members[j]].part;
+        if (p.offset() != b.contiguous + Eigen::Index(j) * Eigen::Index(p.state_size()) ||
+            p.state_size() != exact_[b.members[0]].part->state_size())
+          b.contiguous = -1;
+      }
     }
   }
-  /// The parts of one batch from t_ to target at once, their states the columns.
+  /// The parts of one batch from t_ to target at once, their states the columns (padded
+  /// rows stay zero: A and b are zero there).
   void advance(Batch& b, double target) {
     if (b.members.empty()) return;
-    const std::size_t f = exact_[b.members[0]].flow;
-    for (std::size_t j = 0; j < b.members.size(); ++j) {
-      const auto& p = *exact_[b.members[j]].part;
-      b.states.col(Eigen::Index(j)).head(Eigen::Index(p.state_size())) =
+    const auto n = Eigen::Index(exact_[b.members[0]].part->state_size()), k = Eigen::Index(b.members.size());
+    if (b.contiguous >= 0) {
+      Eigen::Map<Eigen::MatrixXd> states(x_.data() + b.contiguous, n, k);
+      b.states.topRows(n) = states;
+      b.flow.advance(b.states, target - t_);
+      states = b.states.topRows(n);
+      return;
+    }
+    for (Eigen::Index j = 0; j < k; ++j) {
+      const auto& p = *exact_[b.members[std::size_t(j)]].part;
+      b.states.col(j).head(Eigen::Index(p.state_size())) =
           Eigen::Map<const Eigen::VectorXd>(x_.data() + p.offset(), Eigen::Index(p.state_size()));
     }
-    inputs_[f]->advance(b.states, target - t_);
-    for (std::size_t j = 0; j < b.members.size(); ++j) {
-      const auto& p = *exact_[b.members[j]].part;
+    b.flow.advance(b.states, target - t_);
+    for (Eigen::Index j = 0; j < k; ++j) {
+      const auto& p = *exact_[b.members[std::size_t(j)]].part;
       Eigen::Map<Eigen::VectorXd>(x_.data() + p.offset(), Eigen::Index(p.state_size())) =
-          b.states.col(Eigen::Index(j)).head(Eigen::Index(p.state_size()));
+          b.states.col(j).head(Eigen::Index(p.state_size()));
     }
   }
   void advance(const Unit& u, double target) {
@@ -273,11 +305,11 @@ class PartsRun {
   std::vector<std::unique_ptr<DiagramPart>> parts_;
   std::vector<DiagramPart*> integrated_;
   std::vector<std::unique_ptr<Simulation>> runs_;  ///< integrated_'s integrators
+  std::vector<char> stops_;                        ///< whether it stops at the whole's events
   std::vector<Exact> exact_;
   std::vector<Unit> units_;
   std::vector<std::unique_ptr<std::pair<Matrix, Flow>>> flows_;  ///< by A
-  std::vector<Batch> batches_;                                    ///< by flow
-  std::vector<std::unique_ptr<typename Flow::Batch>> inputs_;     ///< by flow: the batch's b
+  std::vector<std::unique_ptr<Batch>> batches_;                   ///< by flow
   std::vector<double> x_;
   double t_ = 0;
 };
