@@ -209,7 +209,7 @@ TEST_CASE("vehicle events at t = 0 act before the first step") {
   const auto active = r.result.table.column("link1_active");
   CHECK(active.front() == 0);
   CHECK(active.back() == 0);
-  CHECK(r.formation->parent(3) == 1);
+  CHECK(r.formation->chain().parent(3) == 1);
 }
 
 TEST_CASE("formation diagram: drawn from the chain as it hangs, with the event sources that act on it") {

@@ -221,7 +221,7 @@ TEST_CASE("network: a failed vehicle's follower is re-hung and takes no sample o
     CHECK(std::abs(x4[k] - x4[k - 1]) < 5 * 0.05);  // continuous: the chain re-forms in place
     if (t[k] > 30.2 && t[k] < 60) CHECK(std::abs(received[k] - d[k]) < 0.5);  // the new link's samples only
   }
-  CHECK(f.network()->depth(4) == 2 + 1);
+  CHECK(f.chain().network()->depth(4) == 2 + 1);
 }
 
 TEST_CASE("network: the scenarios' bad input is named", "[errors]") {

@@ -55,14 +55,14 @@ TEST_CASE("safe area: a vehicle pushed out is rejected at the located crossing, 
   tfc::Formation f(strip_formation());
   tfc::sim::SimulationOptions o(0, 150, 0.05);
   const auto r = tfc::sim::simulate(f, o);
-  const auto& events = f.area_events();
+  const auto& events = f.chain().area_events();
   REQUIRE(events.size() == 1);
   CHECK(events[0].vehicle == 2);
   CHECK_FALSE(events[0].entered);
   CHECK(events[0].t > 60);
   CHECK(events[0].t < 80);
-  CHECK(f.outside(2));
-  CHECK(f.parent(3) == 1);  // UV3 re-hung on UV2's parent
+  CHECK(f.chain().outside(2));
+  CHECK(f.chain().parent(3) == 1);  // UV3 re-hung on UV2's parent
   // Located: UV2 stopped where it crossed, on the edge y = 30 m.
   const auto y2 = r.table.column("uv2_y_m");
   CHECK(y2.back() == Approx(30).margin(1e-6));
@@ -155,17 +155,17 @@ TEST_CASE("safe area: a vehicle re-joining behind one that joined at the chain's
   tfc::VehicleFormation formation(kind.vehicles());
   tfc::sim::simulate(formation, scenario.simulation);
   const auto& f = formation.reference();
-  for (const auto& e : f.area_events()) UNSCOPED_INFO("area event: UV" << e.vehicle << " at " << e.t << (e.entered ? " in on " : " out ") << e.parent);
-  REQUIRE(f.area_events().size() == 1);
-  CHECK(f.area_events()[0].vehicle == 2);
-  CHECK(f.area_events()[0].parent == 3);  // joined at the end, before UV4 came back
-  CHECK_FALSE(f.active(3));
-  CHECK(f.parent(4) == 1);
-  CHECK(f.parent(2) == 4);
+  for (const auto& e : f.chain().area_events()) UNSCOPED_INFO("area event: UV" << e.vehicle << " at " << e.t << (e.entered ? " in on " : " out ") << e.parent);
+  REQUIRE(f.chain().area_events().size() == 1);
+  CHECK(f.chain().area_events()[0].vehicle == 2);
+  CHECK(f.chain().area_events()[0].parent == 3);  // joined at the end, before UV4 came back
+  CHECK_FALSE(f.chain().active(3));
+  CHECK(f.chain().parent(4) == 1);
+  CHECK(f.chain().parent(2) == 4);
   for (int i = 2; i <= 4; ++i) {
-    if (!f.active(i)) continue;
+    if (!f.chain().active(i)) continue;
     INFO("UV" << i);
-    CHECK((f.parent(i) == 1 || f.active(f.parent(i))));
+    CHECK((f.chain().parent(i) == 1 || f.chain().active(f.chain().parent(i))));
   }
 }
 

@@ -27,6 +27,6 @@ int main() {
   tfc::Formation formation(c);
   const auto result = tfc::sim::simulate(formation, {0, 60, 1});
   const double d = result.table.column("link2_d_m").back();
-  std::cout << "d2(60 s) = " << d << " m, outside: " << formation.outside(2) << "\n";
-  return std::abs(d - 26) < 0.5 && !formation.outside(2) ? 0 : 1;
+  std::cout << "d2(60 s) = " << d << " m, outside: " << formation.chain().outside(2) << "\n";
+  return std::abs(d - 26) < 0.5 && !formation.chain().outside(2) ? 0 : 1;
 }

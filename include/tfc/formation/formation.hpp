@@ -33,7 +33,6 @@
 #include "tfc/sim/diagram.hpp"
 #include "tfc/sim/diagram_part.hpp"
 #include "tfc/sim/hybrid_system.hpp"
-#include "tfc/sim/signal_source.hpp"
 
 namespace tfc {
 
@@ -46,8 +45,11 @@ class Formation final : public sim::HybridSystem {
         design_(design_law(c_.link_law, c_.link_dynamics.A(), c_.link_dynamics.B(), Eigen::RowVector2d(1, 0), 0.0,
                            "formation link")),
         link_size_(3 + design_.law.states()),
-        parts_(build_parts()),
-        chain_(c_, links_, offsets_, leader()) {}
+        blocks_(c_, design_.law, link_size_),
+        parts_(*blocks_.diagram),
+        chain_(c_, blocks_.links, blocks_.offsets, leader()) {}
+  Formation(const Formation&) = delete;  // the chain and the part views point into the blocks
+  Formation& operator=(const Formation&) = delete;
 
   int links() const { return c_.vehicles - 1; }
   const FormationConfig& config() const { return c_; }
@@ -59,8 +61,8 @@ class Formation final : public sim::HybridSystem {
   const std::optional<DynamicServoDesign>& link_design() const { return design_.lqr; }
   const std::vector<double>& waypoint_times() const { return leader().waypoint_times(); }
   /// UV1 (its states are the first VirtualVehicle::states).
-  const VirtualVehicle& leader() const { return leader_->vehicle(); }
-  VirtualVehicle& leader() { return leader_->vehicle(); }
+  const VirtualVehicle& leader() const { return blocks_.leader->vehicle(); }
+  VirtualVehicle& leader() { return blocks_.leader->vehicle(); }
   /// The formation's blocks (tfc/formation/formation_blocks.hpp): UV1, the setpoint, the
   /// disturbance, a gust force per follower with gusts ("gust<i>"), and a link per
   /// follower, "UV2" ... "UVm"; the states are laid out by it. The engines by parts run
@@ -79,8 +81,8 @@ class Formation final : public sim::HybridSystem {
     std::fill(x, x + state_size(), 0.0);
     leader().initial_state(x + parts_.state_offset(0));
     for (int i = 2; i <= c_.vehicles; ++i) {
-      links_[std::size_t(i)]->link() = FormationLink(c_, design_.law);
-      double* l = link(i, x);
+      blocks_.links[std::size_t(i)]->link() = FormationLink(c_, design_.law);
+      double* l = x + link_offset(i);
       l[0] = c_.initial_distance;
       l[2] = c_.initial_distance;  // the setpoint filter starts where the link is
     }
@@ -131,13 +133,13 @@ class Formation final : public sim::HybridSystem {
   double setpoint(double t) const { return c_.setpoints->value(t); }
   /// Where vehicle i's link states start in the state vector (the diagram's layout; m + 1:
   /// where the links end).
-  std::size_t link_offset(int vehicle) const { return offsets_[std::size_t(vehicle)]; }
+  std::size_t link_offset(int vehicle) const { return blocks_.offsets[std::size_t(vehicle)]; }
 
   /// The source blocks' changes, the failures and re-joins, the network's ticks (asked of
   /// the sources alone: UV1 and the links schedule nothing, and a link integrated on its
   /// own asks at every step).
   double next_scheduled(double t) const override {
-    const double next = std::min({setpoint_->next_event(t), disturbance_->next_event(t), next_gust_edge(c_.gusts, t),
+    const double next = std::min({blocks_.setpoint->next_event(t), blocks_.disturbance->next_event(t), next_gust_edge(c_.gusts, t),
                                   next_vehicle_event(c_, t)});
     return chain_.network() ? std::min(next, chain_.network()->next_tick(t)) : next;
   }
@@ -146,32 +148,15 @@ class Formation final : public sim::HybridSystem {
     for (const auto& e : c_.events)
       if (sim::same_instant(e.t, t)) e.rejoin ? chain_.rejoin(e.vehicle, t, x, setpoint) : chain_.fail(e.vehicle, t, x, setpoint);
     chain_.on_network_tick(t, x);
-    int switches = 0;
-    for (int i = 2; i <= c_.vehicles; ++i)
-      if (active(i)) switches += links_[std::size_t(i)]->link().settle(setpoint, link(i, x), seen(i));
-    return switches;
+    return chain_.settle(x, setpoint);
   }
 
-  /// The orientation of vehicle i's link at t [rad], relative to the virtual vehicle's heading.
-  double theta(int vehicle, double t) const { return chain_.geometry().theta(vehicle, t); }
-  /// The elevation of vehicle i's link at t [rad].
-  double phi(int vehicle, double t) const { return chain_.geometry().phi(vehicle, t); }
-  /// Vehicle i's link as geometry at t, from its states l.
-  LinkShape link_shape(int vehicle, double t, const double* l) const { return chain_.geometry().shape(vehicle, t, l); }
+  /// The chain: who hangs on whom (parent, order, active), the links' geometry, the safe
+  /// area's and the network's state (tfc/formation/formation_chain.hpp).
+  const FormationChain& chain() const { return chain_; }
   /// Where fail and re-join read the vehicles' positions (FormationChain::use_positions; a
   /// host whose followers are vehicles gives theirs, tfc/formation/vehicle_formation.hpp).
   void use_positions(FormationChain::PositionSource source) { chain_.use_positions(std::move(source)); }
-  /// Positions of every vehicle (index 1..m) at time t from eq. 4.1.
-  std::vector<Point3> positions(double t, const double* x) const { return chain_.positions(t, x); }
-  /// Whether vehicle i's link runs (it is in the chain, and its link has not stopped).
-  bool active(int vehicle) const { return chain_.active(vehicle); }
-  const std::vector<AreaEvent>& area_events() const { return chain_.area_events(); }
-  bool outside(int vehicle) const { return chain_.outside(vehicle); }
-  const std::vector<int>& chain_order() const { return chain_.order(); }
-  const FormationNetwork* network() const { return chain_.network(); }
-  int parent(int vehicle) const { return chain_.parent(vehicle); }
-  /// Whether initial_state has laid out the chain (parent() is known).
-  bool started() const { return chain_.started(); }
 
   /// uv<i>_x_m, uv<i>_y_m, psi_deg, wp_index, per link d, filtered setpoint, setpoint,
   /// d', force, disturbance and whether it runs; through a network what each law sees;
@@ -196,7 +181,7 @@ class Formation final : public sim::HybridSystem {
     return names;
   }
   void outputs(double t, const double* x, double* out) const override {
-    const auto q = positions(t, x);
+    const auto q = chain_.positions(t, x);
     for (int i = 1; i <= c_.vehicles; ++i) {
       *out++ = q[std::size_t(i)].x;
       *out++ = q[std::size_t(i)].y;
@@ -205,14 +190,14 @@ class Formation final : public sim::HybridSystem {
     *out++ = double(leader().active_waypoint());
     const double setpoint = this->setpoint(t), w = c_.disturbance ? c_.disturbance->value(t) : 0.0;
     for (int i = 2; i <= c_.vehicles; ++i) {
-      const double* l = link(i, x);
+      const double* l = x + link_offset(i);
       *out++ = l[0];
       *out++ = l[2];
       *out++ = setpoint;
       *out++ = l[1];
-      *out++ = active(i) ? link_force(i, l, setpoint) : 0.0;
-      *out++ = active(i) ? w + gust_force(c_.gusts, i, t) : 0.0;
-      *out++ = active(i) ? 1.0 : 0.0;
+      *out++ = chain_.active(i) ? chain_.force(i, x, setpoint) : 0.0;
+      *out++ = chain_.active(i) ? w + gust_force(c_.gusts, i, t) : 0.0;
+      *out++ = chain_.active(i) ? 1.0 : 0.0;
     }
     if (const auto* network = chain_.network())
       for (int i = 2; i <= c_.vehicles; ++i) {
@@ -226,52 +211,11 @@ class Formation final : public sim::HybridSystem {
   }
 
  private:
-  /// Vehicle i's link states within the formation's x (or its derivatives).
-  double* link(int vehicle, double* x) const { return x + link_offset(vehicle); }
-  const double* link(int vehicle, const double* x) const { return x + link_offset(vehicle); }
-  /// What vehicle i's law sees through the network (null without one: its link itself).
-  const LinkMeasurement* seen(int vehicle) const { return chain_.seen(vehicle); }
-  double link_force(int vehicle, const double* l, double setpoint) const {
-    return links_[std::size_t(vehicle)]->link().force(setpoint, l, seen(vehicle));
-  }
-
-  /// The blocks: UV1, the setpoint, the disturbance, then per follower its gust force
-  /// (where gusts act on it) and its link, fed the setpoint and its force.
-  sim::Diagram build_parts() {
-    sim::DiagramBuilder b;
-    leader_ = &b.add("UV1", LeaderBlock(c_.leader));
-    setpoint_ = &b.add("setpoint", sim::SignalSource(c_.setpoints));
-    disturbance_ = &b.add("disturbance", sim::SignalSource(c_.disturbance ? c_.disturbance : std::make_shared<sim::Constant>(0.0)));
-    links_.assign(std::size_t(c_.vehicles) + 1, nullptr);
-    std::vector<std::size_t> index(links_.size());
-    for (int i = 2; i <= c_.vehicles; ++i) {
-      const std::string name = "UV" + std::to_string(i), gust = "gust" + std::to_string(i);
-      std::string force = "disturbance.y";
-      if (std::any_of(c_.gusts.begin(), c_.gusts.end(), [i](const LinkGust& g) { return g.vehicle == i; })) {
-        b.add(gust, GustForce(c_.gusts, i));
-        b.connect("disturbance.y", gust + ".disturbance");
-        force = gust + ".f";
-      }
-      index[std::size_t(i)] = b.size();
-      links_[std::size_t(i)] = &b.add(name, LinkBlock(FormationLink(c_, design_.law), link_size_, design_.law.switching()));
-      b.connect("setpoint.y", name + ".setpoint");
-      b.connect(force, name + ".force");
-    }
-    auto parts = b.build();
-    offsets_.assign(std::size_t(c_.vehicles) + 2, 0);  // [m + 1]: where the links end
-    for (int i = 2; i <= c_.vehicles; ++i) offsets_[std::size_t(i)] = std::size_t(parts.state_offset(index[std::size_t(i)]));
-    offsets_.back() = std::size_t(parts.state_size());
-    return parts;
-  }
   FormationConfig c_;
   DesignedLaw design_;                ///< the links' law as designed
   int link_size_;
-  LeaderBlock* leader_ = nullptr;     ///< the blocks, owned by parts_
-  sim::SignalSource* setpoint_ = nullptr;
-  sim::SignalSource* disturbance_ = nullptr;
-  std::vector<LinkBlock*> links_;     ///< each with its own copy of the law, index 2..m
-  std::vector<std::size_t> offsets_;  ///< where each link's states start, index 2..m + 1
-  sim::Diagram parts_;
+  FormationBlocks blocks_;
+  sim::Diagram& parts_;  ///< blocks_'s diagram
   mutable std::vector<std::unique_ptr<sim::DiagramPart>> views_;  ///< its independent parts, for their Jacobians
   FormationChain chain_;
 };

@@ -12,6 +12,8 @@
 /// The chain itself (who hangs on whom, failures, re-joins, the safe area's crossings and
 /// the network's ticks) acts on several blocks' states at once: the formation's.
 
+#include <algorithm>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -22,6 +24,8 @@
 #include "tfc/formation/virtual_vehicle.hpp"
 #include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/block.hpp"
+#include "tfc/sim/diagram.hpp"
+#include "tfc/sim/signal_source.hpp"
 
 namespace tfc {
 
@@ -141,6 +145,44 @@ class LinkBlock final : public sim::Block {
   mutable sim::LinearModel linear_;  ///< linear()'s, in the mode it was read for
   mutable int linear_mode_ = -1;
   unsigned long revision_ = 0;  ///< moves with the mode
+};
+
+/// The formation's blocks wired into a diagram: UV1, the setpoint, the disturbance, then
+/// per follower its gust force (where gusts act on it, "gust<i>") and its link ("UV<i>"),
+/// fed the setpoint and its force; the diagram lays out the states.
+struct FormationBlocks {
+  FormationBlocks(const FormationConfig& c, const Law& law, Eigen::Index link_size) {
+    sim::DiagramBuilder b;
+    leader = &b.add("UV1", LeaderBlock(c.leader));
+    setpoint = &b.add("setpoint", sim::SignalSource(c.setpoints));
+    disturbance = &b.add("disturbance", sim::SignalSource(c.disturbance ? c.disturbance : std::make_shared<sim::Constant>(0.0)));
+    links.assign(std::size_t(c.vehicles) + 1, nullptr);
+    std::vector<std::size_t> index(links.size());
+    for (int i = 2; i <= c.vehicles; ++i) {
+      const std::string name = "UV" + std::to_string(i), gust = "gust" + std::to_string(i);
+      std::string force = "disturbance.y";
+      if (std::any_of(c.gusts.begin(), c.gusts.end(), [i](const LinkGust& g) { return g.vehicle == i; })) {
+        b.add(gust, GustForce(c.gusts, i));
+        b.connect("disturbance.y", gust + ".disturbance");
+        force = gust + ".f";
+      }
+      index[std::size_t(i)] = b.size();
+      links[std::size_t(i)] = &b.add(name, LinkBlock(FormationLink(c, law), link_size, law.switching()));
+      b.connect("setpoint.y", name + ".setpoint");
+      b.connect(force, name + ".force");
+    }
+    diagram.emplace(b.build());
+    offsets.assign(std::size_t(c.vehicles) + 2, 0);  // [m + 1]: where the links end
+    for (int i = 2; i <= c.vehicles; ++i) offsets[std::size_t(i)] = std::size_t(diagram->state_offset(index[std::size_t(i)]));
+    offsets.back() = std::size_t(diagram->state_size());
+  }
+
+  std::optional<sim::Diagram> diagram;
+  LeaderBlock* leader = nullptr;  ///< the blocks, owned by the diagram
+  sim::SignalSource* setpoint = nullptr;
+  sim::SignalSource* disturbance = nullptr;
+  std::vector<LinkBlock*> links;      ///< each with its own copy of the law, index 2..m
+  std::vector<std::size_t> offsets;   ///< where each link's states start, index 2..m + 1
 };
 
 }  // namespace tfc

@@ -158,13 +158,23 @@ class FormationChain {
       attach(r.vehicle, r.parent, t, x, q, setpoint, r.vehicle == k ? 0.0 : force(r.vehicle, x, setpoint), true);
   }
 
+  /// The law's force on vehicle i's link at x.
+  double force(int vehicle, const double* x, double setpoint) const {
+    return links_[std::size_t(vehicle)]->link().force(setpoint, link(vehicle, x), seen(vehicle));
+  }
+  /// After a jump of the inputs (a scheduled event): each running link's relay in the state
+  /// its signals ask for; the switches.
+  int settle(double* x, double setpoint) {
+    int switches = 0;
+    for (int i = 2; i <= vehicles_; ++i)
+      if (active(i)) switches += law(i).settle(setpoint, link(i, x), seen(i));
+    return switches;
+  }
+
  private:
   double* link(int vehicle, double* x) const { return x + offsets_[std::size_t(vehicle)]; }
   const double* link(int vehicle, const double* x) const { return x + offsets_[std::size_t(vehicle)]; }
   FormationLink& law(int vehicle) { return links_[std::size_t(vehicle)]->link(); }
-  double force(int vehicle, const double* x, double setpoint) const {
-    return links_[std::size_t(vehicle)]->link().force(setpoint, link(vehicle, x), seen(vehicle));
-  }
   std::vector<Point3> event_positions(double t, const double* x) const {
     return positions_source_ ? positions_source_(t, x) : positions(t, x);
   }

@@ -21,7 +21,7 @@ namespace tfc {
 /// `followers`: what a follower is beyond its link (a vehicle model's name; empty: the
 /// kinematic chain of eq. 4.1).
 inline std::string to_dot(const Formation& f, const std::string& title, const std::string& followers = "") {
-  if (!f.started())
+  if (!f.chain().started())
     throw InputError(ErrorCode::invalid_argument, "formation diagram: lay out the chain first (initial_state)");
   using sim::detail::dot_quoted;
   const auto& c = f.config();
@@ -45,12 +45,12 @@ inline std::string to_dot(const Formation& f, const std::string& title, const st
   const Law& law = f.link_law();
   const std::string kind = law.switching() ? "switching (located roots)" : law.affine() ? "linear between events" : "nonlinear";
   for (int i = 2; i <= c.vehicles; ++i) {
-    const bool in_chain = f.active(i);
+    const bool in_chain = f.chain().active(i);
     out << "  " << uv(i) << " [label="
         << label({uv(i) + " link: spring-mass-damper + law", std::to_string(f.link_size()) + " states, " + kind,
                   followers.empty() ? "eq. 4.1 position" : "follower: " + followers, in_chain ? "in the chain" : "out of the chain"})
         << (in_chain ? "" : ", style=\"rounded,dashed\"") << "];\n";
-    if (in_chain) out << "  " << uv(f.parent(i)) << " -> " << uv(i) << " [label=\"reference vehicle\"];\n";
+    if (in_chain) out << "  " << uv(f.chain().parent(i)) << " -> " << uv(i) << " [label=\"reference vehicle\"];\n";
   }
   const auto source = [&](const std::string& id, const std::string& label, bool event) {
     out << "  " << id << " [shape=" << (event ? "diamond" : "ellipse") << ", label=" << dot_quoted(label) << "];\n";

@@ -89,8 +89,8 @@ class VehicleFormation final : public sim::HybridSystem {
     double* dx = scratch_.data();
     reference_.derivatives(0.0, x, dx);
     poses_[1] = reference_.leader().pose(x, dx);
-    for (int i : reference_.chain_order()) {
-      auto target = reference_.active(i) ? target_of(i, 0.0, x) : TrackingTarget{};
+    for (int i : reference_.chain().order()) {
+      auto target = reference_.chain().active(i) ? target_of(i, 0.0, x) : TrackingTarget{};
       for (const auto& v : c_.formation.visitors)
         if (v.vehicle == i) target = {v.position, v.velocity};
       VehiclePose start = frame_of(i);
@@ -132,7 +132,7 @@ class VehicleFormation final : public sim::HybridSystem {
       d = {0, i - 1};
       // Before the start, the chain as configured (each on the one before); a superset
       // would do as well: the pattern is asked again at every Jacobian.
-      if (const int parent = reference_.started() ? reference_.parent(i) : i - 1; parent >= 2)
+      if (const int parent = reference_.chain().started() ? reference_.chain().parent(i) : i - 1; parent >= 2)
         d.push_back(follower_group(parent));
     }
     return p;
@@ -180,7 +180,7 @@ class VehicleFormation final : public sim::HybridSystem {
       const auto& target = targets_[std::size_t(i)];
       const auto& pose = poses_[std::size_t(i)];
       const double* xi = x + follower_offset(i);
-      const bool active = reference_.active(i);
+      const bool active = reference_.chain().active(i);
       *out++ = target.position.x;
       *out++ = target.position.y;
       *out++ = norm(pose.velocity);
@@ -196,9 +196,9 @@ class VehicleFormation final : public sim::HybridSystem {
       out += actuators_;
     }
     for (int i = 2; i <= vehicles(); ++i) {  // the angle between the actual and the designed direction
-      const Point3 r = poses_[std::size_t(i)].position - poses_[std::size_t(reference_.parent(i))].position;
+      const Point3 r = poses_[std::size_t(i)].position - poses_[std::size_t(reference_.chain().parent(i))].position;
       const VehiclePose& frame = frame_of(i);
-      const Point3 u = link_direction(reference_.theta(i, t), reference_.phi(i, t), frame.heading, frame.flight_path);
+      const Point3 u = link_direction(reference_.chain().geometry().theta(i, t), reference_.chain().geometry().phi(i, t), frame.heading, frame.flight_path);
       const double d = norm(r), along = d > 0 ? (r.x * u.x + r.y * u.y + r.z * u.z) / d : 1.0;
       *out++ = d;
       *out++ = rad2deg(std::acos(std::clamp(along, -1.0, 1.0)));
@@ -210,7 +210,7 @@ class VehicleFormation final : public sim::HybridSystem {
         for (int j = 2; j <= vehicles(); ++j)
           if (j != i) nearest = std::min(nearest, norm(p - poses_[std::size_t(j)].position));
         const auto& r = filtered_[std::size_t(i)];
-        const bool active = reference_.active(i);
+        const bool active = reference_.chain().active(i);
         *out++ = filter_->clearance(p, reference_.spatial());
         *out++ = nearest;
         *out++ = active && r.modified ? 1.0 : 0.0;
@@ -223,11 +223,11 @@ class VehicleFormation final : public sim::HybridSystem {
   /// The frame vehicle i's link is placed in (poses_ of its parent filled).
   const VehiclePose& frame_of(int vehicle) const {
     return c_.frame == VehicleFormationConfig::Frame::leader ? poses_[1]
-                                                              : poses_[std::size_t(reference_.parent(vehicle))];
+                                                              : poses_[std::size_t(reference_.chain().parent(vehicle))];
   }
   TrackingTarget target_of(int vehicle, double t, const double* x) const {
-    const auto shape = reference_.link_shape(vehicle, t, x + reference_.link_offset(vehicle));
-    return link_target(poses_[std::size_t(reference_.parent(vehicle))], frame_of(vehicle), shape);
+    const auto shape = reference_.chain().geometry().shape(vehicle, t, x + reference_.link_offset(vehicle));
+    return link_target(poses_[std::size_t(reference_.chain().parent(vehicle))], frame_of(vehicle), shape);
   }
   /// The followers in chain order (every parent before its followers): each one's target
   /// from its parent's pose, its derivatives, its own pose.
@@ -235,11 +235,11 @@ class VehicleFormation final : public sim::HybridSystem {
     poses_[1] = reference_.leader().pose(x, dx);
     if (filter_)  // where every vehicle is, for the others' barriers
       for (int i = 2; i <= vehicles(); ++i) poses_[std::size_t(i)] = follower_->pose(x + follower_offset(i), zeros());
-    for (int i : reference_.chain_order()) {
+    for (int i : reference_.chain().order()) {
       auto& target = targets_[std::size_t(i)];
       const double* xi = x + follower_offset(i);
       double* dxi = dx + follower_offset(i);
-      if (reference_.active(i)) {
+      if (reference_.chain().active(i)) {
         target = target_of(i, t, x);
         if (filter_) {
           auto& r = filtered_[std::size_t(i)];
@@ -261,7 +261,7 @@ class VehicleFormation final : public sim::HybridSystem {
   std::vector<Neighbour> neighbours_of(int vehicle) const {
     std::vector<Neighbour> out;
     for (int j = 2; j <= vehicles(); ++j)
-      if (j != vehicle) out.push_back({poses_[std::size_t(j)].position, poses_[std::size_t(j)].velocity, reference_.active(j)});
+      if (j != vehicle) out.push_back({poses_[std::size_t(j)].position, poses_[std::size_t(j)].velocity, reference_.chain().active(j)});
     return out;
   }
   const double* zeros() const {

@@ -44,7 +44,7 @@ inline nlohmann::json relay_cycle_json(const Formation& formation, double delay)
 
 /// Null without a network.
 inline nlohmann::json network_json(const Formation& formation) {
-  const FormationNetwork* net = formation.network();
+  const FormationNetwork* net = formation.chain().network();
   if (!net) return nullptr;
   const auto& c = net->config();
   const auto s = net->stats();

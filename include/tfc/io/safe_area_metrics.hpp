@@ -15,7 +15,7 @@ inline nlohmann::json safe_area_json(const Formation& formation) {
   if (!formation.config().safe_area) return nullptr;
   nlohmann::json events = nlohmann::json::array(), outside = nlohmann::json::array();
   int rejected = 0, joined = 0;
-  for (const auto& e : formation.area_events()) {
+  for (const auto& e : formation.chain().area_events()) {
     (e.entered ? joined : rejected) += 1;
     events.push_back({{"t_s", e.t},
                       {"vehicle", e.vehicle},
@@ -23,7 +23,7 @@ inline nlohmann::json safe_area_json(const Formation& formation) {
                       {"parent", e.entered ? nlohmann::json(e.parent) : nlohmann::json()}});
   }
   for (int i = 2; i <= formation.config().vehicles; ++i)
-    if (formation.outside(i)) outside.push_back(i);
+    if (formation.chain().outside(i)) outside.push_back(i);
   return {{"join", formation.config().safe_area->join() == SafeArea::Join::end ? "end" : "slot"},
           {"events", events},
           {"rejected", rejected},
