@@ -46,8 +46,7 @@ class Diagram final : public Block {
   Block& block(std::size_t i) { return *children_[i].block; }
   /// The index of the block called `name`; throws if there is none.
   std::size_t index_of(const std::string& name) const {
-    for (std::size_t i = 0; i < children_.size(); ++i)
-      if (children_[i].name == name) return i;
+    if (const auto it = names_.find(name); it != names_.end()) return std::size_t(it->second);
     throw InputError(ErrorCode::invalid_argument, "diagram: no block '" + name + "'");
   }
   /// Where block i's continuous states start in the diagram's.
@@ -240,6 +239,7 @@ class Diagram final : public Block {
   std::vector<std::vector<int>> dependencies_;
   std::vector<int> parts_;
   std::vector<Connection> connections_;
+  std::unordered_map<std::string, int> names_;  ///< the blocks by name
   mutable std::vector<double> signals_, next_xd_;
 };
 
@@ -358,6 +358,7 @@ class DiagramBuilder {
     d_.discrete_ = xd;
     d_.roots_ = g;
     d_.next_xd_.resize(std::size_t(xd));
+    d_.names_ = names_;
     return std::move(d_);
   }
 
