@@ -47,6 +47,27 @@ TEST_CASE("PBH test names the uncontrollable modes") {
   CHECK(stable.is_stabilisable());
 }
 
+TEST_CASE("PBH test: a hidden uncontrollable mode of a rotated 120-state pair is named, and only it") {
+  // 119 random controllable states under 2 inputs and one mode at 0.7 that they cannot
+  // move (it drives them), rotated by a random orthogonal Q: nothing in the entries shows it.
+  const Eigen::Index n = 120;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B = Eigen::MatrixXd::Zero(n, 2);
+  std::srand(7);
+  A.topLeftCorner(n - 1, n - 1) = Eigen::MatrixXd::Random(n - 1, n - 1) / std::sqrt(double(n));
+  A.col(n - 1).head(n - 1) = Eigen::VectorXd::Random(n - 1);
+  A(n - 1, n - 1) = 0.7;
+  B.topRows(n - 1) = Eigen::MatrixXd::Random(n - 1, 2);
+  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(Eigen::MatrixXd::Random(n, n)).householderQ();
+  const auto sys = tfc::make_state_space(Eigen::MatrixXd(Q * A * Q.transpose()), Eigen::MatrixXd(Q * B),
+                                         Eigen::MatrixXd::Zero(1, n), Eigen::MatrixXd::Zero(1, 2));
+  const auto modes = sys.uncontrollable_modes();
+  REQUIRE(modes.size() == 1);
+  CHECK(modes[0].eigenvalue.real() == Approx(0.7).epsilon(1e-10));
+  CHECK(std::abs(modes[0].eigenvalue.imag()) < 1e-10);
+  CHECK(modes[0].relative_singular_value < 1e-13);
+  CHECK_FALSE(sys.is_stabilisable());
+}
+
 TEST_CASE("dynamic-size state space works like the fixed one") {
   Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2), D(1, 1);
   A << 0, 1, -1, -1;

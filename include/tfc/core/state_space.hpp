@@ -9,6 +9,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 #include <complex>
 #include <limits>
 #include <optional>
@@ -36,8 +38,8 @@ struct UncontrollableMode {
 
 namespace detail {
 /// Every eigenvalue lambda of A with sigma_min([A - lambda I, B]) <= tol ||[A B]||_F
-/// (only those with Re >= -tol ||[A B]|| if unstable_only). On dynamic matrices, so
-/// that one instance serves every size.
+/// (only those with Re >= -tol ||[A B]|| if unstable_only): one SVD per eigenvalue, by
+/// divide and conquer. On dynamic matrices, so that one instance serves every size.
 template <typename Scalar>
 std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const DynamicMatrix<Scalar>& A,
                                                              const DynamicMatrix<Scalar>& B,
@@ -52,15 +54,19 @@ std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const DynamicMatrix
   if (!(scale > 0)) return modes;
   const Eigen::ComplexSchur<DynamicMatrix<Scalar>> schur(A, false);
   require_converged(schur.info(), "PBH test: complex Schur form of A");
-  const ComplexMatrix triangular = schur.matrixT();
-  const Eigen::Matrix<Complex, Eigen::Dynamic, 1> eigenvalues = triangular.diagonal();
+  const Eigen::Matrix<Complex, Eigen::Dynamic, 1> eigenvalues = schur.matrixT().diagonal();
   ComplexMatrix pencil(n, n + m);
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = 0; i < eigenvalues.size(); ++i) {
     const Complex lambda = eigenvalues(i);
     if (unstable_only && lambda.real() < -tol * scale) continue;
     pencil << A.template cast<Complex>(), B.template cast<Complex>();
     pencil.leftCols(n).diagonal().array() -= lambda;
-    const Scalar sigma_min = Eigen::JacobiSVD<ComplexMatrix>(pencil).singularValues()(n - 1);
+    // Divide and conquer (Jacobi below 16 columns): at n = 421 0.1 s where Jacobi took
+    // 2.4 s, and a refusal of CAREX 4.4 minutes. A controllability staircase would need
+    // no SVD where no mode is uncontrollable, but its rank decisions are not robust: on a
+    // 421-state pair with one exactly uncontrollable mode, rotated, it reached every
+    // state (a last pivot of 0.056), where PBH gives 1e-14.
+    const Scalar sigma_min = Eigen::BDCSVD<ComplexMatrix>(pencil).singularValues()(n - 1);
     if (sigma_min <= tol * scale) modes.push_back({lambda, sigma_min / scale});
   }
   return modes;
