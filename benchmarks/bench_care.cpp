@@ -96,6 +96,45 @@ void register_all(tfc::bench::Registry& reg) {
     add_slicot(reg, what, A, B, Q, R, 'C', false);
   }
 
+  // The refusal beside a solve of the same size (issue 33, CAREX 4.4's n): n - 1 random
+  // states under 2 inputs and one unstable mode at 0.7 that they cannot move, rotated by a
+  // random orthogonal Q, refused as not stabilisable after the attempted solve; beside it
+  // care_dynamic's recipe at that n (n/2 inputs), solved. (With 2 inputs a random pair of
+  // this size is too ill-conditioned to solve: its stable subspace is not a graph.)
+  for (const int n : reg.sizes<int>({421}, {40})) {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> normal;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B = Eigen::MatrixXd::Zero(n, 2), M(n, n);
+    for (Eigen::Index i = 0; i < n - 1; ++i)
+      for (Eigen::Index j = 0; j < n - 1; ++j) A(i, j) = normal(rng) / std::sqrt(double(n));
+    for (Eigen::Index i = 0; i < n - 1; ++i) A(i, n - 1) = normal(rng), B(i, 0) = normal(rng), B(i, 1) = normal(rng);
+    A(n - 1, n - 1) = 0.7;
+    for (Eigen::Index i = 0; i < M.size(); ++i) M(i) = normal(rng);
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(M).householderQ();
+    const Eigen::MatrixXd Ar = Q * A * Q.transpose(), Br = Q * B;
+    const std::string what = "care_refusal/n" + std::to_string(n);
+    reg.add(what + "/refused", [=](benchmark::State& state) {
+      bool refusal = false;
+      for (auto _ : state) {
+        try {
+          tfc::care(Ar, Br, Eigen::MatrixXd::Identity(n, n), Eigen::Matrix2d::Identity());
+        } catch (const tfc::RiccatiError& e) {
+          refusal = e.code() == tfc::ErrorCode::not_stabilisable;
+        }
+      }
+      tfc::bench::require(refusal, "the unstabilisable pair is refused as such, n = " + std::to_string(n));
+    });
+    Eigen::MatrixXd As(n, n), Bs(n, n / 2);
+    for (Eigen::Index i = 0; i < As.size(); ++i) As(i) = normal(rng) / std::sqrt(double(n));
+    for (Eigen::Index i = 0; i < Bs.size(); ++i) Bs(i) = normal(rng);
+    reg.add(what + "/solve_same_size", [=](benchmark::State& state) {
+      double residual = 1;
+      for (auto _ : state)
+        residual = tfc::care(As, Bs, Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Identity(n / 2, n / 2)).relative_residual;
+      tfc::bench::require(residual < 1e-10, "CARE residual, n = " + std::to_string(n));
+    });
+  }
+
   // DARE, 5 states and 2 inputs, fixed size: a lightly damped sampled plant.
   std::mt19937 rng(3);
   std::normal_distribution<double> normal;

@@ -37,9 +37,56 @@ struct UncontrollableMode {
 };
 
 namespace detail {
+/// An upper bound on sigma_min([T - lambda I, Bt]) for T upper triangular (A's Schur
+/// form, Bt = Z^H B): the columns of Bt rotated into T - lambda I (Givens, from the bottom
+/// row up: an upper triangular R with the same singular values, O(n^2 m)), then inverse
+/// iteration on R^H R by triangular solves (O(n^2) each). Each estimate
+/// 1 / ||R^-H x|| with ||x|| = 1 is >= sigma_min; for a mode B barely moves, sigma_min is
+/// far below the next singular value and the iteration converges at once.
+template <typename Scalar>
+Scalar pbh_upper_bound(const Eigen::Matrix<std::complex<Scalar>, Eigen::Dynamic, Eigen::Dynamic>& T,
+                       const Eigen::Matrix<std::complex<Scalar>, Eigen::Dynamic, Eigen::Dynamic>& Bt,
+                       std::complex<Scalar> lambda) {
+  using Complex = std::complex<Scalar>;
+  using ComplexMatrix = Eigen::Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic>;
+  using ComplexVector = Eigen::Matrix<Complex, Eigen::Dynamic, 1>;
+  const Eigen::Index n = T.rows();
+  ComplexMatrix R = T.template triangularView<Eigen::Upper>();
+  R.diagonal().array() -= lambda;
+  ComplexMatrix W = Bt;
+  for (Eigen::Index c = 0; c < W.cols(); ++c)
+    for (Eigen::Index i = n - 1; i >= 0; --i) {  // [a b] G = [r 0] on row i, columns i of R and c of W
+      const Complex a = R(i, i), b = W(i, c);
+      const Scalar r = std::hypot(std::abs(a), std::abs(b));
+      if (!(r > 0)) continue;
+      for (Eigen::Index row = 0; row <= i; ++row) {
+        const Complex x = R(row, i), y = W(row, c);
+        R(row, i) = (x * std::conj(a) + y * std::conj(b)) / r;
+        W(row, c) = (y * a - x * b) / r;
+      }
+    }
+  if ((R.diagonal().array() == Complex(0)).any()) return 0;
+  const auto upper = R.template triangularView<Eigen::Upper>();
+  ComplexVector x = ComplexVector::Ones(n) / std::sqrt(Scalar(n));
+  Scalar bound = std::numeric_limits<Scalar>::infinity();
+  for (int k = 0; k < 5; ++k) {
+    const ComplexVector y = upper.adjoint().solve(x);  // R^-H x
+    bound = std::min(bound, Scalar(1) / y.norm());
+    x = upper.solve(y);
+    const Scalar size = x.norm();
+    if (!(size > 0) || !std::isfinite(size)) break;
+    x /= size;
+  }
+  return bound;
+}
+
 /// Every eigenvalue lambda of A with sigma_min([A - lambda I, B]) <= tol ||[A B]||_F
-/// (only those with Re >= -tol ||[A B]|| if unstable_only): one SVD per eigenvalue, by
-/// divide and conquer. On dynamic matrices, so that one instance serves every size.
+/// (only those with Re >= -tol ||[A B]|| if unstable_only). One complex Schur form
+/// A = Z T Z^H serves every eigenvalue: an upper bound of each one's sigma_min in O(n^2 m)
+/// (pbh_upper_bound) clears the modes B moves, and only the rest (within 100 times the
+/// verdict's tolerance) take the SVD that decides, by divide and conquer. O(n^3) in all
+/// where few modes are near uncontrollable: at n = 421 (CAREX 4.4) an SVD per eigenvalue
+/// took minutes for a refusal. On dynamic matrices, so that one instance serves every size.
 template <typename Scalar>
 std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const DynamicMatrix<Scalar>& A,
                                                              const DynamicMatrix<Scalar>& B,
@@ -52,20 +99,18 @@ std::vector<UncontrollableMode<Scalar>> uncontrollable_modes(const DynamicMatrix
   // Frobenius norm as the scale: within sqrt(n) of the 2-norm, and one SVD fewer.
   const Scalar scale = std::sqrt(A.squaredNorm() + B.squaredNorm());
   if (!(scale > 0)) return modes;
-  const Eigen::ComplexSchur<DynamicMatrix<Scalar>> schur(A, false);
+  const Eigen::ComplexSchur<DynamicMatrix<Scalar>> schur(A, true);
   require_converged(schur.info(), "PBH test: complex Schur form of A");
-  const Eigen::Matrix<Complex, Eigen::Dynamic, 1> eigenvalues = schur.matrixT().diagonal();
+  const ComplexMatrix T = schur.matrixT();
+  const ComplexMatrix Bt = schur.matrixU().adjoint() * B.template cast<Complex>();
   ComplexMatrix pencil(n, n + m);
-  for (Eigen::Index i = 0; i < eigenvalues.size(); ++i) {
-    const Complex lambda = eigenvalues(i);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Complex lambda = T(i, i);
     if (unstable_only && lambda.real() < -tol * scale) continue;
+    if (pbh_upper_bound<Scalar>(T, Bt, lambda) > Scalar(100) * tol * scale) continue;  // B moves it
     pencil << A.template cast<Complex>(), B.template cast<Complex>();
     pencil.leftCols(n).diagonal().array() -= lambda;
-    // Divide and conquer (Jacobi below 16 columns): at n = 421 0.1 s where Jacobi took
-    // 2.4 s, and a refusal of CAREX 4.4 minutes. A controllability staircase would need
-    // no SVD where no mode is uncontrollable, but its rank decisions are not robust: on a
-    // 421-state pair with one exactly uncontrollable mode, rotated, it reached every
-    // state (a last pivot of 0.056), where PBH gives 1e-14.
+    // Divide and conquer (Jacobi below 16 columns): at n = 421 0.1 s where Jacobi took 2.4 s.
     const Scalar sigma_min = Eigen::BDCSVD<ComplexMatrix>(pencil).singularValues()(n - 1);
     if (sigma_min <= tol * scale) modes.push_back({lambda, sigma_min / scale});
   }
