@@ -68,6 +68,31 @@ TEST_CASE("PBH test: a hidden uncontrollable mode of a rotated 120-state pair is
   CHECK_FALSE(sys.is_stabilisable());
 }
 
+TEST_CASE("PBH test: the per-eigenvalue bound is never below sigma_min, and close to it") {
+  using Complex = std::complex<double>;
+  using ComplexMatrix = Eigen::MatrixXcd;
+  double worst = 1;
+  for (int trial = 0; trial < 60; ++trial) {  // controllable, partly uncontrollable, barely moved
+    const int n = 5 + trial % 25, m = 1 + trial % 3;
+    std::srand(unsigned(trial));
+    Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n), B = Eigen::MatrixXd::Random(n, m);
+    if (trial % 3 == 0) B.bottomRows(n / 2).setZero(), A.bottomLeftCorner(n - n / 2, n / 2).setZero();
+    if (trial % 3 == 1) B *= 1e-6;
+    const Eigen::ComplexSchur<Eigen::MatrixXd> schur(A, true);
+    const ComplexMatrix T = schur.matrixT(), Bt = schur.matrixU().adjoint() * B.cast<Complex>();
+    for (int i = 0; i < n; ++i) {
+      ComplexMatrix pencil(n, n + m);
+      pencil << A.cast<Complex>(), B.cast<Complex>();
+      pencil.leftCols(n).diagonal().array() -= T(i, i);
+      const double sigma = Eigen::BDCSVD<ComplexMatrix>(pencil).singularValues()(n - 1);
+      const double bound = tfc::detail::pbh_upper_bound<double>(T, Bt, T(i, i));
+      REQUIRE(bound >= sigma * (1 - 1e-8) - 1e-14);
+      if (sigma > 1e-12) worst = std::max(worst, bound / sigma);
+    }
+  }
+  CHECK(worst < 10);
+}
+
 TEST_CASE("dynamic-size state space works like the fixed one") {
   Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2), D(1, 1);
   A << 0, 1, -1, -1;
