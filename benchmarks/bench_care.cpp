@@ -98,8 +98,9 @@ void register_all(tfc::bench::Registry& reg) {
 
   // The refusal beside a solve of the same size (issue 33, CAREX 4.4's n): n - 1 random
   // states under 2 inputs and one unstable mode at 0.7 that they cannot move, rotated by a
-  // random orthogonal Q, refused as not stabilisable after the attempted solve; beside it
-  // care_dynamic's recipe at that n (n/2 inputs), solved. (With 2 inputs a random pair of
+  // random orthogonal Q, refused as not stabilisable after the attempted solve (the
+  // doubling's, then the Hamiltonian's, whose verdict runs the PBH test: `diagnosis` alone);
+  // beside it care_dynamic's recipe at that n (n/2 inputs), solved. (With 2 inputs a random pair of
   // this size is too ill-conditioned to solve: its stable subspace is not a graph.)
   for (const int n : reg.sizes<int>({421}, {40})) {
     std::mt19937 rng(11);
@@ -123,6 +124,12 @@ void register_all(tfc::bench::Registry& reg) {
         }
       }
       tfc::bench::require(refusal, "the unstabilisable pair is refused as such, n = " + std::to_string(n));
+    });
+    reg.add(what + "/diagnosis", [=](benchmark::State& state) {  // the PBH test alone
+      std::size_t modes = 0;
+      for (auto _ : state)
+        modes = tfc::detail::uncontrollable_modes<double>(Ar, Br, true, tfc::default_rank_tolerance<double>(n)).size();
+      tfc::bench::require(modes == 1, "the PBH test names the one hidden mode, n = " + std::to_string(n));
     });
     Eigen::MatrixXd As(n, n), Bs(n, n / 2);
     for (Eigen::Index i = 0; i < As.size(); ++i) As(i) = normal(rng) / std::sqrt(double(n));
