@@ -12,7 +12,6 @@
 /// The chain itself (who hangs on whom, failures, re-joins, the safe area's crossings and
 /// the network's ticks) acts on several blocks' states at once: the formation's.
 
-#include <algorithm>
 #include <memory>
 #include <optional>
 #include <string>
@@ -61,6 +60,9 @@ class GustForce final : public sim::Block {
     for (const auto& g : gusts)
       if (g.vehicle == vehicle) gusts_.push_back(g);
   }
+
+  /// Whether any gust acts on the vehicle (none: its link reads the disturbance itself).
+  bool acts() const { return !gusts_.empty(); }
 
   std::vector<sim::PortInfo> input_ports() const override { return {{"disturbance", 1}}; }
   std::vector<sim::PortInfo> output_ports() const override { return {{"f", 1}}; }
@@ -161,8 +163,8 @@ struct FormationBlocks {
     for (int i = 2; i <= c.vehicles; ++i) {
       const std::string name = "UV" + std::to_string(i), gust = "gust" + std::to_string(i);
       std::string force = "disturbance.y";
-      if (std::any_of(c.gusts.begin(), c.gusts.end(), [i](const LinkGust& g) { return g.vehicle == i; })) {
-        b.add(gust, GustForce(c.gusts, i));
+      if (GustForce gusts(c.gusts, i); gusts.acts()) {
+        b.add(gust, std::move(gusts));
         b.connect("disturbance.y", gust + ".disturbance");
         force = gust + ".f";
       }

@@ -116,7 +116,7 @@ class Cvode final : public Integrator {
 
   void reset(double t) override {
     if (started_) {
-      totals_ = add(totals_, counters());  // CVodeReInit zeroes CVODE's own counters
+      totals_ += counters();  // CVodeReInit zeroes CVODE's own counters
       ++totals_.restarts;
     }
     callbacks_.last_message.clear();
@@ -141,19 +141,12 @@ class Cvode final : public Integrator {
   }
 
   const std::vector<int>& root_info() const override { return root_info_; }
-  SolverStats stats() const override { return add(totals_, counters()); }
+  SolverStats stats() const override {
+    SolverStats s = totals_;
+    return s += counters();
+  }
 
  private:
-  static SolverStats add(SolverStats a, const SolverStats& b) {
-    a.steps += b.steps;
-    a.rhs_evaluations += b.rhs_evaluations;
-    a.root_evaluations += b.root_evaluations;
-    a.jacobian_setups += b.jacobian_setups;
-    a.error_test_failures += b.error_test_failures;
-    a.nonlinear_failures += b.nonlinear_failures;
-    a.restarts += b.restarts;
-    return a;
-  }
   SolverStats counters() const {
     SolverStats s;
     if (!started_) return s;

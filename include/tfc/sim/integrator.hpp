@@ -60,6 +60,18 @@ struct SolverStats {
   long steps = 0, rhs_evaluations = 0, root_evaluations = 0, jacobian_setups = 0;
   long error_test_failures = 0, nonlinear_failures = 0;
   long restarts = 0;
+
+  /// The counters of two runs (or of one run's stretches) together.
+  SolverStats& operator+=(const SolverStats& b) {
+    steps += b.steps;
+    rhs_evaluations += b.rhs_evaluations;
+    root_evaluations += b.root_evaluations;
+    jacobian_setups += b.jacobian_setups;
+    error_test_failures += b.error_test_failures;
+    nonlinear_failures += b.nonlinear_failures;
+    restarts += b.restarts;
+    return *this;
+  }
 };
 
 class Integrator {

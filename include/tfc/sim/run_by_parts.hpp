@@ -136,7 +136,12 @@ class PartsRun {
       }
     }
     for (auto& run : runs_) run->finish();
-    for (const auto& run : runs_) add(result.stats, run->stats());
+    for (const auto& run : runs_) {  // the integrated parts' counters (their stops at the whole's events are not events)
+      const auto r = run->stats();
+      result.stats.root_events += r.root_events;
+      result.stats.switches += r.switches;
+      result.stats.solver += r.solver;
+    }
     for (const auto& e : exact_) result.stats.root_events += e.roots, result.stats.switches += e.switches;
     result.stats.switches += scheduled_switches;
     result.stats.scheduled_events += scheduled_events;
@@ -151,17 +156,6 @@ class PartsRun {
   };
 
   static Eigen::Index padded(const DiagramPart& p) { return N == Eigen::Dynamic ? Eigen::Index(p.state_size()) : N; }
-  static void add(SimulationStats& s, const SimulationStats& r) {
-    s.root_events += r.root_events;
-    s.switches += r.switches;
-    s.solver.steps += r.solver.steps;
-    s.solver.rhs_evaluations += r.solver.rhs_evaluations;
-    s.solver.root_evaluations += r.solver.root_evaluations;
-    s.solver.jacobian_setups += r.solver.jacobian_setups;
-    s.solver.error_test_failures += r.solver.error_test_failures;
-    s.solver.nonlinear_failures += r.solver.nonlinear_failures;
-    s.solver.restarts += r.solver.restarts;
-  }
 
   /// At the start and after a scheduled event at t_ (inputs, a relay, a part's matrices
   /// may have changed; a part's states too): every exact part's A, b and root anew, the
