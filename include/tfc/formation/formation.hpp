@@ -40,12 +40,13 @@ class Formation final : public sim::HybridSystem {
  public:
   static constexpr int leader_states = VirtualVehicle::states;  ///< UV1's, first
 
-  explicit Formation(FormationConfig config)
+  /// `extend` adds blocks to the formation's diagram before it is built (FormationExtension).
+  explicit Formation(FormationConfig config, const FormationExtension& extend = {})
       : c_((check_formation(config), std::move(config))),
         design_(design_law(c_.link_law, c_.link_dynamics.A(), c_.link_dynamics.B(), Eigen::RowVector2d(1, 0), 0.0,
                            "formation link")),
         link_size_(3 + design_.law.states()),
-        blocks_(c_, design_.law, link_size_),
+        blocks_(c_, design_.law, link_size_, extend),
         parts_(*blocks_.diagram),
         chain_(c_, blocks_.links, blocks_.offsets, leader()) {}
   Formation(const Formation&) = delete;  // the chain and the part views point into the blocks

@@ -12,6 +12,7 @@
 /// The chain itself (who hangs on whom, failures, re-joins, the safe area's crossings and
 /// the network's ticks) acts on several blocks' states at once: the formation's.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,16 +29,26 @@
 
 namespace tfc {
 
-/// UV1: no ports; its states, its waypoint root (rising) and the guidance's advance there.
+/// UV1: its states, its waypoint root (rising) and the guidance's advance there; where
+/// other blocks read it (followers that are vehicles), its pose as output "pose"
+/// (tfc::write_pose).
 class LeaderBlock final : public sim::Block {
  public:
-  explicit LeaderBlock(VirtualVehicleConfig config) : vehicle_(std::move(config)) {}
+  LeaderBlock(VirtualVehicleConfig config, bool exposed) : vehicle_(std::move(config)), exposed_(exposed) {}
   VirtualVehicle& vehicle() { return vehicle_; }
   const VirtualVehicle& vehicle() const { return vehicle_; }
 
-  std::vector<sim::PortInfo> output_ports() const override { return {}; }
+  std::vector<sim::PortInfo> output_ports() const override {
+    if (!exposed_) return {};
+    return {{"pose", pose_signal_size}};
+  }
   Eigen::Index state_size() const override { return VirtualVehicle::states; }
-  void output(const sim::BlockContext& /*c*/, double* /*y*/) const override {}
+  void output(const sim::BlockContext& c, double* y) const override {
+    if (!exposed_) return;
+    double dx[VirtualVehicle::states];
+    vehicle_.derivatives(c.x, dx);
+    write_pose(vehicle_.pose(c.x, dx), y);
+  }
   void derivatives(const sim::BlockContext& c, double* dx) const override { vehicle_.derivatives(c.x, dx); }
   int root_count() const override { return 1; }
   void roots(const sim::BlockContext& c, double* g) const override { g[0] = vehicle_.waypoint_function(c.x); }
@@ -49,6 +60,7 @@ class LeaderBlock final : public sim::Block {
 
  private:
   VirtualVehicle vehicle_;
+  bool exposed_;
 };
 
 /// The force on one follower's link beside its law's where gusts act on it: the
@@ -79,12 +91,13 @@ class GustForce final : public sim::Block {
 };
 
 /// One follower's link: inputs "setpoint" and "force" (beside its law's), its states
-/// (d, d', the filtered setpoint, the law's), a relay's switching function as its root.
+/// (d, d', the filtered setpoint, the law's), a relay's switching function as its root;
+/// where other blocks read it (followers that are vehicles), its states as output "state".
 /// A link out of the chain (failed, stopped, outside the safe area) holds still.
 class LinkBlock final : public sim::Block {
  public:
-  LinkBlock(FormationLink link, Eigen::Index size, bool switching)
-      : link_(std::move(link)), size_(size), switching_(switching) {}
+  LinkBlock(FormationLink link, Eigen::Index size, bool switching, bool exposed)
+      : link_(std::move(link)), size_(size), switching_(switching), exposed_(exposed) {}
 
   FormationLink& link() { return link_; }
   const FormationLink& link() const { return link_; }
@@ -102,10 +115,15 @@ class LinkBlock final : public sim::Block {
   const LinkMeasurement* seen() const { return seen_; }
 
   std::vector<sim::PortInfo> input_ports() const override { return {{"setpoint", 1}, {"force", 1}}; }
-  std::vector<sim::PortInfo> output_ports() const override { return {}; }
+  std::vector<sim::PortInfo> output_ports() const override {
+    if (!exposed_) return {};
+    return {{"state", size_}};
+  }
   bool feeds_through() const override { return false; }
   Eigen::Index state_size() const override { return size_; }
-  void output(const sim::BlockContext& /*c*/, double* /*y*/) const override {}
+  void output(const sim::BlockContext& c, double* y) const override {
+    if (exposed_) std::copy(c.x, c.x + size_, y);
+  }
   void derivatives(const sim::BlockContext& c, double* dl) const override {
     if (active_) link_.derivatives(c.u[0][0], c.u[1][0], c.x, seen_, dl);
     else std::fill(dl, dl + size_, 0.0);
@@ -131,7 +149,8 @@ class LinkBlock final : public sim::Block {
         derivatives({0.0, v, nullptr, u}, dl);
       };
       const Eigen::MatrixXd AB = sim::linear_part<Eigen::Dynamic, Eigen::Dynamic>(f, n, n + 2);
-      linear_ = sim::LinearModel{AB.leftCols(n), AB.rightCols(2), Eigen::MatrixXd(0, n), Eigen::MatrixXd(0, 2)};
+      const Eigen::Index ny = exposed_ ? n : 0;
+      linear_ = sim::LinearModel{AB.leftCols(n), AB.rightCols(2), Eigen::MatrixXd::Identity(ny, n), Eigen::MatrixXd::Zero(ny, 2)};
       linear_mode_ = mode;
     }
     return linear_;
@@ -142,6 +161,7 @@ class LinkBlock final : public sim::Block {
   FormationLink link_;
   Eigen::Index size_;
   bool switching_;
+  bool exposed_;
   bool active_ = true;
   const LinkMeasurement* seen_ = nullptr;
   mutable sim::LinearModel linear_;  ///< linear()'s, in the mode it was read for
@@ -149,13 +169,19 @@ class LinkBlock final : public sim::Block {
   unsigned long revision_ = 0;  ///< moves with the mode
 };
 
+/// More blocks wired to the formation's before the diagram is built (the followers that are
+/// vehicles, tfc/formation/vehicle_formation.hpp); UV1 then gives its "pose" and each link
+/// its "state".
+using FormationExtension = std::function<void(sim::DiagramBuilder&)>;
+
 /// The formation's blocks wired into a diagram: UV1, the setpoint, the disturbance, then
 /// per follower its gust force (where gusts act on it, "gust<i>") and its link ("UV<i>"),
-/// fed the setpoint and its force; the diagram lays out the states.
+/// fed the setpoint and its force, then the extension's; the diagram lays out the states.
 struct FormationBlocks {
-  FormationBlocks(const FormationConfig& c, const Law& law, Eigen::Index link_size) {
+  FormationBlocks(const FormationConfig& c, const Law& law, Eigen::Index link_size, const FormationExtension& extend) {
     sim::DiagramBuilder b;
-    leader = &b.add("UV1", LeaderBlock(c.leader));
+    const bool exposed = bool(extend);
+    leader = &b.add("UV1", LeaderBlock(c.leader, exposed));
     setpoint = &b.add("setpoint", sim::SignalSource(c.setpoints));
     disturbance = &b.add("disturbance", sim::SignalSource(c.disturbance ? c.disturbance : std::make_shared<sim::Constant>(0.0)));
     links.assign(std::size_t(c.vehicles) + 1, nullptr);
@@ -169,10 +195,11 @@ struct FormationBlocks {
         force = gust + ".f";
       }
       index[std::size_t(i)] = b.size();
-      links[std::size_t(i)] = &b.add(name, LinkBlock(FormationLink(c, law), link_size, law.switching()));
+      links[std::size_t(i)] = &b.add(name, LinkBlock(FormationLink(c, law), link_size, law.switching(), exposed));
       b.connect("setpoint.y", name + ".setpoint");
       b.connect(force, name + ".force");
     }
+    if (extend) extend(b);
     diagram.emplace(b.build());
     offsets.assign(std::size_t(c.vehicles) + 2, 0);  // [m + 1]: where the links end
     for (int i = 2; i <= c.vehicles; ++i) offsets[std::size_t(i)] = std::size_t(diagram->state_offset(index[std::size_t(i)]));

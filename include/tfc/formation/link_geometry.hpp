@@ -7,6 +7,7 @@
 /// psi and pitched by the flight-path angle gamma. With phi = gamma = 0 it is eq. 4.1.
 /// Axes: x east, y north, z up; psi counter-clockwise from x, as the chapter 3 ship's.
 
+#include <algorithm>
 #include <cmath>
 
 #include "tfc/core/angles.hpp"
@@ -41,6 +42,18 @@ struct VehiclePose {
   double heading = 0, heading_rate = 0;          ///< psi [rad], psi' [rad/s]
   double flight_path = 0, flight_path_rate = 0;  ///< gamma [rad] (climb positive), gamma'
 };
+
+/// A pose as a block's signal (tfc/formation/follower_blocks.hpp): position, velocity,
+/// heading and its rate, flight-path angle and its rate.
+constexpr int pose_signal_size = 10;
+inline void write_pose(const VehiclePose& p, double* y) {
+  const double v[pose_signal_size] = {p.position.x, p.position.y, p.position.z, p.velocity.x, p.velocity.y,
+                                      p.velocity.z, p.heading,    p.heading_rate, p.flight_path, p.flight_path_rate};
+  std::copy(v, v + pose_signal_size, y);
+}
+inline VehiclePose read_pose(const double* y) {
+  return {{y[0], y[1], y[2]}, {y[3], y[4], y[5]}, y[6], y[7], y[8], y[9]};
+}
 
 /// A link's state as geometry: its length, azimuth and elevation, and their rates.
 struct LinkShape {

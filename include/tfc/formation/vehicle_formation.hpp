@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "tfc/formation/follower.hpp"
+#include "tfc/formation/follower_blocks.hpp"
 #include "tfc/formation/formation.hpp"
 #include "tfc/guidance/safety_filter.hpp"
 
@@ -38,33 +39,24 @@ struct VehicleFormationConfig {
 class VehicleFormation final : public sim::HybridSystem {
  public:
   explicit VehicleFormation(VehicleFormationConfig config)
-      : c_(std::move(config)), reference_(c_.formation), follower_(c_.follower) {
-    if (!follower_) throw InputError(ErrorCode::invalid_argument, "vehicle formation: no follower model");
-    if (c_.safety) {
-      if (!follower_->commands_acceleration())
-        throw InputError(ErrorCode::invalid_argument,
-                         "vehicle formation: the safety filter needs followers commanded by an acceleration "
-                         "('point_mass'), not '" + follower_->model() + "'");
-      filter_.emplace(*c_.safety);
-    }
-    for (const auto& e : c_.formation.events)
-      if (sim::same_instant(e.t, 0.0))
-        throw InputError(ErrorCode::invalid_argument,
-                         detail::concat("vehicle formation: vehicle ", e.vehicle,
-                                        "'s event at t = 0: a follower that is a vehicle starts in the chain"));
+      : c_(checked(std::move(config))),
+        follower_(c_.follower),
+        reference_(c_.formation, [this](sim::DiagramBuilder& b) { add_followers(b); }) {
     // Fail and re-join re-hang links on where the vehicles are.
-    reference_.use_positions([this](double t, const double* x) {
-      derivatives(t, x, scratch_.data());
-      std::vector<Point3> q(poses_.size());
-      for (std::size_t i = 1; i < q.size(); ++i) q[i] = poses_[i].position;
-      return q;
-    });
-    base_ = reference_.state_size();
-    n_ = std::size_t(follower_->states());
+    reference_.use_positions([this](double t, const double* x) { return poses(t, x).positions; });
+    const auto& d = reference_.parts();
     const auto m = std::size_t(vehicles()) + 1;
-    poses_.resize(m);
-    targets_.resize(m);
-    filtered_.resize(m);
+    vehicle_.assign(m, nullptr);
+    point_.assign(m, nullptr);
+    index_.assign(m, 0);
+    wired_.assign(m, 0);
+    for (int i = 2; i <= vehicles(); ++i) {
+      index_[std::size_t(i)] = d.index_of("vehicle" + std::to_string(i));
+      vehicle_[std::size_t(i)] = &static_cast<FollowerBlock&>(reference_.parts().block(index_[std::size_t(i)]));
+      point_[std::size_t(i)] = &static_cast<TensegrityPoint&>(reference_.parts().block(d.index_of("point" + std::to_string(i))));
+      wired_[std::size_t(i)] = i - 1;
+    }
+    if (c_.safety) safety_ = &static_cast<SafetyBlock&>(reference_.parts().block(d.index_of("safety")));
     scratch_.resize(state_size());
     reference_columns_ = reference_.output_names().size();
     actuators_ = follower_->actuator_names().size();
@@ -78,73 +70,70 @@ class VehicleFormation final : public sim::HybridSystem {
   const Follower& follower() const { return *follower_; }
   const VehicleFormationConfig& config() const { return c_; }
   /// Where follower i's states (2..m) start in the state vector.
-  std::size_t follower_offset(int vehicle) const { return base_ + n_ * std::size_t(vehicle - 2); }
+  std::size_t follower_offset(int vehicle) const {
+    return std::size_t(reference_.parts().state_offset(index_[std::size_t(vehicle)]));
+  }
 
-  std::size_t state_size() const override { return base_ + n_ * std::size_t(vehicles() - 1); }
+  std::size_t state_size() const override { return reference_.state_size(); }
 
   /// Each follower starts at its tensegrity point, moving with it; a visitor where it is
   /// given, with its velocity.
   void initial_state(double* x) override {
     reference_.initial_state(x);
+    for (int i = 2; i <= vehicles(); ++i) point_[std::size_t(i)]->restart();
+    follow_chain();
+    // In chain order, each from its parent's pose (as its point will place it).
+    std::vector<VehiclePose> pose(std::size_t(vehicles()) + 1);
     double* dx = scratch_.data();
     reference_.derivatives(0.0, x, dx);
-    poses_[1] = reference_.leader().pose(x, dx);
-    for (int i : reference_.chain().order()) {
-      auto target = reference_.chain().active(i) ? target_of(i, 0.0, x) : TrackingTarget{};
+    pose[1] = reference_.leader().pose(x, dx);
+    const auto& chain = reference_.chain();
+    for (int i : chain.order()) {
+      const VehiclePose& parent = pose[std::size_t(chain.parent(i))];
+      const VehiclePose& frame = c_.frame == VehicleFormationConfig::Frame::leader ? pose[1] : parent;
+      auto target = chain.active(i) ? link_target(parent, frame, chain.geometry().shape(i, 0.0, x + reference_.link_offset(i)))
+                                    : TrackingTarget{};
       for (const auto& v : c_.formation.visitors)
         if (v.vehicle == i) target = {v.position, v.velocity};
-      VehiclePose start = frame_of(i);
+      VehiclePose start = frame;
       start.position = target.position;
       start.velocity = target.velocity;
       if (std::hypot(target.velocity.x, target.velocity.y) > 0) start.heading = std::atan2(target.velocity.y, target.velocity.x);
       double* xi = x + follower_offset(i);
       follower_->initial_state(start, xi);
       follower_->derivatives(target, xi, dx + follower_offset(i));
-      poses_[std::size_t(i)] = follower_->pose(xi, dx + follower_offset(i));
+      pose[std::size_t(i)] = follower_->pose(xi, dx + follower_offset(i));
     }
-    if (filter_) check_safe_start();
+    if (safety_) check_safe_start(pose);
   }
 
   /// The safety filter (none without one).
-  const SafetyFilter* safety_filter() const { return filter_ ? &*filter_ : nullptr; }
+  const SafetyFilter* safety_filter() const { return safety_ ? &safety_->filter() : nullptr; }
 
-  void derivatives(double t, const double* x, double* dx) const override {
-    reference_.derivatives(t, x, dx);
-    track(t, x, dx);
-  }
+  void derivatives(double t, const double* x, double* dx) const override { reference_.derivatives(t, x, dx); }
 
-  /// Groups: the virtual vehicle, each link, each follower. A follower depends on its own
-  /// states, its link's, its parent's and the virtual vehicle's, where its parent's pose is
-  /// a function of the parent's states (Follower::pose_from_states); unknown otherwise,
-  /// and with a safety filter (every follower sees every other).
-  sim::JacobianPattern jacobian_pattern() const override {
-    if (filter_ || !follower_->pose_from_states()) return {};
-    const int m = vehicles();
-    sim::JacobianPattern p;
-    p.offsets.push_back(0);
-    p.offsets.push_back(int(reference_.link_offset(2)));
-    for (int i = 2; i <= m; ++i) p.offsets.push_back(int(reference_.link_offset(i + 1)));
-    for (int i = 2; i <= m; ++i) p.offsets.push_back(int(follower_offset(i + 1)));
-    const auto follower_group = [m](int vehicle) { return m + vehicle - 2; };
-    p.depends.assign(std::size_t(2 * m - 1), {});
-    for (int i = 2; i <= m; ++i) {
-      auto& d = p.depends[std::size_t(follower_group(i))];
-      d = {0, i - 1};
-      // Before the start, the chain as configured (each on the one before); a superset
-      // would do as well: the pattern is asked again at every Jacobian.
-      if (const int parent = reference_.chain().started() ? reference_.chain().parent(i) : i - 1; parent >= 2)
-        d.push_back(follower_group(parent));
-    }
-    return p;
-  }
+  /// Groups: the blocks with states, in the order of the states (UV1, each link, each
+  /// follower); each depends on the blocks its diagram's connections say, at present: a
+  /// follower on its own states, its link's, its parent's and UV1's, where its parent's
+  /// pose is a function of the parent's states; with a safety filter on every other.
+  sim::JacobianPattern jacobian_pattern() const override { return sim::jacobian_pattern(reference_.parts()); }
 
-  // The formation's events: the waypoints, the relays' switches, the scheduled steps.
+  // The formation's events: the waypoints, the relays' switches, the scheduled steps; the
+  // followers then follow the chain.
   int root_count() const override { return reference_.root_count(); }
   void roots(double t, const double* x, double* g) const override { reference_.roots(t, x, g); }
   std::vector<int> root_directions() const override { return reference_.root_directions(); }
-  int on_roots(double t, double* x, const int* crossed) override { return reference_.on_roots(t, x, crossed); }
+  int on_roots(double t, double* x, const int* crossed) override {
+    const int switches = reference_.on_roots(t, x, crossed);
+    follow_chain();
+    return switches;
+  }
   double next_scheduled(double t) const override { return reference_.next_scheduled(t); }
-  int on_scheduled(double t, double* x) override { return reference_.on_scheduled(t, x); }
+  int on_scheduled(double t, double* x) override {
+    const int switches = reference_.on_scheduled(t, x);
+    follow_chain();
+    return switches;
+  }
 
   /// The formation's columns, the positions being the actual vehicles'; then per follower
   /// its tensegrity point, speed, tracking error, saturation and actuators; per link the
@@ -159,147 +148,192 @@ class VehicleFormation final : public sim::HybridSystem {
     }
     for (int j = 1; j < vehicles(); ++j)
       for (const char* s : {"_measured_m", "_bearing_error_deg"}) names.push_back("link" + std::to_string(j) + s);
-    if (filter_)  // the safety filter: clearances, and what it did
+    if (safety_)  // the safety filter: clearances, and what it did
       for (int i = 2; i <= vehicles(); ++i)
         for (const char* s : {"_clearance_m", "_separation_m", "_filtered", "_barriers", "_slack_m_s2"})
           names.push_back("uv" + std::to_string(i) + s);
     return names;
   }
   void outputs(double t, const double* x, double* out) const override {
-    double* dx = scratch_.data();
-    derivatives(t, x, dx);
+    const auto now = poses(t, x);
+    const auto& pose = now.poses;
     reference_.outputs(t, x, out);
+    const auto& chain = reference_.chain();
+    const auto& d = reference_.parts();
     const std::size_t columns = reference_columns_, m = std::size_t(vehicles());
     for (std::size_t i = 2; i <= m; ++i) {  // uv<i>_x_m, uv<i>_y_m lead the formation's columns
-      out[2 * (i - 1)] = poses_[i].position.x;
-      out[2 * (i - 1) + 1] = poses_[i].position.y;
-      if (reference_.spatial()) out[columns - 1 - m + (i - 1)] = poses_[i].position.z;  // uv<i>_z_m, before gamma_deg
+      out[2 * (i - 1)] = pose[i].position.x;
+      out[2 * (i - 1) + 1] = pose[i].position.y;
+      if (reference_.spatial()) out[columns - 1 - m + (i - 1)] = pose[i].position.z;  // uv<i>_z_m, before gamma_deg
     }
     out += columns;
     for (int i = 2; i <= vehicles(); ++i) {
-      const auto& target = targets_[std::size_t(i)];
-      const auto& pose = poses_[std::size_t(i)];
+      const auto target = read_target(d.last_output(d.index_of("point" + std::to_string(i))));
       const double* xi = x + follower_offset(i);
-      const bool active = reference_.chain().active(i);
+      const bool active = chain.active(i);
       *out++ = target.position.x;
       *out++ = target.position.y;
-      *out++ = norm(pose.velocity);
-      *out++ = active ? norm(target.position - pose.position) : 0.0;
+      *out++ = norm(pose[std::size_t(i)].velocity);
+      *out++ = active ? norm(target.position - pose[std::size_t(i)].position) : 0.0;
       *out++ = active ? (follower_->saturated(target, xi) ? 1.0 : 0.0) : 0.0;
       if (reference_.spatial()) *out++ = target.position.z;
-      if (active && filter_)
-        follower_->actuators_under(filtered_[std::size_t(i)].acceleration, xi, out);
-      else if (active)
+      if (active && safety_) {
+        const double* a = command(i);
+        follower_->actuators_under({a[0], a[1], a[2]}, xi, out);
+      } else if (active) {
         follower_->actuators(target, xi, out);
-      else  // coasting
+      } else {  // coasting
         std::fill(out, out + actuators_, 0.0);
+      }
       out += actuators_;
     }
     for (int i = 2; i <= vehicles(); ++i) {  // the angle between the actual and the designed direction
-      const Point3 r = poses_[std::size_t(i)].position - poses_[std::size_t(reference_.chain().parent(i))].position;
-      const VehiclePose& frame = frame_of(i);
-      const Point3 u = link_direction(reference_.chain().geometry().theta(i, t), reference_.chain().geometry().phi(i, t), frame.heading, frame.flight_path);
-      const double d = norm(r), along = d > 0 ? (r.x * u.x + r.y * u.y + r.z * u.z) / d : 1.0;
-      *out++ = d;
+      const Point3 r = pose[std::size_t(i)].position - pose[std::size_t(chain.parent(i))].position;
+      const VehiclePose& frame = c_.frame == VehicleFormationConfig::Frame::leader ? pose[1] : pose[std::size_t(chain.parent(i))];
+      const Point3 u = link_direction(chain.geometry().theta(i, t), chain.geometry().phi(i, t), frame.heading, frame.flight_path);
+      const double dist = norm(r), along = dist > 0 ? (r.x * u.x + r.y * u.y + r.z * u.z) / dist : 1.0;
+      *out++ = dist;
       *out++ = rad2deg(std::acos(std::clamp(along, -1.0, 1.0)));
     }
-    if (filter_)
+    if (safety_) {
+      const double* report = d.last_output(d.index_of("safety"), std::size_t(vehicles() - 1));
       for (int i = 2; i <= vehicles(); ++i) {
-        const Point3 p = poses_[std::size_t(i)].position;
+        const Point3 p = pose[std::size_t(i)].position;
         double nearest = std::numeric_limits<double>::infinity();
         for (int j = 2; j <= vehicles(); ++j)
-          if (j != i) nearest = std::min(nearest, norm(p - poses_[std::size_t(j)].position));
-        const auto& r = filtered_[std::size_t(i)];
-        const bool active = reference_.chain().active(i);
-        *out++ = filter_->clearance(p, reference_.spatial());
+          if (j != i) nearest = std::min(nearest, norm(p - pose[std::size_t(j)].position));
+        const double* r = report + 3 * (i - 2);
+        *out++ = safety_->filter().clearance(p, reference_.spatial());
         *out++ = nearest;
-        *out++ = active && r.modified ? 1.0 : 0.0;
-        *out++ = active ? r.active : 0.0;
-        *out++ = active ? r.slack : 0.0;
+        *out++ = r[0];
+        *out++ = r[1];
+        *out++ = r[2];
       }
+    }
   }
 
  private:
-  /// The frame vehicle i's link is placed in (poses_ of its parent filled).
-  const VehiclePose& frame_of(int vehicle) const {
-    return c_.frame == VehicleFormationConfig::Frame::leader ? poses_[1]
-                                                              : poses_[std::size_t(reference_.chain().parent(vehicle))];
-  }
-  TrackingTarget target_of(int vehicle, double t, const double* x) const {
-    const auto shape = reference_.chain().geometry().shape(vehicle, t, x + reference_.link_offset(vehicle));
-    return link_target(poses_[std::size_t(reference_.chain().parent(vehicle))], frame_of(vehicle), shape);
-  }
-  /// The followers in chain order (every parent before its followers): each one's target
-  /// from its parent's pose, its derivatives, its own pose.
-  void track(double t, const double* x, double* dx) const {
-    poses_[1] = reference_.leader().pose(x, dx);
-    if (filter_)  // where every vehicle is, for the others' barriers
-      for (int i = 2; i <= vehicles(); ++i) poses_[std::size_t(i)] = follower_->pose(x + follower_offset(i), zeros());
-    for (int i : reference_.chain().order()) {
-      auto& target = targets_[std::size_t(i)];
-      const double* xi = x + follower_offset(i);
-      double* dxi = dx + follower_offset(i);
-      if (reference_.chain().active(i)) {
-        target = target_of(i, t, x);
-        if (filter_) {
-          auto& r = filtered_[std::size_t(i)];
-          r = filter_->filter(poses_[std::size_t(i)].position, poses_[std::size_t(i)].velocity,
-                              follower_->tracking_acceleration(target, xi), follower_->acceleration_limit(),
-                              neighbours_of(i), reference_.spatial());
-          follower_->derivatives_under(r.acceleration, xi, dxi);
-        } else {
-          follower_->derivatives(target, xi, dxi);
-        }
-      } else {  // failed: no commands
-        follower_->coast(xi, dxi);
-      }
-      poses_[std::size_t(i)] = follower_->pose(xi, dxi);
-    }
+  static VehicleFormationConfig checked(VehicleFormationConfig c) {
+    if (!c.follower) throw InputError(ErrorCode::invalid_argument, "vehicle formation: no follower model");
+    if (c.safety && !c.follower->commands_acceleration())
+      throw InputError(ErrorCode::invalid_argument,
+                       "vehicle formation: the safety filter needs followers commanded by an acceleration "
+                       "('point_mass'), not '" + c.follower->model() + "'");
+    for (const auto& e : c.formation.events)
+      if (sim::same_instant(e.t, 0.0))
+        throw InputError(ErrorCode::invalid_argument,
+                         detail::concat("vehicle formation: vehicle ", e.vehicle,
+                                        "'s event at t = 0: a follower that is a vehicle starts in the chain"));
+    return c;
   }
 
-  /// Every other follower, as vehicle i's filter sees it (from poses_).
-  std::vector<Neighbour> neighbours_of(int vehicle) const {
-    std::vector<Neighbour> out;
-    for (int j = 2; j <= vehicles(); ++j)
-      if (j != vehicle) out.push_back({poses_[std::size_t(j)].position, poses_[std::size_t(j)].velocity, reference_.chain().active(j)});
-    return out;
+  /// The followers' blocks (tfc/formation/follower_blocks.hpp), wired as the chain starts:
+  /// each on the one before.
+  void add_followers(sim::DiagramBuilder& b) {
+    const int m = vehicles();
+    const bool parent_frame = c_.frame == VehicleFormationConfig::Frame::parent;
+    const Eigen::Index link_size = reference_.link_size();  // set before its blocks are built
+    for (int i = 2; i <= m; ++i) {
+      const std::string n = std::to_string(i), point = "point" + n, vehicle = "vehicle" + n;
+      b.add(point, TensegrityPoint(&reference_, i, link_size));
+      b.add(vehicle, FollowerBlock(follower_, parent_frame, c_.safety.has_value()));
+    }
+    if (c_.safety) b.add("safety", SafetyBlock(*c_.safety, follower_, m, in_space(c_.formation)));
+    for (int i = 2; i <= m; ++i) {
+      const std::string n = std::to_string(i), point = "point" + n, vehicle = "vehicle" + n;
+      const std::string parent = pose_of(i - 1);
+      b.connect(parent, point + ".parent");
+      b.connect(parent_frame ? parent : pose_of(1), point + ".frame");
+      b.connect("UV" + n + ".state", point + ".link");
+      b.connect(point + ".target", vehicle + ".target");
+      if (c_.safety) {
+        b.connect(vehicle + ".state", "safety.state" + n);
+        b.connect(point + ".target", "safety.target" + n);
+        b.connect("safety.command" + n, vehicle + ".command");
+      }
+    }
   }
-  const double* zeros() const {
-    zeros_.assign(std::size_t(n_), 0.0);
-    return zeros_.data();
+  static std::string pose_of(int vehicle) {
+    return vehicle == 1 ? "UV1.pose" : "vehicle" + std::to_string(vehicle) + ".pose";
   }
+
+  /// The blocks follow the chain: a vehicle out of it coasts and its point stays; one in
+  /// it has its point placed from its parent's pose (re-connected where the parent changed;
+  /// a vehicle out of the chain reads UV1's, which it does not use).
+  void follow_chain() {
+    const auto& chain = reference_.chain();
+    const bool parent_frame = c_.frame == VehicleFormationConfig::Frame::parent;
+    std::vector<sim::Diagram::Connection> changes;
+    for (int i = 2; i <= vehicles(); ++i) {
+      const bool active = chain.active(i);
+      vehicle_[std::size_t(i)]->set_active(active);
+      point_[std::size_t(i)]->set_active(active);
+      if (safety_) safety_->set_active(i, active);
+      const int parent = active ? chain.parent(i) : 1;
+      if (parent == wired_[std::size_t(i)]) continue;
+      const std::string point = "point" + std::to_string(i);
+      changes.push_back({pose_of(parent), point + ".parent"});
+      if (parent_frame) changes.push_back({pose_of(parent), point + ".frame"});
+      wired_[std::size_t(i)] = parent;
+    }
+    if (!changes.empty()) reference_.parts().reconnect(changes);
+  }
+
+  /// Every vehicle's pose at (t, x), from the derivatives (its rates), and the positions.
+  struct Poses {
+    std::vector<VehiclePose> poses;
+    std::vector<Point3> positions;
+  };
+  Poses poses(double t, const double* x) const {
+    double* dx = scratch_.data();
+    derivatives(t, x, dx);
+    Poses p;
+    p.poses.resize(std::size_t(vehicles()) + 1);
+    p.positions.resize(p.poses.size());
+    p.poses[1] = reference_.leader().pose(x, dx);
+    for (int i = 2; i <= vehicles(); ++i) {
+      p.poses[std::size_t(i)] = follower_->pose(x + follower_offset(i), dx + follower_offset(i));
+      p.positions[std::size_t(i)] = p.poses[std::size_t(i)].position;
+    }
+    return p;
+  }
+  /// Vehicle i's filtered acceleration at the last evaluation.
+  const double* command(int vehicle) const {
+    const auto& d = reference_.parts();
+    return d.last_output(d.index_of("safety"), std::size_t(vehicle - 2));
+  }
+
   /// Every follower starts clear of every obstacle by the margin, and of every other by the
   /// separation (the barriers hold at the start, so they hold for ever).
-  void check_safe_start() const {
-    const auto& c = filter_->config();
+  void check_safe_start(const std::vector<VehiclePose>& pose) const {
+    const auto& c = safety_->filter().config();
+    const bool spatial = reference_.spatial();
     for (int i = 2; i <= vehicles(); ++i) {
-      const Point3 p = poses_[std::size_t(i)].position;
+      const Point3 p = pose[std::size_t(i)].position;
       for (std::size_t k = 0; k < c.obstacles.size(); ++k)
-        if (const double clear = c.obstacles[k].clearance(p, reference_.spatial()); clear < c.margin)
+        if (const double clear = c.obstacles[k].clearance(p, spatial); clear < c.margin)
           throw InputError(ErrorCode::invalid_argument,
                            detail::concat("vehicle formation: obstacle ", k + 1, " overlaps the start of vehicle ", i,
                                           " (clearance ", clear, " m, margin ", c.margin, " m)"));
       for (int j = i + 1; j <= vehicles(); ++j)
-        if (const double d = norm(p - poses_[std::size_t(j)].position); d < c.separation)
+        if (const double dist = norm(p - pose[std::size_t(j)].position); dist < c.separation)
           throw InputError(ErrorCode::invalid_argument,
-                           detail::concat("vehicle formation: vehicles ", i, " and ", j, " start ", d,
+                           detail::concat("vehicle formation: vehicles ", i, " and ", j, " start ", dist,
                                           " m apart, within the separation ", c.separation,
                                           " m (start the links apart: initial_distance_m)"));
     }
   }
 
   VehicleFormationConfig c_;
-  Formation reference_;
   std::shared_ptr<const Follower> follower_;
-  std::size_t base_ = 0, n_ = 0;
+  Formation reference_;
+  std::vector<FollowerBlock*> vehicle_;  ///< the blocks, owned by the formation's diagram, index 2..m
+  std::vector<TensegrityPoint*> point_;
+  SafetyBlock* safety_ = nullptr;
+  std::vector<std::size_t> index_;  ///< each follower's block in the diagram
+  std::vector<int> wired_;          ///< whose pose each point reads
   std::size_t reference_columns_ = 0, actuators_ = 0;  ///< output counts, not rebuilt per sample
-  // Scratch of the const evaluations (one engine thread per system).
-  mutable std::vector<VehiclePose> poses_;
-  mutable std::vector<TrackingTarget> targets_;
-  mutable std::vector<double> scratch_;
-  std::optional<SafetyFilter> filter_;
-  mutable std::vector<FilterResult> filtered_;  ///< each follower's filter at the last evaluation
-  mutable std::vector<double> zeros_;
+  mutable std::vector<double> scratch_;  ///< the derivatives of the const evaluations
 };
 
 }  // namespace tfc

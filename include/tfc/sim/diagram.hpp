@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "tfc/sim/block.hpp"
+#include "tfc/sim/integrator.hpp"
 
 namespace tfc::sim {
 
@@ -64,6 +65,69 @@ class Diagram final : public Block {
     Eigen::Index size = 0;
   };
   const std::vector<Connection>& connections() const { return connections_; }
+
+  /// Re-points each input port `to` ("block.port") at its output port `from`, between
+  /// events (a follower re-hung on another vehicle), all at once: the order of evaluation
+  /// and the dependencies are derived anew. The states keep the layout of the build, so a
+  /// change that would join two independent parts is refused, as are a size that differs
+  /// and an algebraic loop; a refused change leaves the diagram as it was. A split taken
+  /// before (DiagramPart::split) is stale after it.
+  void reconnect(const std::vector<Connection>& changes) {
+    struct Was {
+      std::size_t block, port;
+      int feeder;
+      Eigen::Index source;
+    };
+    std::vector<Was> was;
+    const auto point = [&](std::size_t b, std::size_t p, int feeder, Eigen::Index source) {
+      auto& c = children_[b];
+      c.feeder[p] = feeder;
+      c.source[p] = source;
+      c.u[p] = signals_.data() + source;
+    };
+    const auto restore = [&] {
+      for (auto w = was.rbegin(); w != was.rend(); ++w) point(w->block, w->port, w->feeder, w->source);
+    };
+    try {
+      for (const auto& change : changes) {
+        const auto [fb, fp] = port_of(change.from, false);
+        const auto [tb, tp] = port_of(change.to, true);
+        const auto& in = children_[tb].in[tp];
+        if (children_[fb].out[fp].size != in.size)
+          throw InputError(ErrorCode::dimension_mismatch,
+                           tfc::detail::concat("diagram: '", change.from, "' gives ", children_[fb].out[fp].size,
+                                               " values, '", change.to, "' takes ", in.size));
+        was.push_back({tb, tp, children_[tb].feeder[tp], children_[tb].source[tp]});
+        Eigen::Index at = children_[fb].y;
+        for (std::size_t k = 0; k < fp; ++k) at += children_[fb].out[k].size;
+        point(tb, tp, int(fb), at);
+      }
+      derive_order();
+      derive_dependencies();
+      for (std::size_t i = 0; i < children_.size(); ++i)
+        for (const int j : dependencies_[i])
+          if (children_[std::size_t(j)].part != children_[i].part)
+            throw InputError(ErrorCode::invalid_argument,
+                             "diagram: the connections join the independent parts of '" + children_[std::size_t(j)].name +
+                                 "' and '" + children_[i].name + "' (the states keep the layout of the build)");
+    } catch (...) {
+      restore();
+      derive_order();
+      derive_dependencies();
+      throw;
+    }
+    for (const auto& change : changes)
+      for (auto& c : connections_)
+        if (c.to == change.to) c.from = change.from;
+  }
+
+  /// Output port `port` of block i as the last evaluation left it (a host reading a
+  /// signal of its diagram after derivatives() or output()).
+  const double* last_output(std::size_t i, std::size_t port = 0) const {
+    Eigen::Index at = children_[i].y;
+    for (std::size_t k = 0; k < port; ++k) at += children_[i].out[k].size;
+    return signals_.data() + at;
+  }
 
   void initial_state(double* x, double* xd) const override {
     for (const auto& c : children_) c.block->initial_state(x + c.x, xd + c.xd);
@@ -168,6 +232,90 @@ class Diagram final : public Block {
   friend class DiagramPart;
   Diagram() = default;
 
+  /// "block.port" -> (block, port), of the inputs or of the outputs.
+  std::pair<std::size_t, std::size_t> port_of(const std::string& ref, bool input) const {
+    const auto dot = ref.find('.');
+    const std::size_t b = index_of(ref.substr(0, dot == std::string::npos ? ref.size() : dot));
+    const auto& ports = input ? children_[b].in : children_[b].out;
+    if (dot != std::string::npos)
+      for (std::size_t k = 0; k < ports.size(); ++k)
+        if (ports[k].name == ref.substr(dot + 1)) return {b, k};
+    throw InputError(ErrorCode::invalid_argument,
+                     std::string("diagram: '") + ref + "' names no " + (input ? "input" : "output") + " port");
+  }
+  /// The blocks that feed block i (its inputs' sources; the diagram's own inputs aside).
+  std::vector<int> feeders(std::size_t i) const {
+    std::vector<int> f;
+    for (const int s : children_[i].feeder)
+      if (s >= 0) f.push_back(s);
+    std::sort(f.begin(), f.end());
+    f.erase(std::unique(f.begin(), f.end()), f.end());
+    return f;
+  }
+  /// Kahn's order over the edges into blocks that feed through; what remains is a loop.
+  void derive_order() {
+    const auto& ch = children_;
+    const std::size_t n = ch.size();
+    std::vector<std::vector<int>> after(n);
+    std::vector<int> pending(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (ch[i].block->feeds_through())
+        for (int f : feeders(i)) after[std::size_t(f)].push_back(int(i)), ++pending[i];
+    std::vector<std::size_t> ready;
+    for (std::size_t i = 0; i < n; ++i)
+      if (pending[i] == 0) ready.push_back(i);
+    order_.clear();
+    while (!ready.empty()) {
+      const std::size_t i = ready.back();
+      ready.pop_back();
+      order_.push_back(i);
+      for (int j : after[i])
+        if (--pending[std::size_t(j)] == 0) ready.push_back(std::size_t(j));
+    }
+    if (order_.size() == n) return;
+    // Name one loop: from a block left over, walk back through left-over feeders.
+    std::size_t at = 0;
+    while (pending[at] == 0) ++at;
+    std::vector<std::size_t> path;
+    std::vector<int> seen(n, -1);
+    while (seen[at] < 0) {
+      seen[at] = int(path.size());
+      path.push_back(at);
+      for (int f : feeders(at))
+        if (pending[std::size_t(f)] > 0) {
+          at = std::size_t(f);
+          break;
+        }
+    }
+    std::string loop;
+    for (auto k = path.size(); k-- > std::size_t(seen[at]);) loop += "'" + ch[path[k]].name + "' -> ";
+    throw InputError(ErrorCode::invalid_argument,
+                     "diagram: an algebraic loop (every block on it feeds its input through to its output): " + loop +
+                         "'" + ch[path.back()].name + "'");
+  }
+  /// Which blocks' states reach each block's derivatives (through blocks that feed through).
+  void derive_dependencies() {
+    const auto& ch = children_;
+    const std::size_t n = ch.size();
+    std::vector<std::vector<int>> reach(n);  // the blocks whose states block i's outputs depend on
+    for (const std::size_t i : order_) {
+      if (ch[i].block->state_size() > 0) reach[i].push_back(int(i));
+      if (ch[i].block->feeds_through())
+        for (int f : feeders(i)) reach[i].insert(reach[i].end(), reach[std::size_t(f)].begin(), reach[std::size_t(f)].end());
+      std::sort(reach[i].begin(), reach[i].end());
+      reach[i].erase(std::unique(reach[i].begin(), reach[i].end()), reach[i].end());
+    }
+    dependencies_.assign(n, {});
+    for (std::size_t i = 0; i < n; ++i) {
+      if (ch[i].block->state_size() == 0) continue;
+      auto& d = dependencies_[i];
+      d.push_back(int(i));
+      for (int f : feeders(i)) d.insert(d.end(), reach[std::size_t(f)].begin(), reach[std::size_t(f)].end());
+      std::sort(d.begin(), d.end());
+      d.erase(std::unique(d.begin(), d.end()), d.end());
+    }
+  }
+
   /// The diagram's A, B, C, D from its blocks' (parts[i]: block i's).
   LinearModel compose(const std::vector<LinearModel>& parts) const {
     Eigen::Index nu = 0, ny = 0;
@@ -215,6 +363,8 @@ class Diagram final : public Block {
     int g = 0, roots = 0;               ///< offset and count of its root functions
     std::vector<Eigen::Index> source;   ///< per input port: where its values are in the signals (build())
     std::vector<const double*> u;       ///< per input port: a pointer to them
+    std::vector<int> feeder;            ///< per input port: the block whose output it reads (-1: the diagram's input)
+    int part = -1;                      ///< its independent part (blocks with states)
   };
 
   BlockContext context_of(const Child& b, const BlockContext& c) const {
@@ -340,6 +490,7 @@ class DiagramBuilder {
       for (std::size_t k = 0; k < ch[i].in.size(); ++k) {
         ch[i].source.push_back(offset_of(sources_[i][k]));
         ch[i].u.push_back(d_.signals_.data() + ch[i].source[k]);
+        ch[i].feeder.push_back(sources_[i][k].block);
       }
     Eigen::Index y = 0;
     for (const auto& e : exports_) {
@@ -347,8 +498,9 @@ class DiagramBuilder {
       d_.output_offsets_.push_back(y);
       y += d_.children_[std::size_t(e.block)].out[e.port].size;
     }
-    order_by_feedthrough();
-    derive_dependencies();
+    d_.derive_order();
+    d_.derive_dependencies();
+    lay_out_parts();
     Eigen::Index xd = 0;
     int g = 0;
     for (auto& c : ch) {
@@ -404,70 +556,11 @@ class DiagramBuilder {
     // Conservative: an exported input into a block that feeds through may reach an output.
     if (src.input >= 0 && c.block->feeds_through()) d_.feeds_through_ = true;
   }
-  /// The blocks that feed block i (its inputs' sources; the diagram's own inputs aside).
-  std::vector<int> feeders(std::size_t i) const {
-    std::vector<int> f;
-    for (const auto& s : sources_[i])
-      if (s.block >= 0) f.push_back(s.block);
-    std::sort(f.begin(), f.end());
-    f.erase(std::unique(f.begin(), f.end()), f.end());
-    return f;
-  }
-  /// Kahn's order over the edges into blocks that feed through; what remains is a loop.
-  void order_by_feedthrough() {
-    const auto& ch = d_.children_;
-    const std::size_t n = ch.size();
-    std::vector<std::vector<int>> after(n);
-    std::vector<int> pending(n, 0);
-    for (std::size_t i = 0; i < n; ++i)
-      if (ch[i].block->feeds_through())
-        for (int f : feeders(i)) after[std::size_t(f)].push_back(int(i)), ++pending[i];
-    std::vector<std::size_t> ready;
-    for (std::size_t i = 0; i < n; ++i)
-      if (pending[i] == 0) ready.push_back(i);
-    while (!ready.empty()) {
-      const std::size_t i = ready.back();
-      ready.pop_back();
-      d_.order_.push_back(i);
-      for (int j : after[i])
-        if (--pending[std::size_t(j)] == 0) ready.push_back(std::size_t(j));
-    }
-    if (d_.order_.size() == n) return;
-    // Name one loop: from a block left over, walk back through left-over feeders.
-    std::size_t at = 0;
-    while (pending[at] == 0) ++at;
-    std::vector<std::size_t> path;
-    std::vector<int> seen(n, -1);
-    while (seen[at] < 0) {
-      seen[at] = int(path.size());
-      path.push_back(at);
-      for (int f : feeders(at))
-        if (pending[std::size_t(f)] > 0) {
-          at = std::size_t(f);
-          break;
-        }
-    }
-    std::string loop;
-    for (auto k = path.size(); k-- > std::size_t(seen[at]);) loop += "'" + ch[path[k]].name + "' -> ";
-    throw InputError(ErrorCode::invalid_argument,
-                     "diagram: an algebraic loop (every block on it feeds its input through to its output): " + loop +
-                         "'" + ch[path.back()].name + "'");
-  }
-  /// Which blocks' states reach each block's derivatives (through blocks that feed
-  /// through), the independent parts, and the states laid out part by part.
-  void derive_dependencies() {
+  /// The independent parts (blocks joined by a dependency), and the states laid out part by part.
+  void lay_out_parts() {
     auto& ch = d_.children_;
     const std::size_t n = ch.size();
-    std::vector<std::vector<int>> reach(n);  // the blocks whose states block i's outputs depend on
-    for (const std::size_t i : d_.order_) {
-      if (ch[i].block->state_size() > 0) reach[i].push_back(int(i));
-      if (ch[i].block->feeds_through())
-        for (int f : feeders(i)) reach[i].insert(reach[i].end(), reach[std::size_t(f)].begin(), reach[std::size_t(f)].end());
-      std::sort(reach[i].begin(), reach[i].end());
-      reach[i].erase(std::unique(reach[i].begin(), reach[i].end()), reach[i].end());
-    }
-    auto& deps = d_.dependencies_;
-    deps.assign(n, {});
+    const auto& deps = d_.dependencies_;
     std::vector<int> part(n);
     std::iota(part.begin(), part.end(), 0);
     const auto root = [&](int i) {
@@ -475,11 +568,6 @@ class DiagramBuilder {
       return i;
     };
     for (std::size_t i = 0; i < n; ++i) {
-      if (ch[i].block->state_size() == 0) continue;
-      deps[i].push_back(int(i));
-      for (int f : feeders(i)) deps[i].insert(deps[i].end(), reach[std::size_t(f)].begin(), reach[std::size_t(f)].end());
-      std::sort(deps[i].begin(), deps[i].end());
-      deps[i].erase(std::unique(deps[i].begin(), deps[i].end()), deps[i].end());
       for (int j : deps[i]) part[std::size_t(root(j))] = root(int(i));
     }
     // The states part by part, in the order of each part's first block (one pass: a
@@ -495,7 +583,10 @@ class DiagramBuilder {
     Eigen::Index x = 0;
     for (const std::size_t r : firsts) {
       Eigen::Index size = 0;
-      for (const std::size_t j : members[r]) ch[j].x = x, x += ch[j].block->state_size(), size += ch[j].block->state_size();
+      for (const std::size_t j : members[r]) {
+        ch[j].x = x, x += ch[j].block->state_size(), size += ch[j].block->state_size();
+        ch[j].part = int(d_.parts_.size());
+      }
       d_.parts_.push_back(int(size));
     }
     d_.states_ = x;
@@ -508,5 +599,28 @@ class DiagramBuilder {
   std::unordered_map<std::string, int> names_;
   std::unordered_map<std::string, std::pair<int, std::size_t>> inputs_by_ref_, outputs_by_ref_;  ///< "block.port"
 };
+
+/// The Jacobian's block pattern of a closed diagram, from its connections at present: a
+/// group per block with states, in the order of the states, depending on the groups of
+/// Diagram::dependencies.
+inline JacobianPattern jacobian_pattern(const Diagram& d) {
+  std::vector<std::size_t> stateful;
+  for (std::size_t i = 0; i < d.block_count(); ++i)
+    if (d.block(i).state_size() > 0) stateful.push_back(i);
+  std::sort(stateful.begin(), stateful.end(), [&](std::size_t a, std::size_t b) { return d.state_offset(a) < d.state_offset(b); });
+  std::vector<int> group(d.block_count(), -1);
+  JacobianPattern p;
+  for (std::size_t k = 0; k < stateful.size(); ++k) {
+    group[stateful[k]] = int(k);
+    p.offsets.push_back(int(d.state_offset(stateful[k])));
+  }
+  p.offsets.push_back(int(d.state_size()));
+  p.depends.resize(stateful.size());
+  for (std::size_t k = 0; k < stateful.size(); ++k) {
+    for (const int j : d.dependencies()[stateful[k]]) p.depends[k].push_back(group[std::size_t(j)]);
+    std::sort(p.depends[k].begin(), p.depends[k].end());
+  }
+  return p;
+}
 
 }  // namespace tfc::sim
