@@ -234,6 +234,68 @@ TEST_CASE("diagram: drawn as Graphviz text from its own connections") {
   CHECK(d.connections().size() == 5);
 }
 
+TEST_CASE("diagram: reconnect re-wires an input between events, its dependencies anew, and refuses what breaks it", "[errors]") {
+  // x1' = 1, x2' = x1, x3' = g(x1) with g = 3 x (a gain), and x5' = 1 apart; then g reads x2.
+  DiagramBuilder b;
+  b.add("one", tfc::sim::SignalSource(std::make_shared<tfc::sim::Constant>(1.0)));
+  b.add("x1", integrator());
+  b.add("x2", integrator());
+  b.add("g", gain(3));
+  b.add("g2", gain(-1));
+  b.add("x3", integrator());
+  b.add("x5", integrator());
+  tfc::StateSpace<double, 2, 1, 2> pair(Eigen::Matrix2d::Zero(), Eigen::Vector2d::Ones(), Eigen::Matrix2d::Identity(),
+                                        Eigen::Vector2d::Zero());
+  b.add("pair", pair);
+  b.connect("one.y", "x1.u");
+  b.connect("x1.y", "x2.u");
+  b.connect("x1.y", "g.u");
+  b.connect("g.y", "g2.u");
+  b.connect("g2.y", "x3.u");
+  b.connect("one.y", "x5.u");
+  b.connect("one.y", "pair.u");
+  auto d = b.build();
+  REQUIRE(d.independent_parts().size() == 3);  // {x1, x2, x3}, {x5}, {pair}
+  const auto at = [&](const std::string& name) { return std::size_t(d.state_offset(d.index_of(name))); };
+  std::vector<double> x(std::size_t(d.state_size()), 0.0), dx(x.size());
+  x[at("x1")] = 2, x[at("x2")] = 5;
+  const auto x3_rate = [&] {
+    d.derivatives({0.0, x.data()}, dx.data());
+    return dx[at("x3")];
+  };
+  const auto depends = [&](const std::string& name) {
+    std::vector<std::string> names;
+    for (int j : d.dependencies()[d.index_of(name)]) names.push_back(d.block_name(std::size_t(j)));
+    return names;
+  };
+  CHECK(x3_rate() == -6);
+  CHECK(depends("x3") == std::vector<std::string>{"x1", "x3"});
+
+  d.reconnect({{"x2.y", "g.u"}});
+  CHECK(x3_rate() == -15);
+  CHECK(depends("x3") == std::vector<std::string>{"x2", "x3"});
+  CHECK(std::count_if(d.connections().begin(), d.connections().end(),
+                      [](const auto& c) { return c.from == "x2.y" && c.to == "g.u"; }) == 1);
+  const auto pattern = tfc::sim::jacobian_pattern(d);
+  CHECK(pattern.offsets.back() == d.state_size());
+  CHECK(pattern.depends.size() == 5);  // x1, x2, x3, x5, pair
+
+  // Refused, each leaving the diagram as it was: a loop through the gains, another size,
+  // another part, a port that is not there.
+  CHECK_THROWS_WITH(d.reconnect({{"g2.y", "g.u"}}), Catch::Matchers::Contains("algebraic loop") &&
+                                                       Catch::Matchers::Contains("'g'") && Catch::Matchers::Contains("'g2'"));
+  CHECK_THROWS_WITH(d.reconnect({{"pair.y", "g.u"}}), Catch::Matchers::Contains("'pair.y' gives 2 values, 'g.u' takes 1"));
+  CHECK_THROWS_WITH(d.reconnect({{"x5.y", "g.u"}}),
+                    Catch::Matchers::Contains("join the independent parts of 'x5' and 'x3'"));
+  CHECK_THROWS_WITH(d.reconnect({{"x2.z", "g.u"}}), Catch::Matchers::Contains("'x2.z' names no output port"));
+  CHECK(x3_rate() == -15);
+  CHECK(depends("x3") == std::vector<std::string>{"x2", "x3"});
+  // Several at once: a change that is a loop only halfway through is not one.
+  d.reconnect({{"g2.y", "g.u"}, {"x1.y", "g2.u"}, {"g.y", "x3.u"}});
+  CHECK(x3_rate() == -6);
+  CHECK(depends("x3") == std::vector<std::string>{"x1", "x3"});
+}
+
 TEST_CASE("block system: a block with an input left open is refused") {
   REQUIRE_TFC_ERROR(tfc::sim::BlockSystem(integrator()), ErrorCode::invalid_argument, "the input 'u' left open");
 }

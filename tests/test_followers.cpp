@@ -134,34 +134,56 @@ TEST_CASE("followers: NXT robots hold the chapter 4 formation at 1/50 scale") {
   CHECK(f["top_speed_m_s"].get<double>() == Approx(170 * 2 * tfc::pi / 60 * 0.028));
 }
 
+/// A difference Jacobian of the whole system at (t, x) against the pattern it declares:
+/// the entries that move, and those of them outside the pattern.
+struct PatternCheck {
+  int entries = 0, outside = 0;
+};
+PatternCheck check_pattern(const tfc::VehicleFormation& formation, double t, const std::vector<double>& x) {
+  const auto n = formation.state_size();
+  const auto s = tfc::sim::SparseStructure::of(formation.jacobian_pattern(), n);
+  std::vector<std::vector<char>> inside(n, std::vector<char>(n, 0));
+  for (std::size_t j = 0; j < n; ++j)
+    for (auto k = s.column_starts[j]; k < s.column_starts[j + 1]; ++k) inside[std::size_t(s.rows[std::size_t(k)])][j] = 1;
+  std::vector<double> dx(n), moved(n), f(n);
+  formation.derivatives(t, x.data(), dx.data());
+  PatternCheck c;
+  for (std::size_t j = 0; j < n; ++j) {
+    moved = x;
+    moved[j] += 1e-6 * std::max(1.0, std::abs(x[j]));
+    formation.derivatives(t, moved.data(), f.data());
+    for (std::size_t i = 0; i < n; ++i)
+      if (f[i] != dx[i]) ++c.entries, c.outside += inside[i][j] ? 0 : 1;
+  }
+  return c;
+}
+
+/// Where its connection into `to` comes from.
+std::string source_of(const tfc::VehicleFormation& formation, const std::string& to) {
+  for (const auto& c : formation.reference().parts().connections())
+    if (c.to == to) return c.from;
+  return "";
+}
+
 TEST_CASE("followers: the declared Jacobian pattern holds every entry of the Jacobian, and the sparse run agrees") {
   // Ships (their pose from their states): every entry of a difference Jacobian of the whole
-  // system, away from the start, lies inside the groups VehicleFormation declares.
+  // system, away from the start, lies inside the groups of the formation's diagram.
   auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"), {"formation.vehicles=6"});
   tfc::VehicleFormation formation(scenario.as<tfc::io::FormationScenario>().vehicles());
   const auto n = formation.state_size();
-  std::vector<double> x(n), dx(n), moved(n), f(n);
+  std::vector<double> x(n), dx(n);
   formation.initial_state(x.data());
   formation.derivatives(0, x.data(), dx.data());
   for (std::size_t i = 0; i < n; ++i) x[i] += 5 * dx[i];  // 5 s on: the links and the ships moving
   const auto pattern = formation.jacobian_pattern();
   REQUIRE(pattern.depends.size() == 11);  // the virtual vehicle, 5 links, 5 followers
-  const auto s = tfc::sim::SparseStructure::of(pattern, n);
-  CHECK(s.colours < int(n) / 2);
-  std::vector<std::vector<char>> inside(n, std::vector<char>(n, 0));
-  for (std::size_t j = 0; j < n; ++j)
-    for (auto k = s.column_starts[j]; k < s.column_starts[j + 1]; ++k) inside[std::size_t(s.rows[std::size_t(k)])][j] = 1;
-  formation.derivatives(5, x.data(), dx.data());
-  int outside = 0, entries = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    moved = x;
-    moved[j] += 1e-6 * std::max(1.0, std::abs(x[j]));
-    formation.derivatives(5, moved.data(), f.data());
-    for (std::size_t i = 0; i < n; ++i)
-      if (f[i] != dx[i]) ++entries, outside += inside[i][j] ? 0 : 1;
-  }
-  CHECK(entries > int(n));
-  CHECK(outside == 0);
+  // Groups: UV1, links UV2..UV6 (1..5), vehicles 2..6 (6..10); vehicle 5: UV1, its link,
+  // vehicle 4, itself.
+  CHECK(pattern.depends[9] == std::vector<int>{0, 4, 8, 9});
+  CHECK(tfc::sim::SparseStructure::of(pattern, n).colours < int(n) / 2);
+  const auto c = check_pattern(formation, 5, x);
+  CHECK(c.entries > int(n));
+  CHECK(c.outside == 0);
   // The run on the sparse Jacobian (the default) and on the dense one agree, both at a
   // tolerance tight enough that what differs is not their integration error.
   scenario.simulation.t_end = 60;
@@ -174,6 +196,63 @@ TEST_CASE("followers: the declared Jacobian pattern holds every entry of the Jac
     const auto u = a.table.column(column), v = b.table.column(column);
     for (std::size_t k = 0; k < u.size(); k += 50) CHECK(u[k] == Approx(v[k]).margin(1e-5));
   }
+}
+
+TEST_CASE("followers: a follower re-hung at a failure is re-wired to its new parent, and the pattern follows") {
+  // Ships; vehicle 3 lost at t = 20: vehicle 4's point is placed from vehicle 2's pose, the
+  // lost one coasts (its point read from UV1, which it does not use), and the difference
+  // Jacobian there lies inside the pattern the diagram now gives.
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"), {"formation.vehicles=5"});
+  auto config = scenario.as<tfc::io::FormationScenario>().vehicles();
+  config.formation.events.push_back({3, 20.0});
+  tfc::VehicleFormation formation(config);
+  const auto n = formation.state_size();
+  std::vector<double> x(n), dx(n);
+  formation.initial_state(x.data());
+  CHECK(source_of(formation, "point4.parent") == "vehicle3.pose");
+  formation.derivatives(0, x.data(), dx.data());
+  for (std::size_t i = 0; i < n; ++i) x[i] += 20 * dx[i];
+  formation.on_scheduled(20, x.data());
+  CHECK_FALSE(formation.reference().chain().active(3));
+  CHECK(formation.reference().chain().parent(4) == 2);
+  CHECK(source_of(formation, "point4.parent") == "vehicle2.pose");
+  CHECK(source_of(formation, "point3.parent") == "UV1.pose");
+  CHECK(source_of(formation, "point3.frame") == "UV1.pose");
+  const auto pattern = formation.jacobian_pattern();  // groups: UV1, links UV2..UV5, vehicles 2..5
+  CHECK(pattern.depends[7] == std::vector<int>{0, 3, 5, 7});  // vehicle 4: UV1, its link, vehicle 2, itself
+  const auto c = check_pattern(formation, 20, x);
+  CHECK(c.entries > int(n));
+  CHECK(c.outside == 0);
+  // Its column of the lost vehicle's states: only its own rows move.
+  formation.derivatives(20, x.data(), dx.data());
+  auto moved = x;
+  std::vector<double> f(n);
+  moved[formation.follower_offset(3) + 5] += 0.1;  // its surge speed
+  formation.derivatives(20, moved.data(), f.data());
+  for (std::size_t i = 0; i < n; ++i)
+    if (i < formation.follower_offset(3) || i >= formation.follower_offset(4)) CHECK(f[i] == dx[i]);
+}
+
+TEST_CASE("followers: in the parent's frame a point mass feeds its turn rates through, and the pattern takes its ancestors") {
+  // Point masses in space, each link in its parent's frame: vehicle i's point moves with its
+  // parent's turn rates, which the parent's command sets from its own point: vehicle 5
+  // depends on every vehicle above it. In UV1's frame no rate is read: its parent alone.
+  const auto pattern_of = [](const std::string& frame) {
+    auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_3d_formation_lqr"), {"followers.frame=\"" + frame + "\""});
+    tfc::VehicleFormation formation(scenario.as<tfc::io::FormationScenario>().vehicles());
+    const auto n = formation.state_size();
+    std::vector<double> x(n), dx(n);
+    formation.initial_state(x.data());
+    formation.derivatives(0, x.data(), dx.data());
+    for (std::size_t i = 0; i < n; ++i) x[i] += 2 * dx[i];
+    const auto c = check_pattern(formation, 2, x);
+    CHECK(c.entries > int(n));
+    CHECK(c.outside == 0);
+    return formation.jacobian_pattern();
+  };
+  // Groups: UV1, links UV2..UV5 (1..4), vehicles 2..5 (5..8).
+  CHECK(pattern_of("parent").depends[8] == std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8});
+  CHECK(pattern_of("leader").depends[8] == std::vector<int>{0, 4, 7, 8});
 }
 
 TEST_CASE("followers: bad input is named", "[errors]") {

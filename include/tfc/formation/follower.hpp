@@ -26,10 +26,10 @@ class Follower {
   /// x' without commands (a vehicle that has failed coasts: the ship with its rudder
   /// amidships and no thrust, the robot unpowered, the point mass without thrust).
   virtual void coast(const double* x, double* dx) const = 0;
-  /// True when pose() depends on the vehicle's own states alone (not on x', which depends
-  /// on its target and so on its parent's): each follower's derivatives then depend only
-  /// on its own states, its link's, its parent's and the virtual vehicle's, a sparse
-  /// Jacobian (VehicleFormation::jacobian_pattern).
+  /// True when pose() depends on the vehicle's own states alone (the rates of coast() give
+  /// it), not on the rates its command sets: its block then feeds nothing through, and
+  /// each follower's derivatives depend only on its own states, its link's, its parent's
+  /// and the virtual vehicle's, a sparse Jacobian (tfc/formation/follower_blocks.hpp).
   virtual bool pose_from_states() const { return false; }
   /// The pose at x; dx = x' (for the rates).
   virtual VehiclePose pose(const double* x, const double* dx) const = 0;

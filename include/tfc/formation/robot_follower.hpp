@@ -43,6 +43,7 @@ class RobotFollower final : public Follower {
     c_.drive.derivatives(x, std::clamp(p.left, -100.0, 100.0), std::clamp(p.right, -100.0, 100.0), dx);
   }
   void coast(const double* x, double* dx) const override { c_.drive.derivatives(x, 0.0, 0.0, dx); }
+  bool pose_from_states() const override { return true; }  // its rates: of its rim speeds, states
   VehiclePose pose(const double* x, const double* dx) const override {
     VehiclePose p;
     p.position = {x[0], x[1], 0};

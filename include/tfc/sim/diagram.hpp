@@ -148,7 +148,7 @@ class Diagram final : public Block {
   int root_count() const override { return roots_; }
   void roots(const BlockContext& c, double* g) const override {
     if (roots_ == 0) return;
-    evaluate(c);
+    evaluate(c, root_order_);  // what the root functions read, not every block
     for (const auto& b : children_)
       if (b.roots > 0) b.block->roots(context_of(b, c), g + b.g);
   }
@@ -272,7 +272,25 @@ class Diagram final : public Block {
       for (int j : after[i])
         if (--pending[std::size_t(j)] == 0) ready.push_back(std::size_t(j));
     }
-    if (order_.size() == n) return;
+    if (order_.size() == n) {
+      // The blocks the root functions read: those with roots, what feeds them, and what
+      // feeds those through.
+      std::vector<char> needed(n, 0);
+      std::vector<std::size_t> todo;
+      for (std::size_t i = 0; i < n; ++i)
+        if (ch[i].block->root_count() > 0) needed[i] = 1, todo.push_back(i);
+      while (!todo.empty()) {
+        const std::size_t i = todo.back();
+        todo.pop_back();
+        if (ch[i].block->root_count() == 0 && !ch[i].block->feeds_through()) continue;
+        for (const int f : feeders(i))
+          if (!needed[std::size_t(f)]) needed[std::size_t(f)] = 1, todo.push_back(std::size_t(f));
+      }
+      root_order_.clear();
+      for (const std::size_t i : order_)
+        if (needed[i]) root_order_.push_back(i);
+      return;
+    }
     // Name one loop: from a block left over, walk back through left-over feeders.
     std::size_t at = 0;
     while (pending[at] == 0) ++at;
@@ -370,17 +388,18 @@ class Diagram final : public Block {
   BlockContext context_of(const Child& b, const BlockContext& c) const {
     return {c.t, c.x + b.x, c.xd + b.xd, b.u.data()};
   }
-  /// Every block's outputs at c, in the order of their feedthrough.
-  void evaluate(const BlockContext& c) const {
+  /// Every block's outputs at c (or those of `order`), in the order of their feedthrough.
+  void evaluate(const BlockContext& c) const { evaluate(c, order_); }
+  void evaluate(const BlockContext& c, const std::vector<std::size_t>& order) const {
     for (std::size_t k = 0; k < inputs_.size(); ++k) std::copy_n(c.u[k], inputs_[k].size, signals_.data() + input_offsets_[k]);
-    for (const std::size_t i : order_) {
+    for (const std::size_t i : order) {
       const auto& b = children_[i];
       if (!b.out.empty()) b.block->output(context_of(b, c), signals_.data() + b.y);
     }
   }
 
   std::vector<Child> children_;
-  std::vector<std::size_t> order_;
+  std::vector<std::size_t> order_, root_order_;  ///< every block's; those the root functions read
   std::vector<PortInfo> inputs_, outputs_;
   std::vector<Eigen::Index> input_offsets_, exported_, output_offsets_;
   Eigen::Index states_ = 0, discrete_ = 0;
