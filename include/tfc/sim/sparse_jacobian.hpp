@@ -153,10 +153,12 @@ inline int sparse_setup(SUNLinearSolver s, SUNMatrix A) {
   const sunindextype* starts = SUNSparseMatrix_IndexPointers(A);
   const sunindextype* rows = SUNSparseMatrix_IndexValues(A);
   const sunindextype nnz = starts[n];
-  c.matrix = Eigen::Map<const SparseSolverContent::Matrix>(n, n, nnz, starts, rows, SUNSparseMatrix_Data(A));
   const bool same = sunindextype(c.analysed_starts.size()) == n + 1 && std::equal(starts, starts + n + 1, c.analysed_starts.begin()) &&
                     std::equal(rows, rows + nnz, c.analysed_rows.begin(), c.analysed_rows.end());
-  if (!same) {
+  if (same) {  // the values alone, in place: a new matrix per setup churned the heap (a page fault per page)
+    std::copy_n(SUNSparseMatrix_Data(A), nnz, c.matrix.valuePtr());
+  } else {
+    c.matrix = Eigen::Map<const SparseSolverContent::Matrix>(n, n, nnz, starts, rows, SUNSparseMatrix_Data(A));
     c.lu.analyzePattern(c.matrix);
     c.analysed_starts.assign(starts, starts + n + 1);
     c.analysed_rows.assign(rows, rows + nnz);
