@@ -49,14 +49,19 @@ class VehicleFormation final : public sim::HybridSystem {
     vehicle_.assign(m, nullptr);
     point_.assign(m, nullptr);
     index_.assign(m, 0);
+    point_index_.assign(m, 0);
     wired_.assign(m, 0);
     for (int i = 2; i <= vehicles(); ++i) {
       index_[std::size_t(i)] = d.index_of("vehicle" + std::to_string(i));
+      point_index_[std::size_t(i)] = d.index_of("point" + std::to_string(i));
       vehicle_[std::size_t(i)] = &static_cast<FollowerBlock&>(reference_.parts().block(index_[std::size_t(i)]));
-      point_[std::size_t(i)] = &static_cast<TensegrityPoint&>(reference_.parts().block(d.index_of("point" + std::to_string(i))));
+      point_[std::size_t(i)] = &static_cast<TensegrityPoint&>(reference_.parts().block(point_index_[std::size_t(i)]));
       wired_[std::size_t(i)] = i - 1;
     }
-    if (c_.safety) safety_ = &static_cast<SafetyBlock&>(reference_.parts().block(d.index_of("safety")));
+    if (c_.safety) {
+      safety_index_ = d.index_of("safety");
+      safety_ = &static_cast<SafetyBlock&>(reference_.parts().block(safety_index_));
+    }
     scratch_.resize(state_size());
     reference_columns_ = reference_.output_names().size();
     actuators_ = follower_->actuator_names().size();
@@ -168,7 +173,7 @@ class VehicleFormation final : public sim::HybridSystem {
     }
     out += columns;
     for (int i = 2; i <= vehicles(); ++i) {
-      const auto target = read_target(d.last_output(d.index_of("point" + std::to_string(i))));
+      const auto target = read_target(d.last_output(point_index_[std::size_t(i)]));
       const double* xi = x + follower_offset(i);
       const bool active = chain.active(i);
       *out++ = target.position.x;
@@ -196,7 +201,7 @@ class VehicleFormation final : public sim::HybridSystem {
       *out++ = rad2deg(std::acos(std::clamp(along, -1.0, 1.0)));
     }
     if (safety_) {
-      const double* report = d.last_output(d.index_of("safety"), std::size_t(vehicles() - 1));
+      const double* report = d.last_output(safety_index_, std::size_t(vehicles() - 1));
       for (int i = 2; i <= vehicles(); ++i) {
         const Point3 p = pose[std::size_t(i)].position;
         double nearest = std::numeric_limits<double>::infinity();
@@ -299,8 +304,7 @@ class VehicleFormation final : public sim::HybridSystem {
   }
   /// Vehicle i's filtered acceleration at the last evaluation.
   const double* command(int vehicle) const {
-    const auto& d = reference_.parts();
-    return d.last_output(d.index_of("safety"), std::size_t(vehicle - 2));
+    return reference_.parts().last_output(safety_index_, std::size_t(vehicle - 2));
   }
 
   /// Every follower starts clear of every obstacle by the margin, and of every other by the
@@ -330,7 +334,8 @@ class VehicleFormation final : public sim::HybridSystem {
   std::vector<FollowerBlock*> vehicle_;  ///< the blocks, owned by the formation's diagram, index 2..m
   std::vector<TensegrityPoint*> point_;
   SafetyBlock* safety_ = nullptr;
-  std::vector<std::size_t> index_;  ///< each follower's block in the diagram
+  std::vector<std::size_t> index_, point_index_;  ///< each follower's blocks in the diagram
+  std::size_t safety_index_ = 0;
   std::vector<int> wired_;          ///< whose pose each point reads
   std::size_t reference_columns_ = 0, actuators_ = 0;  ///< output counts, not rebuilt per sample
   mutable std::vector<double> scratch_;  ///< the derivatives of the const evaluations

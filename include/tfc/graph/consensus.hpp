@@ -1,0 +1,175 @@
+#pragma once
+/// \file
+/// Consensus formation laws over a graph (tfc/graph/graph.hpp; Ren & Beard, Olfati-Saber)
+/// as blocks on the vehicles' own models, composed into a diagram: per vehicle i a vehicle
+/// block "UV<i>" and a law block "law<i>" that reads the vehicle and every vehicle i reads.
+///  - first order, on a kinematic vehicle p' = u:
+///      u_i = -sum_j a_ij ((p_i - p_j) - (delta_i - delta_j));
+///  - second order, on a double integrator p'' = u (states p, v):
+///      u_i = -sum_j a_ij (k_p ((p_i - p_j) - (delta_i - delta_j)) + k_d (v_i - v_j)).
+/// delta_i is vehicle i's place in the shape; the formation settles at the shape, moved as a
+/// whole to where the vehicles' average (first order) or the average and its drift
+/// (second order) take it. Both laws are linear, so the diagram is (the exact engine runs
+/// it). What the Laplacian's spectrum predicts: first-order disagreement decays at the rate
+/// lambda_2; the second-order law's closed loop on the Laplacian mode of eigenvalue lambda
+/// is s^2 + k_d lambda s + k_p lambda, so its rate is the least -Re s over the modes
+/// (consensus_rate).
+
+#include <algorithm>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "tfc/core/state_space.hpp"
+#include "tfc/graph/graph.hpp"
+#include "tfc/sim/block.hpp"
+#include "tfc/sim/diagram.hpp"
+
+namespace tfc {
+
+struct ConsensusConfig {
+  enum class Order { first, second } order = Order::first;
+  int dimensions = 2;              ///< the plane (2) or space (3)
+  double kp = 1, kd = 1;           ///< the second-order law's gains (> 0)
+  std::vector<Point3> shape;       ///< delta_i, vehicle by vehicle (empty: all at one point)
+  std::vector<Point3> positions;   ///< where each vehicle starts
+  std::vector<Point3> velocities;  ///< second order: how each starts moving (empty: at rest)
+};
+
+/// Vehicle i's law: inputs "self" (its states: p, or p and v) and "from<j>" for every j it
+/// reads (their states); output "u" (its command). Linear, with D read off the gains.
+class ConsensusLaw final : public sim::Block {
+ public:
+  ConsensusLaw(const Graph& graph, int vehicle, const ConsensusConfig& c)
+      : reads_(graph.reads(vehicle)), d_(c.dimensions), second_(c.order == ConsensusConfig::Order::second),
+        kp_(second_ ? c.kp : 1.0), kd_(c.kd) {
+    // The shape's constant: sum_j a_ij (delta_i - delta_j).
+    offset_.assign(std::size_t(d_), 0.0);
+    if (!c.shape.empty())
+      for (const auto& r : reads_) {
+        const Point3 delta = c.shape[std::size_t(vehicle - 1)] - c.shape[std::size_t(r.vehicle - 1)];
+        const double v[3] = {delta.x, delta.y, delta.z};
+        for (int k = 0; k < d_; ++k) offset_[std::size_t(k)] += r.weight * v[k];
+      }
+  }
+
+  std::vector<sim::PortInfo> input_ports() const override {
+    std::vector<sim::PortInfo> p{{"self", state()}};
+    for (const auto& r : reads_) p.push_back({"from" + std::to_string(r.vehicle), state()});
+    return p;
+  }
+  std::vector<sim::PortInfo> output_ports() const override { return {{"u", d_}}; }
+  void output(const sim::BlockContext& c, double* y) const override {
+    const double* self = c.u[0];
+    for (int k = 0; k < d_; ++k) {
+      double u = 0;
+      for (std::size_t j = 0; j < reads_.size(); ++j) {
+        const double* other = c.u[j + 1];
+        u -= reads_[j].weight * kp_ * (self[k] - other[k]);
+        if (second_) u -= reads_[j].weight * kd_ * (self[d_ + k] - other[d_ + k]);
+      }
+      y[k] = u + kp_ * offset_[std::size_t(k)];
+    }
+  }
+  std::optional<sim::LinearModel> linear() const override {
+    const Eigen::Index n = state(), ports = Eigen::Index(reads_.size()) + 1;
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(d_, n * ports);
+    for (std::size_t j = 0; j < reads_.size(); ++j) {
+      const double a = reads_[j].weight;
+      for (int k = 0; k < d_; ++k) {
+        D(k, k) -= a * kp_;
+        D(k, Eigen::Index(j + 1) * n + k) += a * kp_;
+        if (second_) {
+          D(k, d_ + k) -= a * kd_;
+          D(k, Eigen::Index(j + 1) * n + d_ + k) += a * kd_;
+        }
+      }
+    }
+    return sim::LinearModel{Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, n * ports), Eigen::MatrixXd(d_, 0), D};
+  }
+
+ private:
+  Eigen::Index state() const { return second_ ? 2 * d_ : d_; }
+  std::vector<Graph::Read> reads_;
+  int d_;
+  bool second_;
+  double kp_, kd_;
+  std::vector<double> offset_;
+};
+
+namespace detail {
+/// A graph formation as a diagram: per vehicle "UV<i>" (a tfc::StateSpace: p' = u, or with
+/// `second` p' = v, v' = u; its states out on "x", its position on "y", exported as
+/// "uv<i>") and "law<i>" = make_law(i), whose input "self" reads UV<i>'s states and
+/// "from<j>" each j that i reads, and whose "u" drives UV<i>.
+template <typename MakeLaw>
+sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::vector<Point3>& positions,
+                           const std::vector<Point3>& velocities, const MakeLaw& make_law) {
+  const int states = second ? 2 * d : d;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(states, states), B = Eigen::MatrixXd::Zero(states, d);
+  if (second) A.topRightCorner(d, d).setIdentity();
+  B.bottomRows(d).setIdentity();
+  sim::DiagramBuilder b;
+  for (int i = 1; i <= graph.vertices(); ++i) {
+    StateSpace<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> vehicle(
+        A, B, Eigen::MatrixXd::Identity(d, states), Eigen::MatrixXd::Zero(d, d));
+    const Point3 p = positions[std::size_t(i - 1)], v = velocities.empty() ? Point3{} : velocities[std::size_t(i - 1)];
+    const double p0[3] = {p.x, p.y, p.z}, v0[3] = {v.x, v.y, v.z};
+    for (int k = 0; k < d; ++k) {
+      vehicle.x0(k) = p0[k];
+      if (second) vehicle.x0(d + k) = v0[k];
+    }
+    b.add("UV" + std::to_string(i), std::move(vehicle));
+    b.add("law" + std::to_string(i), make_law(i));
+  }
+  for (int i = 1; i <= graph.vertices(); ++i) {
+    const std::string uv = "UV" + std::to_string(i), law = "law" + std::to_string(i);
+    b.connect(uv + ".x", law + ".self");
+    for (const auto& r : graph.reads(i)) b.connect("UV" + std::to_string(r.vehicle) + ".x", law + ".from" + std::to_string(r.vehicle));
+    b.connect(law + ".u", uv + ".u");
+    b.export_output(uv + ".y", "uv" + std::to_string(i));
+  }
+  return b.build();
+}
+
+/// Refuses a list of points that is not one per vehicle (an empty optional one passes).
+inline void require_per_vehicle(const std::vector<Point3>& v, int n, const char* what, bool optional, const char* where) {
+  if ((optional && v.empty()) || int(v.size()) == n) return;
+  throw InputError(ErrorCode::dimension_mismatch, tfc::detail::concat(where, ": ", v.size(), " ", what, " for ", n, " vehicles"));
+}
+}  // namespace detail
+
+/// The consensus formation as a diagram (detail::graph_diagram, with ConsensusLaw).
+/// Refuses a graph consensus cannot run on (require_consensus_graph) and inputs of the
+/// wrong sizes.
+inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig& c) {
+  const int n = graph.vertices(), d = c.dimensions;
+  const char* where = "consensus formation";
+  require_consensus_graph(graph, where);
+  if (d != 2 && d != 3)
+    throw InputError(ErrorCode::invalid_argument, detail::concat("consensus formation: dimensions must be 2 or 3, not ", d));
+  const bool second = c.order == ConsensusConfig::Order::second;
+  if (second && !(c.kp > 0 && c.kd > 0))
+    throw InputError(ErrorCode::invalid_argument,
+                     detail::concat("consensus formation: k_p and k_d must be > 0, not ", c.kp, " and ", c.kd));
+  detail::require_per_vehicle(c.positions, n, "positions", false, where);
+  detail::require_per_vehicle(c.shape, n, "places in the shape", true, where);
+  detail::require_per_vehicle(c.velocities, n, "velocities", true, where);
+  return detail::graph_diagram(graph, d, second, c.positions, c.velocities, [&](int i) { return ConsensusLaw(graph, i, c); });
+}
+
+/// The rate at which disagreement decays, from the spectrum: lambda_2 for the first-order
+/// law; for the second-order one the least -Re s of s^2 + k_d lambda s + k_p lambda over
+/// the Laplacian's nonzero eigenvalues lambda (undirected graphs).
+inline double consensus_rate(const GraphAnalysis& a, const ConsensusConfig& c) {
+  if (c.order == ConsensusConfig::Order::first) return a.lambda2;
+  double rate = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 1; k < a.eigenvalues.size(); ++k) {
+    const std::complex<double> lambda = a.eigenvalues[k];
+    const std::complex<double> b = c.kd * lambda, disc = std::sqrt(b * b - 4.0 * c.kp * lambda);
+    rate = std::min({rate, -(-b + disc).real() / 2, -(-b - disc).real() / 2});
+  }
+  return rate;
+}
+
+}  // namespace tfc
