@@ -161,6 +161,32 @@ TEST_CASE("graphs: first-order consensus settles into the shape, its disagreemen
   }
 }
 
+TEST_CASE("graphs: with one uniform delay, first-order consensus holds exactly below pi / (2 lambda_max)") {
+  // At 0.98 and 1.02 times the margin: the disagreement's peak late in the run against its
+  // peak early, the slowest-growing mode's e^(Re s T) apart (Re s about +-0.03 to 0.05 there).
+  // The delay is sampled (100 periods a delay, realised within half a period either way:
+  // 0.5 %); the exact engine runs the ticks.
+  for (const auto& [name, graph] : {std::pair{"ring of 8", Graph::ring(8)}, std::pair{"complete 5", Graph::complete(5)},
+                                    std::pair{"kite", kite()}}) {
+    const auto a = graph.analyse();
+    const double margin = a.delay_margin(), T = 400 * margin;
+    for (const double share : {0.98, 1.02}) {
+      INFO(name << ", delay " << share << " of the margin " << margin << " s");
+      auto c = spread(graph.vertices(), tfc::ConsensusConfig::Order::first);
+      c.delay = share * margin;
+      tfc::sim::BlockSystem system(tfc::consensus_diagram(graph, c));
+      const auto r = tfc::sim::simulate_exact(system, tfc::sim::SimulationOptions(0, T, T / 400));
+      const auto e = disagreement(r, c);
+      const auto peak = [&](double from, double to) {
+        return *std::max_element(e.begin() + std::ptrdiff_t(from * 400), e.begin() + std::ptrdiff_t(to * 400));
+      };
+      const double growth = peak(0.8, 1.0) / peak(0.2, 0.4);
+      if (share < 1) CHECK(growth < 0.2);
+      else CHECK(growth > 5);
+    }
+  }
+}
+
 TEST_CASE("graphs: the second-order law's rate is its closed loop's on each Laplacian mode") {
   // The least -Re s of s^2 + k_d lambda s + k_p lambda over the modes, against the
   // eigenvalues of the diagram's composed A (all 4n of them: zero on the consensus modes of

@@ -13,10 +13,13 @@
 /// it). What the Laplacian's spectrum predicts: first-order disagreement decays at the rate
 /// lambda_2; the second-order law's closed loop on the Laplacian mode of eigenvalue lambda
 /// is s^2 + k_d lambda s + k_p lambda, so its rate is the least -Re s over the modes
-/// (consensus_rate).
+/// (consensus_rate); with one uniform delay tau on what the laws read, first-order consensus
+/// is stable exactly while tau < pi / (2 lambda_max) (GraphAnalysis::delay_margin).
 
 #include <algorithm>
+#include <cmath>
 #include <complex>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +27,7 @@
 #include "tfc/graph/graph.hpp"
 #include "tfc/sim/block.hpp"
 #include "tfc/sim/diagram.hpp"
+#include "tfc/sim/sampled_delay.hpp"
 
 namespace tfc {
 
@@ -34,6 +38,12 @@ struct ConsensusConfig {
   std::vector<Point3> shape;       ///< delta_i, vehicle by vehicle (empty: all at one point)
   std::vector<Point3> positions;   ///< where each vehicle starts
   std::vector<Point3> velocities;  ///< second order: how each starts moving (empty: at rest)
+  /// One uniform delay tau [s] on what every law reads, its own states too (0: none):
+  /// u_i(t) from the states at t - tau, through a sampled delay (tfc/sim/sampled_delay.hpp)
+  /// of `delay_samples` periods of tau / (delay_samples + 1/2), which realises tau on
+  /// average (within half a period either way); before the start, the states at it.
+  double delay = 0;
+  int delay_samples = 100;
 };
 
 /// Vehicle i's law: inputs "self" (its states: p, or p and v) and "from<j>" for every j it
@@ -101,10 +111,12 @@ namespace detail {
 /// A graph formation as a diagram: per vehicle "UV<i>" (a tfc::StateSpace: p' = u, or with
 /// `second` p' = v, v' = u; its states out on "x", its position on "y", exported as
 /// "uv<i>") and "law<i>" = make_law(i), whose input "self" reads UV<i>'s states and
-/// "from<j>" each j that i reads, and whose "u" drives UV<i>.
+/// "from<j>" each j that i reads, and whose "u" drives UV<i>; with a delay > 0, every law
+/// reads the states through "delay<i>" (ConsensusConfig::delay).
 template <typename MakeLaw>
 sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::vector<Point3>& positions,
-                           const std::vector<Point3>& velocities, const MakeLaw& make_law) {
+                           const std::vector<Point3>& velocities, const MakeLaw& make_law, double delay = 0,
+                           int delay_samples = 1) {
   const int states = second ? 2 * d : d;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(states, states), B = Eigen::MatrixXd::Zero(states, d);
   if (second) A.topRightCorner(d, d).setIdentity();
@@ -119,13 +131,20 @@ sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::ve
       vehicle.x0(k) = p0[k];
       if (second) vehicle.x0(d + k) = v0[k];
     }
+    if (delay > 0)
+      b.add("delay" + std::to_string(i),
+            sim::SampledDelay(states, delay / (delay_samples + 0.5), delay_samples,
+                              std::vector<double>(vehicle.x0.data(), vehicle.x0.data() + states)));
     b.add("UV" + std::to_string(i), std::move(vehicle));
     b.add("law" + std::to_string(i), make_law(i));
   }
+  // What the laws read of vehicle j: its states, or them delayed.
+  const auto seen = [delay](int j) { return (delay > 0 ? "delay" : "UV") + std::to_string(j) + (delay > 0 ? ".y" : ".x"); };
   for (int i = 1; i <= graph.vertices(); ++i) {
     const std::string uv = "UV" + std::to_string(i), law = "law" + std::to_string(i);
-    b.connect(uv + ".x", law + ".self");
-    for (const auto& r : graph.reads(i)) b.connect("UV" + std::to_string(r.vehicle) + ".x", law + ".from" + std::to_string(r.vehicle));
+    if (delay > 0) b.connect(uv + ".x", "delay" + std::to_string(i) + ".u");
+    b.connect(seen(i), law + ".self");
+    for (const auto& r : graph.reads(i)) b.connect(seen(r.vehicle), law + ".from" + std::to_string(r.vehicle));
     b.connect(law + ".u", uv + ".u");
     b.export_output(uv + ".y", "uv" + std::to_string(i));
   }
@@ -155,7 +174,12 @@ inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig&
   detail::require_per_vehicle(c.positions, n, "positions", false, where);
   detail::require_per_vehicle(c.shape, n, "places in the shape", true, where);
   detail::require_per_vehicle(c.velocities, n, "velocities", true, where);
-  return detail::graph_diagram(graph, d, second, c.positions, c.velocities, [&](int i) { return ConsensusLaw(graph, i, c); });
+  if (!(c.delay >= 0) || !std::isfinite(c.delay) || c.delay_samples < 1)
+    throw InputError(ErrorCode::invalid_argument,
+                     detail::concat("consensus formation: the delay must be >= 0 s and its samples >= 1, not ", c.delay, " and ",
+                                    c.delay_samples));
+  return detail::graph_diagram(graph, d, second, c.positions, c.velocities, [&](int i) { return ConsensusLaw(graph, i, c); },
+                               c.delay, c.delay_samples);
 }
 
 /// The rate at which disagreement decays, from the spectrum: lambda_2 for the first-order
