@@ -8,8 +8,10 @@
 /// virtual vehicle's heading, as in chapter 4, or the parent's own heading (and, in space,
 /// flight-path angle). The distances and bearings reported are measured between the
 /// actual vehicles. A vehicle that fails coasts without commands; the chain re-forms on
-/// the actual positions, as it re-forms on eq. 4.1's in the kinematic formation. States: the
-/// formation's, then each follower's (vehicles 2..m).
+/// the actual positions, as it re-forms on eq. 4.1's in the kinematic formation. The
+/// followers are blocks of the formation's diagram (tfc/formation/follower_blocks.hpp),
+/// re-connected as the chain re-hangs them, so that the diagram's dependencies are the
+/// Jacobian's pattern. States: the formation's, then each follower's (vehicles 2..m).
 
 #include <algorithm>
 #include <cmath>
