@@ -5,6 +5,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <limits>
 #include <tfc/graph/consensus.hpp>
 #include <tfc/graph/distance_law.hpp>
 #include <tfc/graph/rigidity.hpp>
@@ -185,6 +187,61 @@ TEST_CASE("graphs: with one uniform delay, first-order consensus holds exactly b
       else CHECK(growth > 5);
     }
   }
+}
+
+TEST_CASE("graphs: consensus with a leader takes the shape about it, a moving one too") {
+  // A ring of 6; the leader read by vehicle 1 alone, or by all. Second order: a leader at
+  // constant velocity is tracked with no error by every vehicle; first order, with its
+  // velocity fed forward to the readers: where every vehicle reads it, or it stands still.
+  // The run lasts 20 time constants of the slowest mode: the least eigenvalue mu of the
+  // Laplacian grounded at the readers (L + b on their diagonal), -Re s of
+  // s^2 + k_d mu s + k_p mu for the second order.
+  const auto graph = Graph::ring(6);
+  const auto error_at_end = [&](const tfc::ConsensusConfig& c) {
+    tfc::sim::BlockSystem system(tfc::consensus_diagram(graph, c));
+    REQUIRE(system.affine());
+    Eigen::MatrixXd grounded = graph.laplacian();
+    for (const int r : c.leader->readers) grounded(r - 1, r - 1) += c.leader->gain;
+    double rate = std::numeric_limits<double>::infinity();
+    const Eigen::VectorXd modes = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(grounded).eigenvalues();
+    for (const double mu : modes) {
+      if (c.order == tfc::ConsensusConfig::Order::first) rate = std::min(rate, mu);
+      else {
+        const std::complex<double> b = c.kd * mu, root = (-b + std::sqrt(b * b - 4.0 * c.kp * mu)) / 2.0;
+        rate = std::min(rate, -root.real());
+      }
+    }
+    const double T = 20 / rate;
+    const auto r = tfc::sim::simulate_exact(system, tfc::sim::SimulationOptions(0, T, 1));
+    const tfc::Point3 leader = c.leader->position + T * c.leader->velocity;
+    CHECK(r.table.column("leader_1").back() == Approx(leader.x));
+    double worst = 0;
+    for (int i = 1; i <= 6; ++i) {
+      const double ex = r.table.column("uv" + std::to_string(i) + "_1").back() - leader.x - c.shape[std::size_t(i - 1)].x;
+      const double ey = r.table.column("uv" + std::to_string(i) + "_2").back() - leader.y - c.shape[std::size_t(i - 1)].y;
+      worst = std::max(worst, std::hypot(ex, ey));
+    }
+    return worst;
+  };
+  using Order = tfc::ConsensusConfig::Order;
+  auto second = spread(6, Order::second);
+  second.kd = 1.5;
+  second.leader = tfc::ConsensusConfig::Leader{{3, -2, 0}, {1.5, 0.5, 0}, {1}, 1.0};
+  CHECK(error_at_end(second) < 1e-6);
+  auto first = spread(6, Order::first);
+  first.leader = tfc::ConsensusConfig::Leader{{3, -2, 0}, {0, 0, 0}, {1}, 1.0};
+  CHECK(error_at_end(first) < 1e-6);
+  first.leader->velocity = {1.5, 0.5, 0};
+  first.leader->readers = {1, 2, 3, 4, 5, 6};
+  CHECK(error_at_end(first) < 1e-6);
+  first.leader->readers = {1};  // the others do not know its velocity: they lag
+  CHECK(error_at_end(first) > 0.1);
+
+  using Catch::Matchers::Contains;
+  first.leader->readers = {};
+  CHECK_THROWS_WITH(tfc::consensus_diagram(graph, first), Contains("the leader needs a reader and a gain > 0"));
+  first.leader->readers = {7};
+  CHECK_THROWS_WITH(tfc::consensus_diagram(graph, first), Contains("the leader's reader 7 is not a vehicle 1..6"));
 }
 
 TEST_CASE("graphs: the second-order law's rate is its closed loop's on each Laplacian mode") {

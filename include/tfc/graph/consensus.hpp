@@ -19,7 +19,9 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,10 +46,22 @@ struct ConsensusConfig {
   /// average (within half a period either way); before the start, the states at it.
   double delay = 0;
   int delay_samples = 100;
+  /// A leader moving at a constant velocity (block "leader", its position exported as
+  /// "leader"), read by the vehicles `readers` with the weight `gain`: each reader drives
+  /// its place in the shape toward the leader's position (first order: plus the leader's
+  /// velocity fed forward; second order: and its velocity toward the leader's). None: the
+  /// formation settles where the vehicles' average takes it.
+  struct Leader {
+    Point3 position, velocity;
+    std::vector<int> readers;
+    double gain = 1;
+  };
+  std::optional<Leader> leader;
 };
 
-/// Vehicle i's law: inputs "self" (its states: p, or p and v) and "from<j>" for every j it
-/// reads (their states); output "u" (its command). Linear, with D read off the gains.
+/// Vehicle i's law: inputs "self" (its states: p, or p and v), "from<j>" for every j it
+/// reads (their states) and, for a reader of the leader, "leader" (the leader's p and v);
+/// output "u" (its command). Linear, with D read off the gains.
 class ConsensusLaw final : public sim::Block {
  public:
   ConsensusLaw(const Graph& graph, int vehicle, const ConsensusConfig& c)
@@ -61,11 +75,18 @@ class ConsensusLaw final : public sim::Block {
         const double v[3] = {delta.x, delta.y, delta.z};
         for (int k = 0; k < d_; ++k) offset_[std::size_t(k)] += r.weight * v[k];
       }
+    if (c.leader && std::count(c.leader->readers.begin(), c.leader->readers.end(), vehicle) > 0) {
+      leader_gain_ = c.leader->gain;  // and the constant b delta_i
+      const Point3 delta = c.shape.empty() ? Point3{} : c.shape[std::size_t(vehicle - 1)];
+      const double v[3] = {delta.x, delta.y, delta.z};
+      for (int k = 0; k < d_; ++k) offset_[std::size_t(k)] += leader_gain_ * v[k];
+    }
   }
 
   std::vector<sim::PortInfo> input_ports() const override {
     std::vector<sim::PortInfo> p{{"self", state()}};
     for (const auto& r : reads_) p.push_back({"from" + std::to_string(r.vehicle), state()});
+    if (leader_gain_ > 0) p.push_back({"leader", 2 * d_});
     return p;
   }
   std::vector<sim::PortInfo> output_ports() const override { return {{"u", d_}}; }
@@ -78,12 +99,27 @@ class ConsensusLaw final : public sim::Block {
         u -= reads_[j].weight * kp_ * (self[k] - other[k]);
         if (second_) u -= reads_[j].weight * kd_ * (self[d_ + k] - other[d_ + k]);
       }
+      if (leader_gain_ > 0) {
+        const double* leader = c.u[reads_.size() + 1];
+        u -= leader_gain_ * kp_ * (self[k] - leader[k]);
+        u += second_ ? -leader_gain_ * kd_ * (self[d_ + k] - leader[d_ + k]) : leader[d_ + k];
+      }
       y[k] = u + kp_ * offset_[std::size_t(k)];
     }
   }
   std::optional<sim::LinearModel> linear() const override {
-    const Eigen::Index n = state(), ports = Eigen::Index(reads_.size()) + 1;
-    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(d_, n * ports);
+    const Eigen::Index n = state(), ports = Eigen::Index(reads_.size()) + 1, L = n * ports;
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(d_, L + (leader_gain_ > 0 ? 2 * d_ : 0));
+    for (int k = 0; k < d_ && leader_gain_ > 0; ++k) {
+      D(k, k) -= leader_gain_ * kp_;
+      D(k, L + k) += leader_gain_ * kp_;
+      if (second_) {
+        D(k, d_ + k) -= leader_gain_ * kd_;
+        D(k, L + d_ + k) += leader_gain_ * kd_;
+      } else {
+        D(k, L + d_ + k) += 1;
+      }
+    }
     for (std::size_t j = 0; j < reads_.size(); ++j) {
       const double a = reads_[j].weight;
       for (int k = 0; k < d_; ++k) {
@@ -95,7 +131,7 @@ class ConsensusLaw final : public sim::Block {
         }
       }
     }
-    return sim::LinearModel{Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, n * ports), Eigen::MatrixXd(d_, 0), D};
+    return sim::LinearModel{Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, D.cols()), Eigen::MatrixXd(d_, 0), D};
   }
 
  private:
@@ -104,6 +140,7 @@ class ConsensusLaw final : public sim::Block {
   int d_;
   bool second_;
   double kp_, kd_;
+  double leader_gain_ = 0;  ///< b: > 0 for a reader of the leader
   std::vector<double> offset_;
 };
 
@@ -112,11 +149,12 @@ namespace detail {
 /// `second` p' = v, v' = u; its states out on "x", its position on "y", exported as
 /// "uv<i>") and "law<i>" = make_law(i), whose input "self" reads UV<i>'s states and
 /// "from<j>" each j that i reads, and whose "u" drives UV<i>; with a delay > 0, every law
-/// reads the states through "delay<i>" (ConsensusConfig::delay).
+/// reads the states through "delay<i>" (ConsensusConfig::delay); `extend` adds and wires
+/// more blocks before the build.
 template <typename MakeLaw>
 sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::vector<Point3>& positions,
                            const std::vector<Point3>& velocities, const MakeLaw& make_law, double delay = 0,
-                           int delay_samples = 1) {
+                           int delay_samples = 1, const std::function<void(sim::DiagramBuilder&)>& extend = {}) {
   const int states = second ? 2 * d : d;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(states, states), B = Eigen::MatrixXd::Zero(states, d);
   if (second) A.topRightCorner(d, d).setIdentity();
@@ -148,6 +186,7 @@ sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::ve
     b.connect(law + ".u", uv + ".u");
     b.export_output(uv + ".y", "uv" + std::to_string(i));
   }
+  if (extend) extend(b);  // more blocks wired to these (a leader)
   return b.build();
 }
 
@@ -178,8 +217,32 @@ inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig&
     throw InputError(ErrorCode::invalid_argument,
                      detail::concat("consensus formation: the delay must be >= 0 s and its samples >= 1, not ", c.delay, " and ",
                                     c.delay_samples));
-  return detail::graph_diagram(graph, d, second, c.positions, c.velocities, [&](int i) { return ConsensusLaw(graph, i, c); },
-                               c.delay, c.delay_samples);
+  if (c.leader) {
+    if (c.leader->readers.empty() || !(c.leader->gain > 0))
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("consensus formation: the leader needs a reader and a gain > 0, not ",
+                                      c.leader->readers.size(), " readers and ", c.leader->gain));
+    for (const int r : c.leader->readers)
+      if (r < 1 || r > n)
+        throw InputError(ErrorCode::invalid_argument,
+                         detail::concat("consensus formation: the leader's reader ", r, " is not a vehicle 1..", n));
+  }
+  return detail::graph_diagram(
+      graph, d, second, c.positions, c.velocities, [&](int i) { return ConsensusLaw(graph, i, c); }, c.delay,
+      c.delay_samples, [&](sim::DiagramBuilder& b) {
+        if (!c.leader) return;
+        const int states = 2 * d;  // p and v, v constant
+        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(states, states);
+        A.topRightCorner(d, d).setIdentity();
+        StateSpace<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> leader(
+            A, Eigen::MatrixXd::Zero(states, 0), Eigen::MatrixXd::Identity(d, states), Eigen::MatrixXd::Zero(d, 0));
+        const Point3 p = c.leader->position, v = c.leader->velocity;
+        const double x0[6] = {p.x, p.y, p.z, v.x, v.y, v.z};
+        for (int k = 0; k < d; ++k) leader.x0(k) = x0[k], leader.x0(d + k) = x0[3 + k];
+        b.add("leader", std::move(leader));
+        for (const int r : c.leader->readers) b.connect("leader.x", "law" + std::to_string(r) + ".leader");
+        b.export_output("leader.y", "leader");
+      });
 }
 
 /// The rate at which disagreement decays, from the spectrum: lambda_2 for the first-order
