@@ -152,6 +152,21 @@ tfc_add_refusal(formation_sim_refuses_dot_of_heading 2 "--dot draws a formation"
 tfc_add_refusal(formation_sim_requires_scenario 1 "--scenario FILE is required")
 tfc_add_refusal(formation_sim_refuses_unknown_option 1 "The following argument was not expected: --bogus|--bogus"
   --bogus)
+# Graph formations (issue 28): a graph consensus cannot run on, naming its components; a
+# shape the distance law cannot hold, naming the vehicles its flex moves.
+tfc_add_refusal(formation_sim_refuses_disconnected_graph 2
+  "graph_consensus_delay.toml: key 'graph.edges': .*the graph is disconnected: 2 components \\{1, 2, 3\\} and \\{4, 5\\}"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/graph_consensus_delay.toml "--set=graph.edges=[[1, 2], [2, 3], [4, 5]]"
+  --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_disconnected_graph_run)
+tfc_add_refusal(formation_sim_refuses_graph_without_spanning_tree 2
+  "key 'graph.edges': .*no spanning tree.*2 groups hear from no one outside them: \\{1\\} and \\{3\\}"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/graph_consensus_delay.toml "--set=graph.edges=[[1, 2], [3, 2], [2, 4], [4, 5]]"
+  --set graph.directed=true --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_graph_without_spanning_tree_run)
+tfc_add_refusal(formation_sim_refuses_flexible_shape 2
+  "graph_rigid_hexagon.toml:[0-9]+: key 'shape': .*not rigid: its rigidity matrix has rank 6 of the 9 needed \\(2n - 3\\); a flex that keeps every edge's length moves vehicles \\{1, 2, 6\\}"
+  --scenario ${PROJECT_SOURCE_DIR}/scenarios/graph_rigid_hexagon.toml
+  "--set=graph.edges=[[1, 2], [2, 3], [3, 4], [4, 5], [5, 6], [6, 1]]"
+  --out ${CMAKE_CURRENT_BINARY_DIR}/formation_sim_refuses_flexible_shape_run)
 
 # formation_sim as a user can break it (tests/cli_faults.sh): scenario text that tries to run
 # commands, folders that are not tfc's, interrupted and concurrent runs, a full disk, a

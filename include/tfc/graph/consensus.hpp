@@ -146,8 +146,8 @@ class ConsensusLaw final : public sim::Block {
 
 namespace detail {
 /// A graph formation as a diagram: per vehicle "UV<i>" (a tfc::StateSpace: p' = u, or with
-/// `second` p' = v, v' = u; its states out on "x", its position on "y", exported as
-/// "uv<i>") and "law<i>" = make_law(i), whose input "self" reads UV<i>'s states and
+/// `second` p' = v, v' = u; its states out on "x" and "y", exported as "uv<i>": p, then v)
+/// and "law<i>" = make_law(i) (its command exported as "u<i>"), whose input "self" reads UV<i>'s states and
 /// "from<j>" each j that i reads, and whose "u" drives UV<i>; with a delay > 0, every law
 /// reads the states through "delay<i>" (ConsensusConfig::delay); `extend` adds and wires
 /// more blocks before the build.
@@ -162,7 +162,7 @@ sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::ve
   sim::DiagramBuilder b;
   for (int i = 1; i <= graph.vertices(); ++i) {
     StateSpace<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> vehicle(
-        A, B, Eigen::MatrixXd::Identity(d, states), Eigen::MatrixXd::Zero(d, d));
+        A, B, Eigen::MatrixXd::Identity(states, states), Eigen::MatrixXd::Zero(states, d));
     const Point3 p = positions[std::size_t(i - 1)], v = velocities.empty() ? Point3{} : velocities[std::size_t(i - 1)];
     const double p0[3] = {p.x, p.y, p.z}, v0[3] = {v.x, v.y, v.z};
     for (int k = 0; k < d; ++k) {
@@ -185,6 +185,7 @@ sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::ve
     for (const auto& r : graph.reads(i)) b.connect(seen(r.vehicle), law + ".from" + std::to_string(r.vehicle));
     b.connect(law + ".u", uv + ".u");
     b.export_output(uv + ".y", "uv" + std::to_string(i));
+    b.export_output(law + ".u", "u" + std::to_string(i));
   }
   if (extend) extend(b);  // more blocks wired to these (a leader)
   return b.build();
@@ -245,18 +246,50 @@ inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig&
       });
 }
 
-/// The rate at which disagreement decays, from the spectrum: lambda_2 for the first-order
-/// law; for the second-order one the least -Re s of s^2 + k_d lambda s + k_p lambda over
-/// the Laplacian's nonzero eigenvalues lambda (undirected graphs).
-inline double consensus_rate(const GraphAnalysis& a, const ConsensusConfig& c) {
-  if (c.order == ConsensusConfig::Order::first) return a.lambda2;
-  double rate = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 1; k < a.eigenvalues.size(); ++k) {
-    const std::complex<double> lambda = a.eigenvalues[k];
-    const std::complex<double> b = c.kd * lambda, disc = std::sqrt(b * b - 4.0 * c.kp * lambda);
-    rate = std::min({rate, -(-b + disc).real() / 2, -(-b - disc).real() / 2});
+/// The Laplacian eigenvalues the disagreement moves on: L's but its zero one (the
+/// consensus mode); with a leader, every one of the grounded L + b diag(readers), whose
+/// modes all decay (the leader is the consensus mode). Dense: up to
+/// Graph::max_spectrum_size vehicles (empty beyond).
+inline std::vector<std::complex<double>> disagreement_modes(const Graph& g, const ConsensusConfig& c) {
+  if (g.vertices() > Graph::max_spectrum_size) return {};
+  if (!c.leader) {
+    auto e = g.analyse().eigenvalues;
+    if (!e.empty()) e.erase(e.begin());
+    return e;
   }
-  return rate;
+  Eigen::MatrixXd L = g.laplacian();
+  for (const int r : c.leader->readers) L(r - 1, r - 1) += c.leader->gain;
+  const Eigen::VectorXcd v = Eigen::EigenSolver<Eigen::MatrixXd>(L, false).eigenvalues();
+  return {v.data(), v.data() + v.size()};
+}
+
+/// Each mode's decay rates, slowest first: Re lambda for the first-order law; for the
+/// second-order one -Re s of both roots of s^2 + k_d lambda s + k_p lambda.
+inline std::vector<double> mode_rates(const std::vector<std::complex<double>>& modes, const ConsensusConfig& c) {
+  std::vector<double> rates;
+  for (const auto& lambda : modes) {
+    if (c.order == ConsensusConfig::Order::first) {
+      rates.push_back(lambda.real());
+      continue;
+    }
+    const std::complex<double> b = c.kd * lambda, disc = std::sqrt(b * b - 4.0 * c.kp * lambda);
+    rates.push_back(-(-b + disc).real() / 2);
+    rates.push_back(-(-b - disc).real() / 2);
+  }
+  std::sort(rates.begin(), rates.end());
+  return rates;
+}
+
+/// The rate at which disagreement decays, from the spectrum (the slowest of mode_rates):
+/// lambda_2 for the first-order law without a leader.
+inline double consensus_rate(const Graph& g, const ConsensusConfig& c) {
+  const auto rates = mode_rates(disagreement_modes(g, c), c);
+  return rates.empty() ? std::numeric_limits<double>::quiet_NaN() : rates.front();
+}
+/// The same from an analysis already made (no leader: L's modes but the zero one).
+inline double consensus_rate(const GraphAnalysis& a, const ConsensusConfig& c) {
+  if (a.eigenvalues.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+  return mode_rates({a.eigenvalues.begin() + 1, a.eigenvalues.end()}, c).front();
 }
 
 }  // namespace tfc

@@ -14,6 +14,7 @@
 #else
 #include "tfc/formation/formation_dot.hpp"
 #include "tfc/io/formation_report.hpp"
+#include "tfc/io/graph_report.hpp"
 #include "tfc/io/heading_report.hpp"
 #include "tfc/io/manoeuvre_report.hpp"
 #include "tfc/io/nxt_report.hpp"

@@ -138,6 +138,31 @@ class TableReader {
     return out;
   }
 
+  /// An array of rows of numbers, each `min_width` to `max_width` long (points [x, y] or
+  /// [x, y, z], edges [from, to] or [from, to, weight]); `what` says what a row is.
+  std::vector<std::vector<double>> rows(const std::string& key, std::size_t min_width, std::size_t max_width,
+                                        const std::string& what) {
+    const toml::node* node = take(key);
+    if (!node) fail(key, nullptr, "is required (an array of " + what + ")");
+    const toml::array* array = node->as_array();
+    if (!array) fail(key, node, "expected an array of " + what + ", got " + type_name(*node));
+    std::vector<std::vector<double>> out;
+    for (const auto& item : *array) {
+      const toml::array* row = item.as_array();
+      if (!row || row->size() < min_width || row->size() > max_width)
+        fail(key, &item, "every entry must be " + what);
+      std::vector<double> values;
+      for (const auto& x : *row) {
+        const auto v = x.value<double>();
+        if (!v || !(x.is_floating_point() || x.is_integer())) fail(key, &item, "every entry must be " + what);
+        check_range(key, &item, *v, -1e9, 1e9);
+        values.push_back(*v);
+      }
+      out.push_back(std::move(values));
+    }
+    return out;
+  }
+
   /// A sub-table, read by its own reader (absent: an empty table).
   /// An optional array of tables ([[key]]): calls each(reader) for every entry, its keys
   /// named key[i].name in errors.
