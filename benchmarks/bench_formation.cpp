@@ -1,11 +1,15 @@
 // Chapter 4: wall time of the 4-vehicle LQR, PID and SMC runs, and of the LQR formation
 // for m = 10 ... 10 000 vehicles, on the engines in the same run (the monolithic CVODE
 // run, the partitioned and the exact engines, tfc/formation/run_by_parts.hpp), so that their
-// ratios hold on a noisy machine; and the ship-follower formation for m = 32 ... 1000.
+// ratios hold on a noisy machine; the ship-follower formation for m = 32 ... 1000; and a
+// first-order consensus formation over each vehicle's 4 nearest (issue 28) for m = 100 ...
+// 10 000 on the exact engine, beside the tensegrity chain of the same sizes.
 // Google Benchmark fits the growth in m (linear expected).
 #include <tfc/formation/run_by_parts.hpp>
 #include <tfc/formation/vehicle_formation.hpp>
 #include <tfc/io/scenario.hpp>
+#include <tfc/sim/block_system.hpp>
+#include <tfc/sim/exact_simulator.hpp>
 
 #include "bench_main.hpp"
 
@@ -84,6 +88,27 @@ void register_all(tfc::bench::Registry& reg) {
   }, 1);
   for (const int m : reg.sizes<int>({32, 64, 128, 256, 512, 1000}, {8})) ships->Arg(m);
   if (!reg.smoke) ships->Complexity(benchmark::oN);
+  // The graph formation: its diagram built and run on the exact engine (by the action of
+  // the exponential of its sparse A: one part of 2m states) in the loop; the graph, the
+  // scenario's input, before it. 300 s sampled every 5 s, as ch4_scaling.
+  auto* graph = reg.add("graph_consensus/exact", [](benchmark::State& state) {
+    const auto m = state.range(0);
+    const auto side = long(std::ceil(std::sqrt(double(m))));
+    const auto scenario = tfc::io::read_scenario(
+        tfc::paths::scenario("graph_consensus_100"),
+        {"graph.vehicles=" + std::to_string(m), "shape.columns=" + std::to_string(side), "simulation.output_interval_s=5"});
+    const auto& kind = scenario.as<tfc::io::GraphScenario>();
+    tfc::sim::SimulationStats stats;
+    for (auto _ : state) {
+      tfc::sim::BlockSystem system(tfc::consensus_diagram(*kind.graph, kind.consensus));
+      stats = tfc::sim::simulate_exact(system, scenario.simulation).stats;
+    }
+    count(state, stats, scenario.simulation.t_end);
+    state.counters["s_per_vehicle"] = tfc::bench::per_unit(double(m));
+    state.SetComplexityN(m);
+  }, 3);
+  for (const int m : reg.sizes<int>({100, 1000, 10000}, {100})) graph->Arg(m);
+  if (!reg.smoke) graph->Complexity(benchmark::oAuto);
   for (const auto& chain : chains) {
     auto* b = reg.add(chain.label, [chain](benchmark::State& state) {
       const auto m = state.range(0);

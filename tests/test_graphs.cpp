@@ -157,7 +157,7 @@ TEST_CASE("graphs: first-order consensus settles into the shape, its disagreemen
       const auto t = r.table.column("t");
       const auto k1 = std::size_t(std::lower_bound(t.begin(), t.end(), t1) - t.begin());
       const double rate = std::log(e[k1] / e.back()) / (t.back() - t[k1]);
-      CHECK(rate == Approx(tfc::consensus_rate(a, c)).epsilon(0.02));
+      CHECK(rate == Approx(tfc::consensus_rate(graph, a, c)).epsilon(0.02));
       CHECK(e.back() < 0.06 * e.front());  // three time constants 1 / lambda_2 at least
     }
   }
@@ -262,16 +262,16 @@ TEST_CASE("graphs: the second-order law's rate is its closed loop's on each Lapl
     // The consensus modes are Jordan blocks of 0 (p drifts with v): computed within sqrt(eps).
     CHECK(re.back() == Approx(0).margin(1e-6));
     CHECK(re[re.size() - 4] == Approx(0).margin(1e-6));
-    CHECK(-re[re.size() - 5] == Approx(tfc::consensus_rate(graph.analyse(), c)).epsilon(1e-9));
+    CHECK(-re[re.size() - 5] == Approx(tfc::consensus_rate(graph, c)).epsilon(1e-9));
   }
   auto c = spread(5, tfc::ConsensusConfig::Order::second);
   c.kp = 1, c.kd = 1;  // lambda = 5: s^2 + 5 s + 5, s = -1.382 and -3.618
   const auto a = Graph::complete(5).analyse();
-  CHECK(tfc::consensus_rate(a, c) == Approx((5 - std::sqrt(5.0)) / 2));
+  CHECK(tfc::consensus_rate(Graph::complete(5), a, c) == Approx((5 - std::sqrt(5.0)) / 2));
   tfc::sim::BlockSystem system(tfc::consensus_diagram(Graph::complete(5), c));
   tfc::sim::SimulationOptions options(0, 8, 1);
   const auto e = disagreement(tfc::sim::simulate_exact(system, options), c);
-  CHECK(std::log(e[5] / e[8]) / 3 == Approx(tfc::consensus_rate(a, c)).epsilon(0.02));
+  CHECK(std::log(e[5] / e[8]) / 3 == Approx(tfc::consensus_rate(Graph::complete(5), a, c)).epsilon(0.02));
 }
 
 TEST_CASE("graphs: a shape is rigid by its rigidity matrix's rank, and a flexible one is refused naming its flex", "[errors]") {
@@ -345,6 +345,67 @@ TEST_CASE("graphs: the distance-based gradient law brings a rigid shape's length
     CHECK(norm(at(e.from) - at(e.to)) == Approx(norm(shape[std::size_t(e.from - 1)] - shape[std::size_t(e.to - 1)])).epsilon(1e-6));
   }
   CHECK(norm(at(2) - at(4)) == Approx(4 * std::sqrt(2.0)).epsilon(1e-6));  // the other diagonal too: the shape itself
+}
+
+}  // namespace tfc_test_graphs
+
+namespace tfc_test_graphs {
+
+TEST_CASE("graphs: a large consensus formation runs on the exact engine's sparse flow, to its closed form") {
+  // 150 vehicles (300 states: past sim::dense_states) on their 4 nearest
+  // places in a 10 x 15 grid: A is read off the diagram through its Jacobian's pattern,
+  // never composed dense, and the state advanced by the action of its exponential.
+  // Held against the closed form of first-order consensus, p(t) - delta = e^{-L t}
+  // (p(0) - delta) on each axis, from L's eigenvectors; and with a delay (its ticks are
+  // scheduled events, each a new b) against CVODE.
+  std::vector<tfc::Point3> places;
+  for (int i = 0; i < 150; ++i) places.push_back({10.0 * (i % 15), -10.0 * (i / 15), 0});
+  const auto graph = Graph::k_nearest(places, 4);
+  tfc::ConsensusConfig c;
+  c.shape = places;
+  for (int i = 0; i < 150; ++i)
+    c.positions.push_back(places[std::size_t(i)] + tfc::Point3{std::fmod(7.3 * i, 5.0) - 2.5, std::fmod(3.1 * i * i, 5.0) - 2.5, 0});
+  tfc::sim::BlockSystem system(tfc::consensus_diagram(graph, c));
+  REQUIRE(tfc::sim::exact_runs_sparse(system));
+  const double T = 40;
+  const auto r = tfc::sim::simulate_exact(system, tfc::sim::SimulationOptions(0, T, 4));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(graph.laplacian());
+  const Eigen::MatrixXd flow = eig.eigenvectors() * (-T * eig.eigenvalues()).array().exp().matrix().asDiagonal() *
+                               eig.eigenvectors().transpose();
+  double worst = 0, scale = 0;
+  for (const int axis : {0, 1}) {
+    Eigen::VectorXd start(150);
+    for (int i = 0; i < 150; ++i) {
+      const tfc::Point3 d = c.positions[std::size_t(i)] - places[std::size_t(i)];
+      start(i) = axis == 0 ? d.x : d.y;
+    }
+    const Eigen::VectorXd expected = flow * start;
+    for (int i = 0; i < 150; ++i) {
+      const double place = axis == 0 ? places[std::size_t(i)].x : places[std::size_t(i)].y;
+      const double got = r.table.column("uv" + std::to_string(i + 1) + (axis == 0 ? "_1" : "_2")).back() - place;
+      worst = std::max(worst, std::abs(got - expected(i)));
+      scale = std::max(scale, std::abs(place) + std::abs(start(i)));
+    }
+  }
+  CHECK(worst < 1e-12 * scale);  // measured 1.9e-11 m on positions of up to 140 m + 2.5 m: rounding
+  CHECK(r.stats.solver.steps == 0);
+
+  c.delay = 0.5 * graph.analyse().delay_margin();
+  c.delay_samples = 10;
+  tfc::sim::BlockSystem delayed(tfc::consensus_diagram(graph, c));
+  tfc::sim::SimulationOptions options(0, 10, 0.5);
+  const auto exact = tfc::sim::simulate_exact(delayed, options);
+  options.solver.relative_tolerance = 1e-10, options.solver.absolute_tolerance = 1e-12;
+  const auto cvode = tfc::sim::simulate(delayed, options);
+  CHECK(exact.stats.scheduled_events == cvode.stats.scheduled_events);
+  CHECK(exact.stats.scheduled_events > 100);
+  worst = 0;
+  for (int i = 1; i <= 150; ++i)
+    for (const char* axis : {"_1", "_2"}) {
+      const auto a = exact.table.column("uv" + std::to_string(i) + axis), b = cvode.table.column("uv" + std::to_string(i) + axis);
+      for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
+    }
+  CHECK(worst < 1e-9);  // measured 2.8e-13 m
 }
 
 }  // namespace tfc_test_graphs

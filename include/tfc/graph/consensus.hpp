@@ -204,7 +204,7 @@ inline void require_per_vehicle(const std::vector<Point3>& v, int n, const char*
 inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig& c) {
   const int n = graph.vertices(), d = c.dimensions;
   const char* where = "consensus formation";
-  require_consensus_graph(graph, where);
+  require_consensus_graph(graph, where, false);
   if (d != 2 && d != 3)
     throw InputError(ErrorCode::invalid_argument, detail::concat("consensus formation: dimensions must be 2 or 3, not ", d));
   const bool second = c.order == ConsensusConfig::Order::second;
@@ -247,15 +247,14 @@ inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig&
 }
 
 /// The Laplacian eigenvalues the disagreement moves on: L's but its zero one (the
-/// consensus mode); with a leader, every one of the grounded L + b diag(readers), whose
-/// modes all decay (the leader is the consensus mode). Dense: up to
-/// Graph::max_spectrum_size vehicles (empty beyond).
-inline std::vector<std::complex<double>> disagreement_modes(const Graph& g, const ConsensusConfig& c) {
+/// consensus mode), from the graph's analysis `a`; with a leader, every one of the
+/// grounded L + b diag(readers), whose modes all decay (the leader is the consensus mode).
+/// Dense: up to Graph::max_spectrum_size vehicles (empty beyond).
+inline std::vector<std::complex<double>> disagreement_modes(const Graph& g, const GraphAnalysis& a, const ConsensusConfig& c) {
   if (g.vertices() > Graph::max_spectrum_size) return {};
   if (!c.leader) {
-    auto e = g.analyse().eigenvalues;
-    if (!e.empty()) e.erase(e.begin());
-    return e;
+    if (a.eigenvalues.empty()) return {};
+    return {a.eigenvalues.begin() + 1, a.eigenvalues.end()};
   }
   Eigen::MatrixXd L = g.laplacian();
   for (const int r : c.leader->readers) L(r - 1, r - 1) += c.leader->gain;
@@ -281,15 +280,11 @@ inline std::vector<double> mode_rates(const std::vector<std::complex<double>>& m
 }
 
 /// The rate at which disagreement decays, from the spectrum (the slowest of mode_rates):
-/// lambda_2 for the first-order law without a leader.
-inline double consensus_rate(const Graph& g, const ConsensusConfig& c) {
-  const auto rates = mode_rates(disagreement_modes(g, c), c);
+/// lambda_2 for the first-order law without a leader; NaN where there is no spectrum.
+inline double consensus_rate(const Graph& g, const GraphAnalysis& a, const ConsensusConfig& c) {
+  const auto rates = mode_rates(disagreement_modes(g, a, c), c);
   return rates.empty() ? std::numeric_limits<double>::quiet_NaN() : rates.front();
 }
-/// The same from an analysis already made (no leader: L's modes but the zero one).
-inline double consensus_rate(const GraphAnalysis& a, const ConsensusConfig& c) {
-  if (a.eigenvalues.size() < 2) return std::numeric_limits<double>::quiet_NaN();
-  return mode_rates({a.eigenvalues.begin() + 1, a.eigenvalues.end()}, c).front();
-}
+inline double consensus_rate(const Graph& g, const ConsensusConfig& c) { return consensus_rate(g, g.analyse(), c); }
 
 }  // namespace tfc

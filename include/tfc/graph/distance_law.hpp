@@ -64,7 +64,7 @@ inline sim::Diagram distance_diagram(const Graph& graph, const DistanceFormation
   const int n = graph.vertices();
   const char* where = "distance formation";
   if (graph.directed()) throw InputError(ErrorCode::invalid_argument, "distance formation: the graph must be undirected (each edge's length held from both ends)");
-  require_consensus_graph(graph, where);
+  require_consensus_graph(graph, where, false);
   if (!(c.gain > 0)) throw InputError(ErrorCode::invalid_argument, detail::concat("distance formation: the gain must be > 0, not ", c.gain));
   detail::require_per_vehicle(c.positions, n, "positions", false, where);
   detail::require_per_vehicle(c.shape, n, "places in the shape", false, where);

@@ -168,7 +168,8 @@ class Graph {
     return L;
   }
 
-  GraphAnalysis analyse() const {
+  /// Without `spectrum`, the structure alone (connected, components, degrees): O(edges).
+  GraphAnalysis analyse(bool spectrum = true) const {
     GraphAnalysis a;
     for (int i = 1; i <= n_; ++i) {
       double d = 0;
@@ -177,7 +178,7 @@ class Graph {
     }
     a.components = directed_ ? root_components() : weak_components();
     a.connected = a.components.size() == 1 && (directed_ || int(a.components[0].size()) == n_);
-    if (n_ > max_spectrum_size) return a;
+    if (!spectrum || n_ > max_spectrum_size) return a;
     const Eigen::MatrixXd L = laplacian();
     if (directed_) {
       const Eigen::VectorXcd v = Eigen::EigenSolver<Eigen::MatrixXd>(L, false).eigenvalues();
@@ -281,9 +282,10 @@ inline std::string vehicle_set(const std::vector<int>& vehicles) {
 
 /// The analysis of a graph consensus can run on; refused otherwise, naming the parts:
 /// an undirected graph's components, a directed graph's strong components that hear from
-/// no other (at most one may). `where` leads the message (a scenario's key).
-inline GraphAnalysis require_consensus_graph(const Graph& g, const std::string& where) {
-  auto a = g.analyse();
+/// no other (at most one may). `where` leads the message (a scenario's key); `spectrum` as
+/// Graph::analyse's.
+inline GraphAnalysis require_consensus_graph(const Graph& g, const std::string& where, bool spectrum = true) {
+  auto a = g.analyse(spectrum);
   if (a.connected) return a;
   std::string parts;
   for (std::size_t k = 0; k < a.components.size(); ++k)

@@ -143,8 +143,10 @@ inline GraphRunMeasures measure_graph_run(const GraphScenario& s, const sim::Rec
 
 /// The decay rate of the disagreement, measured: the least-squares slope of ln e over
 /// [t1, t2], t1 past the faster modes (7 time constants of the gap between the slowest
-/// rate and the next, or one of the slowest where all are alike; at most half the run),
-/// t2 the last sample above the floor of round-off (1e-10 of the peak). Null where the
+/// rate and the next more than 2 % above it, or one of the slowest where there is none;
+/// at most half the run),
+/// t2 the last sample above 1e-8 of the peak (clear of the positions' rounding, some
+/// 1e-13 of their size, accumulated over the run). Null where the
 /// disagreement has not decayed a thousandfold by the end (a steady error: a leader some
 /// do not hear; a run too short) or the window is shorter than a time constant.
 struct MeasuredRate {
@@ -157,14 +159,14 @@ inline MeasuredRate measure_rate(const GraphRunMeasures& m, const std::vector<do
   const double slow = rates.front(), peak = *std::max_element(m.error.begin(), m.error.end());
   double next = 0;
   for (const double x : rates)
-    if (x > slow * (1 + 1e-6)) {
+    if (x > slow * 1.02) {  // modes within 2 % of the slowest decay as one, within 2 % of it
       next = x;
       break;
     }
   r.from = std::min(next > 0 ? 7 / (next - slow) : 1 / slow, m.t.back() / 2);
   if (!(peak > 0) || m.error.back() > 1e-3 * peak) return r;  // not decayed a thousandfold: a steady error
   std::size_t j2 = m.t.size() - 1;
-  while (j2 > 0 && m.error[j2] <= 1e-10 * peak) --j2;
+  while (j2 > 0 && m.error[j2] <= 1e-8 * peak) --j2;
   r.to = m.t[j2];
   if (r.to - r.from < 1 / slow) return r;
   double n = 0, st = 0, se = 0, stt = 0, ste = 0;
@@ -208,7 +210,7 @@ inline nlohmann::json graph_metrics(const GraphScenario& s, const sim::Simulatio
     metrics["rigidity"] = {{"rank", s.rigidity->rank}, {"needed", s.rigidity->needed}, {"rigid", s.rigidity->rigid}};
     return metrics;
   }
-  const auto rates = mode_rates(disagreement_modes(*s.graph, c), c);
+  const auto rates = mode_rates(disagreement_modes(*s.graph, s.analysis, c), c);
   nlohmann::json consensus{{"predicted_rate_1_s", rates.empty() ? nlohmann::json(nullptr) : nlohmann::json(rates.front())}};
   if (c.delay > 0) {
     // The bound is the first-order law's; the growth: the peak of e in the run's last fifth

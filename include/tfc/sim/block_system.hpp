@@ -36,14 +36,23 @@ class BlockSystem final : public HybridSystem {
       else
         for (Eigen::Index j = 1; j <= p.size; ++j) names_.push_back(p.name + "_" + std::to_string(j));
     }
-    linear_ = block_->linear();
+    const auto* d = dynamic_cast<const Diagram*>(block_.get());
+    if (d && std::size_t(d->state_size()) > dense_states) {
+      // Too large to compose dense (sim::dense_states): affine when every block is linear;
+      // the exact engine reads A through the Jacobian's pattern instead.
+      affine_ = true;
+      for (std::size_t i = 0; i < d->block_count() && affine_; ++i) affine_ = d->block(i).linear().has_value();
+    } else {
+      linear_ = block_->linear();
+      affine_ = linear_.has_value();
+    }
     if (linear_ && linear_->A.rows() != block_->state_size())
       throw InputError(ErrorCode::dimension_mismatch,
                        tfc::detail::concat("block system: the block declares an A of ", linear_->A.rows(),
                                            " rows for ", block_->state_size(), " states"));
-    if (const auto* d = dynamic_cast<const Diagram*>(block_.get()); d && d->independent_parts().size() > 1)
-      parts_ = d->independent_parts();
+    if (d && d->independent_parts().size() > 1) parts_ = d->independent_parts();
   }
+
 
   Block& block() { return *block_; }
   const Block& block() const { return *block_; }
@@ -71,7 +80,13 @@ class BlockSystem final : public HybridSystem {
   }
 
   std::vector<int> jacobian_blocks() const override { return parts_; }
-  bool affine() const override { return linear_.has_value(); }
+  /// A diagram's: each block with states depends on the blocks it reads, through the
+  /// blocks without states between them (sim::jacobian_pattern).
+  JacobianPattern jacobian_pattern() const override {
+    const auto* d = dynamic_cast<const Diagram*>(block_.get());
+    return d ? sim::jacobian_pattern(*d) : JacobianPattern{};
+  }
+  bool affine() const override { return affine_; }
   bool state_matrix(double* A) const override {
     if (!linear_) return false;
     Eigen::Map<Eigen::MatrixXd>(A, linear_->A.rows(), linear_->A.cols()) = linear_->A;
@@ -88,6 +103,7 @@ class BlockSystem final : public HybridSystem {
   std::vector<double> xd_;
   std::vector<std::string> names_;
   std::optional<LinearModel> linear_;
+  bool affine_ = false;
   std::vector<int> parts_;
 };
 

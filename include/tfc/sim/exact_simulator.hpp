@@ -24,9 +24,18 @@
 #include "tfc/sim/affine_flow.hpp"
 #include "tfc/sim/affine_map.hpp"
 #include "tfc/sim/simulation.hpp"
+#include "tfc/sim/sparse_affine_flow.hpp"
+#include "tfc/sim/sparse_jacobian.hpp"
 #endif
 
 namespace tfc::sim {
+
+/// Whether simulate_exact runs `system` by the action of its exponential on the state
+/// (detail::SparseExactRun) rather than by the dense ladder: more than sim::dense_states,
+/// no root functions, a Jacobian's pattern declared (a diagram's).
+inline bool exact_runs_sparse(const HybridSystem& system) {
+  return system.state_size() > dense_states && system.root_count() == 0 && !system.jacobian_pattern().empty();
+}
 
 #ifndef TFC_ENGINES_DECLARED
 
@@ -213,6 +222,91 @@ class ExactRun {
 /// engine compiles anyway); a larger one runs at its own size (Eigen::Dynamic).
 constexpr int exact_states = 5;
 
+/// The exact run of a large system without root functions whose Jacobian's pattern is
+/// declared (a consensus formation of thousands): A read off f by the pattern's colours
+/// (tfc/sim/sparse_affine_flow.hpp), never held dense, and the state advanced by the
+/// action of its exponential; b = f(0) anew at every scheduled event, where the model is
+/// checked against f as ExactRun checks it.
+class SparseExactRun {
+ public:
+  SparseExactRun(HybridSystem& system, const SimulationOptions& options)
+      : system_(system), options_(options), n_(Eigen::Index(system.state_size())), t_(options.t_start),
+        x_(initial_state(system)), flow_(read_matrix()) {  // probed once the system is initialised
+    refresh();
+  }
+
+  SimulationResult run() {
+    SimulationResult result{output_table(system_.output_names(), options_), {}};
+    Sampler sampler(result.table, options_);
+    const auto record = [&] { sampler.take(t_, [&](double* out) { system_.outputs(t_, x_.data(), out); }); };
+    record();
+    for (long k = 1; !reached(t_, options_.t_end);) {
+      const double t_out = output_time(options_, k);
+      const double scheduled = next_unapplied(system_, t_, applied_);
+      const double target = std::min(t_out, scheduled);
+      if (!close_in_time(t_, target)) flow_.advance(x_, b_, target - t_);
+      t_ = target;
+      if (close_in_time(t_, t_out)) {
+        record();
+        ++k;
+      }
+      if (scheduled <= options_.t_end && close_in_time(t_, scheduled)) {
+        applied_ = scheduled;
+        stats_.switches += system_.on_scheduled(t_, x_.data());
+        ++stats_.scheduled_events;
+        refresh();
+      }
+    }
+    result.stats = stats_;
+    return result;
+  }
+
+ private:
+  static Eigen::VectorXd initial_state(HybridSystem& system) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(Eigen::Index(system.state_size()));
+    system.initial_state(x.data());
+    return x;
+  }
+  SparseAffineFlow::Matrix read_matrix() {
+    const auto structure = SparseStructure::of(system_.jacobian_pattern(), std::size_t(n_));
+    return SparseAffineFlow::probe(
+        n_, structure.colour, structure.colours, [&](const double* x, double* dx) { f(x, dx); },
+        [&](Eigen::Index j) {
+          return std::vector<Eigen::Index>(structure.rows.begin() + structure.column_starts[std::size_t(j)],
+                                           structure.rows.begin() + structure.column_starts[std::size_t(j) + 1]);
+        });
+  }
+  void f(const double* x, double* dx) const {
+    std::fill(dx, dx + n_, 0.0);
+    system_.derivatives(t_, x, dx);
+  }
+  /// b = f(0), and f at the state of the moment against A x + b (a pattern that missed an
+  /// entry, or a system that is not affine, stops the run rather than being answered wrongly).
+  void refresh() {
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n_);
+    b_.resize(n_);
+    f(zero.data(), b_.data());
+    Eigen::VectorXd fx(n_);
+    f(x_.data(), fx.data());
+    const Eigen::VectorXd model = flow_.A() * x_ + b_;
+    const double scale = (flow_.A().cwiseAbs() * x_.cwiseAbs()).maxCoeff() + b_.cwiseAbs().maxCoeff();
+    if ((fx - model).cwiseAbs().maxCoeff() > 1e-8 * scale)
+      throw SolverError(ErrorCode::solver_failure,
+                        tfc::detail::concat("simulate: at t = ", t_, " s the system is not x' = A x + b with the A its "
+                                            "Jacobian's pattern gives (the pattern misses an entry, or the system is not "
+                                            "affine); use the engine 'monolithic'"));
+  }
+
+  HybridSystem& system_;
+  const SimulationOptions& options_;
+  Eigen::Index n_;
+  double t_;
+  Eigen::VectorXd x_, b_;
+  SparseAffineFlow flow_;
+  SimulationStats stats_;
+  double applied_ = -std::numeric_limits<double>::infinity();
+};
+
 }  // namespace detail
 #endif
 
@@ -233,7 +327,8 @@ TFC_ENGINE_FUNCTION SimulationResult simulate_exact(HybridSystem& system, const 
   const auto wall_start = std::chrono::steady_clock::now();
   auto result = system.state_size() <= std::size_t(detail::exact_states)
                     ? detail::ExactRun<detail::exact_states>(system, options).run()
-                    : detail::ExactRun<Eigen::Dynamic>(system, options).run();
+                : exact_runs_sparse(system) ? detail::SparseExactRun(system, options).run()
+                                            : detail::ExactRun<Eigen::Dynamic>(system, options).run();
   result.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }

@@ -13,6 +13,12 @@
 
 namespace tfc::sim {
 
+/// The most states whose state matrix the engines hold dense: the exact engine's ladder of
+/// n x n products, a diagram's composed A. Past it a system that declares its Jacobian's
+/// pattern runs on the exact engine by the action of its exponential on the state, A
+/// sparse (tfc/sim/sparse_affine_flow.hpp): the ladder's products would dominate the run.
+inline constexpr std::size_t dense_states = 128;
+
 class HybridSystem {
  public:
   virtual ~HybridSystem() = default;
