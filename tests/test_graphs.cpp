@@ -409,3 +409,44 @@ TEST_CASE("graphs: a large consensus formation runs on the exact engine's sparse
 }
 
 }  // namespace tfc_test_graphs
+
+namespace tfc_test_graphs {
+
+TEST_CASE("graphs: a bounded command keeps within its limit and still reaches the shape") {
+  // First-order consensus on a ring of 8 from the spread start, its commands (speeds)
+  // bounded at 2 m/s, direction kept (as the point masses bound their thrust): no longer
+  // linear, so CVODE runs it. Every sample's command within the bound; the disagreement
+  // still decays (each vehicle still moves toward its neighbours' average), later than
+  // unbounded.
+  auto c = spread(8, tfc::ConsensusConfig::Order::first);
+  const auto free_run = [&](const tfc::ConsensusConfig& config) {
+    tfc::sim::BlockSystem system(tfc::consensus_diagram(Graph::ring(8), config));
+    tfc::sim::SimulationOptions options(0, 60, 0.1);
+    options.solver.relative_tolerance = 1e-9, options.solver.absolute_tolerance = 1e-11;
+    return std::pair{system.affine(), tfc::sim::simulate(system, options)};
+  };
+  const auto [free_affine, unbounded] = free_run(c);
+  c.command_limit = 2;
+  const auto [bounded_affine, bounded] = free_run(c);
+  CHECK(free_affine);
+  CHECK_FALSE(bounded_affine);
+  double peak = 0;
+  for (int i = 1; i <= 8; ++i) {
+    const auto ux = bounded.table.column("u" + std::to_string(i) + "_1"), uy = bounded.table.column("u" + std::to_string(i) + "_2");
+    for (std::size_t k = 0; k < ux.size(); ++k) peak = std::max(peak, std::hypot(ux[k], uy[k]));
+  }
+  CHECK(peak <= 2 * (1 + 1e-12));
+  CHECK(peak >= 2 * (1 - 1e-12));  // the start is far enough for the bound to hold some
+  const auto e_free = disagreement(unbounded, c), e_bounded = disagreement(bounded, c);
+  CHECK(e_bounded.back() < 1e-6 * e_bounded.front());
+  const auto settled = [](const std::vector<double>& e) {  // the first sample below 1 % of the start
+    return std::size_t(std::find_if(e.begin(), e.end(), [&](double x) { return x < 0.01 * e.front(); }) - e.begin());
+  };
+  CHECK(settled(e_bounded) > settled(e_free) + 20);  // over 2 s later
+  CHECK_THROWS_WITH([&] {
+    c.command_limit = 0;
+    (void)tfc::consensus_diagram(Graph::ring(8), c);
+  }(), Catch::Matchers::Contains("the command limit must be > 0, not 0"));
+}
+
+}  // namespace tfc_test_graphs

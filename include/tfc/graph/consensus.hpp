@@ -57,6 +57,11 @@ struct ConsensusConfig {
     double gain = 1;
   };
   std::optional<Leader> leader;
+  /// The bound on every command's norm, as the chapter 6 point masses bound their thrust
+  /// (tfc/models/point_mass.hpp): a command past it is scaled back to it, keeping its
+  /// direction; first order a top speed [m/s], second order an acceleration [m/s^2]. The
+  /// law is then not linear (CVODE runs it). Infinite: none.
+  double command_limit = std::numeric_limits<double>::infinity();
 };
 
 /// Vehicle i's law: inputs "self" (its states: p, or p and v), "from<j>" for every j it
@@ -66,7 +71,7 @@ class ConsensusLaw final : public sim::Block {
  public:
   ConsensusLaw(const Graph& graph, int vehicle, const ConsensusConfig& c)
       : reads_(graph.reads(vehicle)), d_(c.dimensions), second_(c.order == ConsensusConfig::Order::second),
-        kp_(second_ ? c.kp : 1.0), kd_(c.kd) {
+        kp_(second_ ? c.kp : 1.0), kd_(c.kd), limit_(c.command_limit) {
     // The shape's constant: sum_j a_ij (delta_i - delta_j).
     offset_.assign(std::size_t(d_), 0.0);
     if (!c.shape.empty())
@@ -106,8 +111,16 @@ class ConsensusLaw final : public sim::Block {
       }
       y[k] = u + kp_ * offset_[std::size_t(k)];
     }
+    if (std::isfinite(limit_)) {
+      double norm = 0;
+      for (int k = 0; k < d_; ++k) norm += y[k] * y[k];
+      norm = std::sqrt(norm);
+      if (norm > limit_)
+        for (int k = 0; k < d_; ++k) y[k] *= limit_ / norm;
+    }
   }
   std::optional<sim::LinearModel> linear() const override {
+    if (std::isfinite(limit_)) return std::nullopt;  // the bound makes it piecewise
     const Eigen::Index n = state(), ports = Eigen::Index(reads_.size()) + 1, L = n * ports;
     Eigen::MatrixXd D = Eigen::MatrixXd::Zero(d_, L + (leader_gain_ > 0 ? 2 * d_ : 0));
     for (int k = 0; k < d_ && leader_gain_ > 0; ++k) {
@@ -140,6 +153,7 @@ class ConsensusLaw final : public sim::Block {
   int d_;
   bool second_;
   double kp_, kd_;
+  double limit_;
   double leader_gain_ = 0;  ///< b: > 0 for a reader of the leader
   std::vector<double> offset_;
 };
@@ -214,6 +228,9 @@ inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig&
   detail::require_per_vehicle(c.positions, n, "positions", false, where);
   detail::require_per_vehicle(c.shape, n, "places in the shape", true, where);
   detail::require_per_vehicle(c.velocities, n, "velocities", true, where);
+  if (!(c.command_limit > 0))
+    throw InputError(ErrorCode::invalid_argument,
+                     detail::concat("consensus formation: the command limit must be > 0, not ", c.command_limit));
   if (!(c.delay >= 0) || !std::isfinite(c.delay) || c.delay_samples < 1)
     throw InputError(ErrorCode::invalid_argument,
                      detail::concat("consensus formation: the delay must be >= 0 s and its samples >= 1, not ", c.delay, " and ",

@@ -6,7 +6,8 @@
 /// measured against the rate the spectrum predicts, and with a delay the growth of the
 /// disagreement against the bound pi / (2 lambda_max); for the distance law: the rigidity
 /// matrix's rank and the edges' length errors. For both: settling time, peak speed,
-/// actuator use, each vehicle's peak error against its hops from the leader.
+/// actuator use (and with a command limit the time at it), each vehicle's peak error
+/// against its hops from the leader.
 
 #include <algorithm>
 #include <cmath>
@@ -57,6 +58,7 @@ struct GraphRunMeasures {
   std::vector<double> t, error;         ///< the disagreement with the shape [m] at every sample
   std::vector<double> vehicle_peak;     ///< each vehicle's peak error [m]
   double peak_speed = 0, peak_command = 0, command_energy = 0;
+  double time_at_limit = 0;  ///< the time some vehicle's command is at the limit [s]
 };
 
 /// The disagreement: consensus, sqrt(sum_i |p_i - r_i|^2) with r_i = delta_i + the
@@ -88,6 +90,7 @@ inline GraphRunMeasures measure_graph_run(const GraphScenario& s, const sim::Rec
   std::vector<double> e(static_cast<std::size_t>(n));
   for (std::size_t j = 0; j < samples; ++j) {
     std::fill(e.begin(), e.end(), 0.0);
+    bool at_limit = false;
     if (s.law == GraphScenario::Law::distance) {
       double sum = 0;
       for (const auto& edge : s.graph->edges()) {
@@ -131,12 +134,14 @@ inline GraphRunMeasures measure_graph_run(const GraphScenario& s, const sim::Rec
       }
       m.peak_speed = std::max(m.peak_speed, std::sqrt(speed));
       m.peak_command = std::max(m.peak_command, std::sqrt(command));
+      at_limit = at_limit || std::sqrt(command) >= c.command_limit * (1 - 1e-9);
       if (j > 0) {  // the trapezoid rule on sum_i |u_i|^2
         double before = 0;
         for (int k = 0; k < d; ++k) before += u[std::size_t(i * d + k)][j - 1] * u[std::size_t(i * d + k)][j - 1];
         m.command_energy += 0.5 * (command + before) * (m.t[j] - m.t[j - 1]);
       }
     }
+    if (at_limit && j + 1 < samples) m.time_at_limit += m.t[j + 1] - m.t[j];
   }
   return m;
 }
@@ -212,6 +217,10 @@ inline nlohmann::json graph_metrics(const GraphScenario& s, const sim::Simulatio
   }
   const auto rates = mode_rates(disagreement_modes(*s.graph, s.analysis, c), c);
   nlohmann::json consensus{{"predicted_rate_1_s", rates.empty() ? nlohmann::json(nullptr) : nlohmann::json(rates.front())}};
+  if (std::isfinite(c.command_limit)) {  // the spectrum's rate is the unbounded law's
+    consensus["command_limit"] = c.command_limit;
+    consensus["time_at_limit_s"] = m.time_at_limit;
+  }
   if (c.delay > 0) {
     // The bound is the first-order law's; the growth: the peak of e in the run's last fifth
     // against its peak in the second fifth (> 1: growing).

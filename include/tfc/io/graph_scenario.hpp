@@ -149,6 +149,7 @@ inline GraphScenario read_graph_scenario(TableReader& root) {
     c.kp = t.number("kp", 1.0, 1e-9, 1e6);
     c.kd = t.number("kd", 1.0, 1e-9, 1e6);
   }
+  if (t.has("command_limit")) c.command_limit = t.number("command_limit", std::nullopt, 1e-9, 1e9);
   c.delay = t.number("delay_s", 0.0, 0.0, 1e6);
   c.delay_samples = int(t.integer("delay_samples", 100, 1, 100000));
   t.finish();

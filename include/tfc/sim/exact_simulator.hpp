@@ -41,6 +41,32 @@ inline bool exact_runs_sparse(const HybridSystem& system) {
 
 namespace detail {
 
+/// The loop of an exact run: from t to the end, the outputs at their times (the left
+/// limit, before an event at the same time) and the scheduled events where they fall.
+/// `propagate(target, scheduled)` takes t to `target` (true: it applied the scheduled
+/// event at a root on the way), `on_scheduled()` applies the one at t, `state()` is x.
+template <typename State, typename Propagate, typename OnScheduled>
+SimulationResult run_exactly(HybridSystem& system, const SimulationOptions& options, double& t, double& applied,
+                             const SimulationStats& stats, State state, Propagate propagate, OnScheduled on_scheduled) {
+  SimulationResult result{output_table(system.output_names(), options), {}};
+  Sampler sampler(result.table, options);
+  const auto record = [&] { sampler.take(t, [&](double* out) { system.outputs(t, state(), out); }); };
+  record();
+  for (long k = 1; !reached(t, options.t_end);) {
+    const double t_out = output_time(options, k);
+    const double scheduled = next_unapplied(system, t, applied);
+    const double target = std::min(t_out, scheduled);
+    const bool at_root = propagate(target, scheduled);
+    if (close_in_time(t, t_out) || t >= t_out) {
+      record();
+      ++k;
+    }
+    if (!at_root && scheduled <= options.t_end && close_in_time(t, scheduled)) on_scheduled();
+  }
+  result.stats = stats;
+  return result;
+}
+
 /// The exact run of a system padded to N states, or at its own size (N = Eigen::Dynamic).
 template <int N>
 class ExactRun {
@@ -68,23 +94,9 @@ class ExactRun {
   }
 
   SimulationResult run() {
-    SimulationResult result{output_table(system_.output_names(), options_), {}};
-    Sampler sampler(result.table, options_);
-    const auto record = [&] { sampler.take(t_, [&](double* out) { system_.outputs(t_, x_.data(), out); }); };
-    record();
-    for (long k = 1; !reached(t_, options_.t_end);) {
-      const double t_out = output_time(options_, k);
-      const double scheduled = next_unapplied(system_, t_, applied_);
-      const double target = std::min(t_out, scheduled);
-      const bool applied = propagate(target, scheduled);
-      if (close_in_time(t_, t_out) || t_ >= t_out) {
-        record();  // the left limit, before an event at the same time
-        ++k;
-      }
-      if (!applied && scheduled <= options_.t_end && close_in_time(t_, scheduled)) on_scheduled();
-    }
-    result.stats = stats_;
-    return result;
+    return run_exactly(system_, options_, t_, applied_, stats_, [&] { return x_.data(); },
+                       [&](double target, double scheduled) { return propagate(target, scheduled); },
+                       [&] { on_scheduled(); });
   }
 
  private:
@@ -236,29 +248,18 @@ class SparseExactRun {
   }
 
   SimulationResult run() {
-    SimulationResult result{output_table(system_.output_names(), options_), {}};
-    Sampler sampler(result.table, options_);
-    const auto record = [&] { sampler.take(t_, [&](double* out) { system_.outputs(t_, x_.data(), out); }); };
-    record();
-    for (long k = 1; !reached(t_, options_.t_end);) {
-      const double t_out = output_time(options_, k);
-      const double scheduled = next_unapplied(system_, t_, applied_);
-      const double target = std::min(t_out, scheduled);
-      if (!close_in_time(t_, target)) flow_.advance(x_, b_, target - t_);
-      t_ = target;
-      if (close_in_time(t_, t_out)) {
-        record();
-        ++k;
-      }
-      if (scheduled <= options_.t_end && close_in_time(t_, scheduled)) {
-        applied_ = scheduled;
-        stats_.switches += system_.on_scheduled(t_, x_.data());
-        ++stats_.scheduled_events;
-        refresh();
-      }
-    }
-    result.stats = stats_;
-    return result;
+    return run_exactly(
+        system_, options_, t_, applied_, stats_, [&] { return x_.data(); },
+        [&](double target, double) {
+          if (!close_in_time(t_, target)) flow_.advance(x_, b_, target - t_);
+          t_ = target;
+          return false;  // no roots
+        },
+        [&] {
+          stats_.switches += system_.on_scheduled(t_, x_.data());
+          ++stats_.scheduled_events;
+          refresh();
+        });
   }
 
  private:
