@@ -450,3 +450,32 @@ TEST_CASE("graphs: a bounded command keeps within its limit and still reaches th
 }
 
 }  // namespace tfc_test_graphs
+
+namespace tfc_test_graphs {
+
+TEST_CASE("graphs: a delay on what the vehicles read of the others alone leaves first-order consensus stable") {
+  // The bound pi / (2 lambda_max) is the uniform delay's, own states included. Delayed on
+  // the neighbours' states alone (the network's delay), first-order consensus over an
+  // undirected graph holds at any delay (Moreau 2004): on the kite, at 1.5 and 5 times the
+  // bound, the disagreement decays; at 1.5 times with its own states delayed too, it grows.
+  const auto graph = kite();
+  const double margin = graph.analyse().delay_margin();
+  const auto growth = [&](double share, bool own) {
+    auto c = spread(graph.vertices(), tfc::ConsensusConfig::Order::first);
+    c.delay = share * margin;
+    c.delay_samples = 20;
+    c.delay_own_states = own;
+    tfc::sim::BlockSystem system(tfc::consensus_diagram(graph, c));
+    const double T = 200 * margin;
+    const auto e = disagreement(tfc::sim::simulate_exact(system, tfc::sim::SimulationOptions(0, T, T / 400)), c);
+    const auto peak = [&](double from, double to) {
+      return *std::max_element(e.begin() + std::ptrdiff_t(from * 400), e.begin() + std::ptrdiff_t(to * 400));
+    };
+    return peak(0.8, 1.0) / peak(0.2, 0.4);
+  };
+  CHECK(growth(1.5, false) < 1e-3);
+  CHECK(growth(5, false) < 0.2);
+  CHECK(growth(1.5, true) > 1e3);
+}
+
+}  // namespace tfc_test_graphs

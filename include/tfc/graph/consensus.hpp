@@ -46,6 +46,11 @@ struct ConsensusConfig {
   /// average (within half a period either way); before the start, the states at it.
   double delay = 0;
   int delay_samples = 100;
+  /// Whether the delay is on the vehicles' own states too (sensing and actuation, the
+  /// uniform delay of the bound) or only on what they read of the others (the network's):
+  /// then first-order consensus on an undirected graph holds whatever the delay (Moreau
+  /// 2004; Bliman & Ferrari-Trecate 2008).
+  bool delay_own_states = true;
   /// A leader moving at a constant velocity (block "leader", its position exported as
   /// "leader"), read by the vehicles `readers` with the weight `gain`: each reader drives
   /// its place in the shape toward the leader's position (first order: plus the leader's
@@ -163,12 +168,13 @@ namespace detail {
 /// `second` p' = v, v' = u; its states out on "x" and "y", exported as "uv<i>": p, then v)
 /// and "law<i>" = make_law(i) (its command exported as "u<i>"), whose input "self" reads UV<i>'s states and
 /// "from<j>" each j that i reads, and whose "u" drives UV<i>; with a delay > 0, every law
-/// reads the states through "delay<i>" (ConsensusConfig::delay); `extend` adds and wires
-/// more blocks before the build.
+/// reads the states through "delay<i>" (ConsensusConfig::delay), its own too unless not
+/// `delay_own_states`; `extend` adds and wires more blocks before the build.
 template <typename MakeLaw>
 sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::vector<Point3>& positions,
                            const std::vector<Point3>& velocities, const MakeLaw& make_law, double delay = 0,
-                           int delay_samples = 1, const std::function<void(sim::DiagramBuilder&)>& extend = {}) {
+                           int delay_samples = 1, const std::function<void(sim::DiagramBuilder&)>& extend = {},
+                           bool delay_own_states = true) {
   const int states = second ? 2 * d : d;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(states, states), B = Eigen::MatrixXd::Zero(states, d);
   if (second) A.topRightCorner(d, d).setIdentity();
@@ -195,7 +201,7 @@ sim::Diagram graph_diagram(const Graph& graph, int d, bool second, const std::ve
   for (int i = 1; i <= graph.vertices(); ++i) {
     const std::string uv = "UV" + std::to_string(i), law = "law" + std::to_string(i);
     if (delay > 0) b.connect(uv + ".x", "delay" + std::to_string(i) + ".u");
-    b.connect(seen(i), law + ".self");
+    b.connect(delay_own_states ? seen(i) : uv + ".x", law + ".self");
     for (const auto& r : graph.reads(i)) b.connect(seen(r.vehicle), law + ".from" + std::to_string(r.vehicle));
     b.connect(law + ".u", uv + ".u");
     b.export_output(uv + ".y", "uv" + std::to_string(i));
@@ -260,7 +266,8 @@ inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig&
         b.add("leader", std::move(leader));
         for (const int r : c.leader->readers) b.connect("leader.x", "law" + std::to_string(r) + ".leader");
         b.export_output("leader.y", "leader");
-      });
+      },
+      c.delay_own_states);
 }
 
 /// The Laplacian eigenvalues the disagreement moves on: L's but its zero one (the

@@ -227,9 +227,15 @@ inline nlohmann::json graph_metrics(const GraphScenario& s, const sim::Simulatio
     const std::size_t k = m.error.size();
     const auto peak_in = [&](std::size_t a, std::size_t b) { return *std::max_element(m.error.begin() + long(a), m.error.begin() + long(b)); };
     const double growth = k >= 5 ? peak_in(4 * k / 5, k) / std::max(peak_in(k / 5, 2 * k / 5), 1e-300) : 0.0;
+    // The bound holds where the delay is on the vehicles' own states too; on the others'
+    // alone, first-order consensus over an undirected graph holds at any delay.
+    const bool first = c.order == ConsensusConfig::Order::first;
     consensus["delay_s"] = c.delay;
-    consensus["delay_margin_s"] = c.order == ConsensusConfig::Order::first ? nlohmann::json(s.analysis.delay_margin()) : nlohmann::json(nullptr);
-    consensus["stable_by_the_bound"] = c.order == ConsensusConfig::Order::first ? nlohmann::json(c.delay < s.analysis.delay_margin()) : nlohmann::json(nullptr);
+    consensus["delay_own_states"] = c.delay_own_states;
+    consensus["delay_margin_s"] = first && c.delay_own_states ? nlohmann::json(s.analysis.delay_margin()) : nlohmann::json(nullptr);
+    consensus["stable_by_the_bound"] = !first ? nlohmann::json(nullptr)
+                                       : c.delay_own_states ? nlohmann::json(c.delay < s.analysis.delay_margin())
+                                       : !s.graph->directed() ? nlohmann::json(true) : nlohmann::json(nullptr);
     consensus["growth"] = growth;
     consensus["predicted_rate_1_s"] = nullptr;  // the spectrum's rate is the undelayed law's
   } else {

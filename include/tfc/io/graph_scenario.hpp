@@ -152,6 +152,7 @@ inline GraphScenario read_graph_scenario(TableReader& root) {
   if (t.has("command_limit")) c.command_limit = t.number("command_limit", std::nullopt, 1e-9, 1e9);
   c.delay = t.number("delay_s", 0.0, 0.0, 1e6);
   c.delay_samples = int(t.integer("delay_samples", 100, 1, 100000));
+  c.delay_own_states = t.boolean("delay_own_states", true);
   t.finish();
   if (root.has("leader")) {
     TableReader l = root.table("leader");
