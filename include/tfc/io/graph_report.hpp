@@ -13,6 +13,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
 
 #include "tfc/io/graph_scenario.hpp"
 #include "tfc/io/output.hpp"
@@ -184,9 +185,8 @@ inline MeasuredRate measure_rate(const GraphRunMeasures& m, const std::vector<do
   return r;
 }
 
-/// The metrics of a graph run (summary.json's "metrics").
-inline nlohmann::json graph_metrics(const GraphScenario& s, const sim::SimulationResult& result) {
-  const auto m = measure_graph_run(s, result.table);
+/// The metrics of a graph run (summary.json's "metrics") from what it measured.
+inline nlohmann::json graph_metrics(const GraphScenario& s, const GraphRunMeasures& m) {
   const auto& c = s.consensus;
   const double peak = *std::max_element(m.error.begin(), m.error.end());
   nlohmann::json settling = nullptr;  // the first time after which e stays below 2 % of its peak
@@ -253,7 +253,11 @@ inline nlohmann::json graph_metrics(const GraphScenario& s, const sim::Simulatio
 inline nlohmann::json run_kind(const Scenario& scenario, const GraphScenario& kind, const std::filesystem::path& dir, bool plot) {
   sim::BlockSystem system(kind.law == GraphScenario::Law::distance ? distance_diagram(*kind.graph, kind.distance())
                                                                    : consensus_diagram(*kind.graph, kind.consensus));
-  const auto metrics = [&](const sim::SimulationResult& r) { return graph_metrics(kind, r); };
+  std::optional<GraphRunMeasures> measured;  // taken once, for the metrics and then the figures
+  const auto metrics = [&](const sim::SimulationResult& r) {
+    measured = measure_graph_run(kind, r.table);
+    return graph_metrics(kind, *measured);
+  };
   const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
     const int shown = std::min(kind.graph->vertices(), 20);
     std::vector<std::pair<std::string, std::string>> xy;
@@ -262,10 +266,9 @@ inline nlohmann::json run_kind(const Scenario& scenario, const GraphScenario& ki
     for (int i = 1; i <= shown; ++i)
       xy.emplace_back("uv" + std::to_string(i) + "_1", "uv" + std::to_string(i) + "_2"), titles.push_back("UV" + std::to_string(i));
     plot_trajectories(table, xy, titles, {}, scenario.name, out.stage("trajectories.png"));
-    const auto m = measure_graph_run(kind, table);
     std::vector<double> e;
-    for (const double x : m.error) e.push_back(std::max(x, 1e-16));
-    plot_series(m.t, {{"disagreement with the shape", e}}, {}, "t [s]", "disagreement [m]", true, scenario.name,
+    for (const double x : measured->error) e.push_back(std::max(x, 1e-16));
+    plot_series(measured->t, {{"disagreement with the shape", e}}, {}, "t [s]", "disagreement [m]", true, scenario.name,
                 out.stage("disagreement.png"));
   };
   return simulate_and_write(scenario, system, dir, plot, metrics, draw);

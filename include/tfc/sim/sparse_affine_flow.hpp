@@ -48,7 +48,6 @@ class SparseAffineFlow {
   }
 
   const Matrix& A() const { return A_; }
-  Eigen::Index size() const { return A_.rows(); }
 
   /// x <- x(t + s) under x' = A x + b, s >= 0.
   void advance(Eigen::VectorXd& x, const Eigen::VectorXd& b, double s) const {
