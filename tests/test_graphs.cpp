@@ -8,6 +8,7 @@
 #include <complex>
 #include <limits>
 #include <tfc/graph/consensus.hpp>
+#include <tfc/graph/delay_margin.hpp>
 #include <tfc/graph/distance_law.hpp>
 #include <tfc/graph/rigidity.hpp>
 #include <tfc/sim/block_system.hpp>
@@ -476,6 +477,63 @@ TEST_CASE("graphs: a delay on what the vehicles read of the others alone leaves 
   CHECK(growth(1.5, false) < 1e-3);
   CHECK(growth(5, false) < 0.2);
   CHECK(growth(1.5, true) > 1e3);
+}
+
+}  // namespace tfc_test_graphs
+
+namespace tfc_test_graphs {
+
+TEST_CASE("graphs: a delay on what the vehicles read of the others breaks second-order consensus at the margin found") {
+  // tfc::neighbour_delay_margin scans the frequencies where a mode of the delayed loop meets
+  // the unit circle. Held in simulation, with a leader at rest heard by vehicle 1: at 0.9 of
+  // the margin the error with the shape decays, at 1.1 it grows. The path's modes come in
+  // pairs mu, -mu (a bipartite graph): the margin is the smaller delay of the two.
+  using Order = tfc::ConsensusConfig::Order;
+  struct Case {
+    const char* name;
+    Graph graph;
+    double kd;
+    double margin;  // as found once; within 1 % of the runs' edge below
+  };
+  const std::vector<Case> cases{{"path of 4", Graph::chain(4), 1.0, 1.53272},
+                                {"ring of 5", Graph::ring(5), 0.5, 0.948451},
+                                {"kite", kite(), 0.5, 0.0}};
+  for (const auto& k : cases) {
+    INFO(k.name);
+    auto c = spread(k.graph.vertices(), Order::second);
+    c.kp = 1, c.kd = k.kd;
+    c.leader = tfc::ConsensusConfig::Leader{{0, 0, 0}, {0, 0, 0}, {1}, 1.0};
+    const double margin = tfc::neighbour_delay_margin(k.graph, c);
+    REQUIRE(std::isfinite(margin));
+    if (k.margin > 0) CHECK(margin == Approx(k.margin).epsilon(1e-4));
+    const auto growth = [&](double share) {
+      c.delay = share * margin, c.delay_samples = 40, c.delay_own_states = false;
+      tfc::sim::BlockSystem system(tfc::consensus_diagram(k.graph, c));
+      const double T = 150 * c.delay;
+      const auto r = tfc::sim::simulate_exact(system, tfc::sim::SimulationOptions(0, T, T / 400));
+      std::vector<double> e(r.table.column("t").size(), 0.0);
+      for (int i = 1; i <= k.graph.vertices(); ++i)
+        for (int axis = 1; axis <= 2; ++axis) {
+          const auto p = r.table.column("uv" + std::to_string(i) + "_" + std::to_string(axis));
+          const double place = axis == 1 ? c.shape[std::size_t(i - 1)].x : c.shape[std::size_t(i - 1)].y;
+          for (std::size_t j = 0; j < e.size(); ++j) e[j] += (p[j] - place) * (p[j] - place);
+        }
+      const auto peak = [&](double from, double to) {
+        return std::sqrt(*std::max_element(e.begin() + std::ptrdiff_t(from * 400), e.begin() + std::ptrdiff_t(to * 400)));
+      };
+      return peak(0.8, 1.0) / peak(0.2, 0.4);
+    };
+    CHECK(growth(0.9) < 0.2);
+    CHECK(growth(1.1) > 1.2);
+  }
+  // First order over an undirected graph: no delay on the others breaks it (Moreau 2004).
+  auto first = spread(8, Order::first);
+  first.leader = tfc::ConsensusConfig::Leader{{0, 0, 0}, {0, 0, 0}, {1}, 1.0};
+  CHECK(std::isinf(tfc::neighbour_delay_margin(Graph::ring(8), first)));
+  // Nobody reads anyone: no delay in the loop.
+  CHECK(std::isinf(tfc::neighbour_delay_margin(Eigen::MatrixXd::Identity(3, 3), Order::second)));
+  CHECK_THROWS_WITH(tfc::neighbour_delay_margin(Eigen::MatrixXd::Zero(2, 3), Order::second),
+                    Catch::Matchers::Contains("M is 2 x 3, not square"));
 }
 
 }  // namespace tfc_test_graphs

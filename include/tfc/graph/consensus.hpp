@@ -288,19 +288,23 @@ inline std::vector<std::complex<double>> disagreement_modes(const Graph& g, cons
 
 /// Each mode's decay rates, slowest first: Re lambda for the first-order law; for the
 /// second-order one -Re s of both roots of s^2 + k_d lambda s + k_p lambda.
-inline std::vector<double> mode_rates(const std::vector<std::complex<double>>& modes, const ConsensusConfig& c) {
+inline std::vector<double> mode_rates(const std::vector<std::complex<double>>& modes, ConsensusConfig::Order order,
+                                      double kp, double kd) {
   std::vector<double> rates;
   for (const auto& lambda : modes) {
-    if (c.order == ConsensusConfig::Order::first) {
+    if (order == ConsensusConfig::Order::first) {
       rates.push_back(lambda.real());
       continue;
     }
-    const std::complex<double> b = c.kd * lambda, disc = std::sqrt(b * b - 4.0 * c.kp * lambda);
+    const std::complex<double> b = kd * lambda, disc = std::sqrt(b * b - 4.0 * kp * lambda);
     rates.push_back(-(-b + disc).real() / 2);
     rates.push_back(-(-b - disc).real() / 2);
   }
   std::sort(rates.begin(), rates.end());
   return rates;
+}
+inline std::vector<double> mode_rates(const std::vector<std::complex<double>>& modes, const ConsensusConfig& c) {
+  return mode_rates(modes, c.order, c.kp, c.kd);
 }
 
 /// The rate at which disagreement decays, from the spectrum (the slowest of mode_rates):

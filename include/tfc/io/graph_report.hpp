@@ -15,6 +15,7 @@
 #include <limits>
 #include <optional>
 
+#include "tfc/graph/delay_margin.hpp"
 #include "tfc/io/graph_scenario.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"
@@ -229,13 +230,21 @@ inline nlohmann::json graph_metrics(const GraphScenario& s, const GraphRunMeasur
     const double growth = k >= 5 ? peak_in(4 * k / 5, k) / std::max(peak_in(k / 5, 2 * k / 5), 1e-300) : 0.0;
     // The bound holds where the delay is on the vehicles' own states too; on the others'
     // alone, first-order consensus over an undirected graph holds at any delay.
+    // With a leader and the delay on the others alone, the margin of tfc/graph/delay_margin.hpp
+    // (either order; none: no delay breaks it).
     const bool first = c.order == ConsensusConfig::Order::first;
     consensus["delay_s"] = c.delay;
     consensus["delay_own_states"] = c.delay_own_states;
-    consensus["delay_margin_s"] = first && c.delay_own_states ? nlohmann::json(s.analysis.delay_margin()) : nlohmann::json(nullptr);
-    consensus["stable_by_the_bound"] = !first ? nlohmann::json(nullptr)
-                                       : c.delay_own_states ? nlohmann::json(c.delay < s.analysis.delay_margin())
-                                       : !s.graph->directed() ? nlohmann::json(true) : nlohmann::json(nullptr);
+    if (!c.delay_own_states && c.leader) {
+      const double margin = neighbour_delay_margin(*s.graph, c);
+      consensus["delay_margin_s"] = finite_or_null(margin);
+      consensus["stable_by_the_bound"] = c.delay < margin;
+    } else {
+      consensus["delay_margin_s"] = first && c.delay_own_states ? nlohmann::json(s.analysis.delay_margin()) : nlohmann::json(nullptr);
+      consensus["stable_by_the_bound"] = !first ? nlohmann::json(nullptr)
+                                         : c.delay_own_states ? nlohmann::json(c.delay < s.analysis.delay_margin())
+                                         : !s.graph->directed() ? nlohmann::json(true) : nlohmann::json(nullptr);
+    }
     consensus["growth"] = growth;
     consensus["predicted_rate_1_s"] = nullptr;  // the spectrum's rate is the undelayed law's
   } else {

@@ -13,6 +13,7 @@
 #include "tfc/io/scenario.hpp"
 #else
 #include "tfc/formation/formation_dot.hpp"
+#include "tfc/io/compare_report.hpp"
 #include "tfc/io/formation_report.hpp"
 #include "tfc/io/graph_report.hpp"
 #include "tfc/io/heading_report.hpp"

@@ -11,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "tfc/io/compare_scenario.hpp"
 #include "tfc/io/formation_scenario.hpp"
 #include "tfc/io/graph_scenario.hpp"
 #include "tfc/io/heading_scenario.hpp"
@@ -20,10 +21,10 @@
 namespace tfc::io {
 
 struct Scenario {
-  using System = std::variant<HeadingScenario, FormationScenario, NxtScenario, ManoeuvreScenario, GraphScenario>;
+  using System = std::variant<HeadingScenario, FormationScenario, NxtScenario, ManoeuvreScenario, GraphScenario, CompareScenario>;
 
   std::string file, name, description;
-  std::string kind;  ///< as written: heading, waypoint, formation, nxt, manoeuvre, graph
+  std::string kind;  ///< as written: heading, waypoint, formation, nxt, manoeuvre, graph, compare
   sim::SimulationOptions simulation;
   OutputOptions output;
   nlohmann::json parameters;  ///< the file as read, overrides applied (for the summary)
@@ -103,7 +104,7 @@ TFC_SCENARIO_READER Scenario read_scenario_table(toml::table source, const std::
   s.name = root.string("name", std::nullopt);
   check_name(root, s.name);
   s.description = root.string("description", "");
-  s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation", "nxt", "manoeuvre", "graph"});
+  s.kind = root.string("kind", std::nullopt, {"heading", "waypoint", "formation", "nxt", "manoeuvre", "graph", "compare"});
   // Banded Jacobians where the system offers a bandwidth (the formation's links, when the
   // followers are kinematic: vehicles couple each follower to its parent).
   const bool kinematic = source.at_path("followers.model").value_or(std::string("kinematic")) == "kinematic";
@@ -117,8 +118,10 @@ TFC_SCENARIO_READER Scenario read_scenario_table(toml::table source, const std::
     s.system = read_nxt_scenario(root);
   else if (s.kind == "manoeuvre")
     s.system = read_manoeuvre_scenario(root);
-  else
+  else if (s.kind == "graph")
     s.system = read_graph_scenario(root);
+  else
+    s.system = read_compare_scenario(root, source);
   const auto* formation = std::get_if<FormationScenario>(&s.system);
   s.output = read_output(root.table("output"), formation ? formation->formation.vehicles - 1 : -1);
   root.finish();

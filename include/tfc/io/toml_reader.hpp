@@ -40,6 +40,7 @@ class TableReader {
   }
 
   bool has(const std::string& key) const { return table_.contains(key); }
+  const std::string& file() const { return file_; }
   bool is_array(const std::string& key) const { return table_.contains(key) && table_.get(key)->is_array(); }
   /// The keys not read so far, in the file's order.
   std::vector<std::string> unread_keys() const {
@@ -115,6 +116,28 @@ class TableReader {
         fail(key, &item, "expected an array of numbers, found " + type_name(item));
       check_range(key, &item, *v, min, max);
       out.push_back(*v);
+    }
+    return out;
+  }
+
+  /// An array of strings, each one of `choices` (if any), none twice.
+  std::vector<std::string> strings(const std::string& key, std::optional<std::vector<std::string>> fallback,
+                                   const std::vector<std::string>& choices = {}) {
+    const toml::node* node = take(key);
+    if (!node) return require(key, fallback, "an array of strings");
+    const toml::array* array = node->as_array();
+    if (!array) fail(key, node, "expected an array of strings, got " + type_name(*node));
+    std::vector<std::string> out;
+    for (const auto& item : *array) {
+      if (!item.is_string()) fail(key, &item, "expected an array of strings, found " + type_name(item));
+      std::string v = *item.value<std::string>();
+      if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end()) {
+        std::string list;
+        for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+        fail(key, &item, "'" + v + "' is not one of: " + list);
+      }
+      if (std::find(out.begin(), out.end(), v) != out.end()) fail(key, &item, "'" + v + "' is given twice");
+      out.push_back(std::move(v));
     }
     return out;
   }

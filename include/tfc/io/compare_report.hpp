@@ -1,0 +1,350 @@
+#pragma once
+/// \file
+/// Runs a compare scenario (tfc/io/compare_scenario.hpp): at every count m and in every
+/// case, the tensegrity chain (tfc::Formation) and the consensus formation
+/// (tfc::chain_consensus_diagram) on the same task, both measured by one CompareMeter:
+/// each follower's error against its place in the chain's shape about UV1
+/// (q_1 + l R(psi) c_i, l the filtered setpoint), so that the errors of both grow or not
+/// along the chain the same way. Writes compare.csv (a row per design, count and case),
+/// summary.json and the figures.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "tfc/formation/run_by_parts.hpp"
+#include "tfc/graph/delay_margin.hpp"
+#include "tfc/io/compare_scenario.hpp"
+#include "tfc/io/network_metrics.hpp"
+#include "tfc/io/output.hpp"
+#include "tfc/io/plot.hpp"
+#include "tfc/io/scenario.hpp"
+#include "tfc/io/summary.hpp"
+#include "tfc/sim/engine.hpp"
+
+namespace tfc::io {
+
+/// One sample of a run, whichever design: UV1's position and heading, and per follower
+/// (index 0 for UV2) its position, its link's rate (d/dt |q_i - q_parent|) and its force.
+struct CompareSample {
+  double t = 0, x1 = 0, y1 = 0, psi = 0;
+  std::vector<double> x, y, speed, force;
+};
+
+/// What a run measured (docs/graphs.md gives the definitions). Errors are taken only while
+/// every vehicle is in the formation (the chain closes up over a lost vehicle, the graph
+/// keeps its place open: their shapes then differ by design).
+class CompareMeter {
+ public:
+  explicit CompareMeter(const FormationConfig& f)
+      : f_(f), places_(chain_places(f)), peak_(std::size_t(f.vehicles - 1), 0.0), l_(f.initial_distance) {
+    divergence_ = f.network ? f.network->divergence : 100.0;
+    for (const auto& e : f.events) last_event_ = std::max(last_event_, e.t);
+    windows_.push_back(Window{0.0, 0, -1, true, {}});
+    for (double tc = f.setpoints->next_change(0.0); std::isfinite(tc); tc = f.setpoints->next_change(tc)) windows_.push_back(Window{tc, 0, -1, true, {}});
+  }
+
+  void add(const CompareSample& s) {
+    advance_spacing(s.t);
+    const double cs = std::cos(s.psi), sn = std::sin(s.psi), band = 0.02 * f_.setpoints->value(s.t);
+    const bool whole = !anyone_lost(s.t);
+    double worst = 0, energy = 0;
+    for (std::size_t i = 0; i < peak_.size(); ++i) {
+      if (lost(int(i) + 2, s.t)) continue;
+      const Point3& c = places_[i + 1];
+      const double ex = s.x[i] - s.x1 - l_ * (cs * c.x - sn * c.y), ey = s.y[i] - s.y1 - l_ * (sn * c.x + cs * c.y);
+      const double e = std::hypot(ex, ey);
+      worst = std::max(worst, e);
+      if (whole) peak_[i] = std::max(peak_[i], e);
+      peak_speed_ = std::max(peak_speed_, std::abs(s.speed[i]));
+      peak_force_ = std::max(peak_force_, std::abs(s.force[i]));
+      energy += s.force[i] * s.force[i];
+    }
+    if (t_.size() > 0) force_energy_ += 0.5 * (energy + energy_before_) * (s.t - t_.back());
+    energy_before_ = energy;
+    t_.push_back(s.t);
+    worst_.push_back(worst);
+    // The window of the setpoint now: settled when the worst error is back within 2 % of the
+    // setpoint after its peak (as "reached" reads in chapter 4); the quiet end, its last 25 s.
+    Window& w = *std::prev(std::upper_bound(windows_.begin(), windows_.end(), s.t,
+                                            [](double t, const Window& x) { return t < x.start; }));
+    w.whole = w.whole && whole;
+    if (worst > w.peak) w.peak = worst, w.settled = -1;  // back within the band after the peak
+    if (w.settled < 0 && worst <= band) w.settled = s.t;
+    w.samples.emplace_back(s.t, worst);
+    if (s.t >= last_event_ && !f_.events.empty() && recovered_ < 0 && worst <= band) recovered_ = s.t;  // first back
+  }
+
+  nlohmann::json json(double t_end) const {
+    double settling = 0, steady = 0;
+    bool settles = true;
+    for (std::size_t k = 0; k < windows_.size(); ++k) {
+      const Window& w = windows_[k];
+      if (!w.whole || w.samples.empty()) continue;  // someone lost in it: recovery says
+      if (w.settled < 0) settles = false;
+      else settling = std::max(settling, w.settled - w.start);
+      const double end = k + 1 < windows_.size() ? windows_[k + 1].start : t_end;
+      for (const auto& [t, e] : w.samples)
+        if (t >= end - 25) steady = std::max(steady, e);
+    }
+    const double peak = *std::max_element(peak_.begin(), peak_.end());
+    // Diverged: the worst error over the run's last 25 s past the network's divergence bound
+    // (100 m without one), or not finite; a large error that passes is a transient.
+    bool diverged = false;
+    for (std::size_t k = t_.size(); k-- > 0 && t_[k] >= t_end - 25;)
+      diverged = diverged || !(worst_[k] <= divergence_);
+    nlohmann::json j{{"settling_time_s", settles ? nlohmann::json(settling) : nlohmann::json(nullptr)},
+                     {"peak_error_m", peak},
+                     {"steady_error_m", steady},
+                     {"peak_link_speed_m_s", peak_speed_},
+                     {"peak_force_n", peak_force_},
+                     {"force_energy_n2_s", force_energy_},
+                     {"diverged", diverged},
+                     {"peak_error_by_vehicle_m", peak_}};
+    if (!f_.events.empty())
+      j["recovered_s"] = recovered_ >= 0 ? nlohmann::json(recovered_ - last_event_) : nlohmann::json(nullptr);
+    j["survives"] = !diverged && (f_.events.empty() ? settles : recovered_ >= 0);
+    return j;
+  }
+  const std::vector<double>& times() const { return t_; }
+  const std::vector<double>& worst_errors() const { return worst_; }
+
+ private:
+  struct Window {
+    double start;
+    double peak = 0;      ///< the worst error in it so far
+    double settled = -1;  ///< when the worst error came back within the band after its peak (-1: not yet)
+    bool whole = true;    ///< nobody lost in it
+    std::vector<std::pair<double, double>> samples;
+  };
+  /// The filtered setpoint at t, exactly: l' = (setpoint - l) / tau, the setpoint a step sequence.
+  void advance_spacing(double t) {
+    const double tau = f_.setpoint_time_constant;
+    while (t_spacing_ < t) {
+      const double next = std::min(t, f_.setpoints->next_change(t_spacing_)), sp = f_.setpoints->value(t_spacing_);
+      l_ = sp + (l_ - sp) * std::exp(-(next - t_spacing_) / tau);
+      t_spacing_ = next;
+    }
+  }
+  bool lost(int vehicle, double t) const {
+    bool out = false;
+    double at = -1;
+    for (const auto& e : f_.events)
+      if (e.vehicle == vehicle && e.t <= t && e.t >= at) out = !e.rejoin, at = e.t;
+    return out;
+  }
+  bool anyone_lost(double t) const {
+    for (int i = 2; i <= f_.vehicles; ++i)
+      if (lost(i, t)) return true;
+    return false;
+  }
+
+  const FormationConfig& f_;
+  std::vector<Point3> places_;
+  std::vector<double> peak_;
+  std::vector<Window> windows_;
+  double l_, t_spacing_ = 0;
+  double divergence_ = 100, last_event_ = 0, recovered_ = -1;
+  double peak_speed_ = 0, peak_force_ = 0, force_energy_ = 0, energy_before_ = 0;
+  std::vector<double> t_, worst_;
+};
+
+namespace detail {
+/// Where each name is among the columns ("t" first, then the outputs).
+inline std::size_t column_of(const std::vector<std::string>& outputs, const std::string& name) {
+  const auto it = std::find(outputs.begin(), outputs.end(), name);
+  if (it == outputs.end()) throw SolverError(ErrorCode::invalid_argument, "compare: no output " + name);
+  return std::size_t(it - outputs.begin()) + 1;
+}
+
+/// Runs `system` with the scenario's options, each sample read by `read` into the meter.
+/// With a network the integrator is the explicit one (sim::Method::rk45): every clock tick
+/// restarts it, which a one-step method does for free, and nothing is stiff over a tick.
+template <typename Run, typename Read>
+double run_measured(const Scenario& scenario, const FormationConfig& task, Run run, CompareMeter& meter, Read read) {
+  sim::SimulationOptions options = scenario.simulation;
+  options.keep_table = false;
+  if (task.network) options.solver.method = sim::Method::rk45;
+  CompareSample sample;
+  options.on_sample = [&](const double* row, std::size_t) {
+    read(row, sample);
+    meter.add(sample);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  run(options);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The tensegrity chain's run.
+inline double run_tensegrity(const Scenario& scenario, const FormationConfig& f, CompareMeter& meter, nlohmann::json& design) {
+  Formation formation(f);
+  const auto names = formation.output_names();
+  const int n = f.vehicles - 1;
+  std::vector<std::size_t> x, y, speed, force;
+  for (int i = 2; i <= f.vehicles; ++i) {
+    const std::string uv = "uv" + std::to_string(i), link = "link" + std::to_string(i - 1);
+    x.push_back(column_of(names, uv + "_x_m")), y.push_back(column_of(names, uv + "_y_m"));
+    speed.push_back(column_of(names, link + "_speed_m_s")), force.push_back(column_of(names, link + "_force_n"));
+  }
+  const std::size_t x1 = column_of(names, "uv1_x_m"), y1 = column_of(names, "uv1_y_m"), psi = column_of(names, "psi_deg");
+  design = {{"breaking_delay_s", link_margins_json(formation)["delay_margin_s"]}};
+  return run_measured(
+      scenario, f, [&](const sim::SimulationOptions& o) { return simulate_formation(formation, o); }, meter,
+      [&](const double* row, CompareSample& s) {
+        s.t = row[0], s.x1 = row[x1], s.y1 = row[y1], s.psi = deg2rad(row[psi]);
+        s.x.resize(std::size_t(n)), s.y.resize(std::size_t(n)), s.speed.resize(std::size_t(n)), s.force.resize(std::size_t(n));
+        for (std::size_t i = 0; i < std::size_t(n); ++i)
+          s.x[i] = row[x[i]], s.y[i] = row[y[i]], s.speed[i] = row[speed[i]], s.force[i] = row[force[i]];
+      });
+}
+
+/// The consensus formation's run; its link rates are d/dt |q_i - q_(i-1)| from the states.
+inline double run_consensus(const Scenario& scenario, const ChainConsensusConfig& c, const Graph& g, CompareMeter& meter) {
+  sim::BlockSystem system(chain_consensus_diagram(c, g));
+  const auto names = system.output_names();
+  const int m = c.formation.vehicles;
+  std::vector<std::size_t> state, force;  // uv<i>_1 (p, v follow) and u<i>_1
+  for (int i = 2; i <= m; ++i)
+    state.push_back(column_of(names, "uv" + std::to_string(i) + "_1")), force.push_back(column_of(names, "u" + std::to_string(i) + "_1"));
+  const std::size_t pose = column_of(names, "uv1_1");  // position 1..3, velocity 4..6, heading 7
+  return run_measured(
+      scenario, c.formation, [&](const sim::SimulationOptions& o) { return sim::simulate_on_engine(system, o); }, meter,
+      [&](const double* row, CompareSample& s) {
+        s.t = row[0], s.x1 = row[pose], s.y1 = row[pose + 1], s.psi = row[pose + 6];
+        const std::size_t n = std::size_t(m - 1);
+        s.x.resize(n), s.y.resize(n), s.speed.resize(n), s.force.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const double* q = row + state[i];
+          const double* parent = i == 0 ? row + pose : row + state[i - 1];
+          const double vpx = i == 0 ? parent[3] : parent[2], vpy = i == 0 ? parent[4] : parent[3];
+          const double dx = q[0] - parent[0], dy = q[1] - parent[1], d = std::hypot(dx, dy);
+          s.x[i] = q[0], s.y[i] = q[1];
+          s.speed[i] = d > 0 ? (dx * (q[2] - vpx) + dy * (q[3] - vpy)) / d : std::hypot(q[2] - vpx, q[3] - vpy);
+          s.force[i] = std::hypot(row[force[i]], row[force[i] + 1]);
+        }
+      });
+}
+
+/// Whether every follower but `gone` still reaches UV1 (vertex 1) along the graph's edges.
+inline bool reaches_leader_without(const Graph& g, int gone) {
+  std::vector<char> seen(std::size_t(g.vertices()) + 1, 0);
+  std::vector<int> todo{1};
+  seen[1] = 1;
+  while (!todo.empty()) {
+    const int v = todo.back();
+    todo.pop_back();
+    for (const auto& e : g.edges())
+      for (const auto& [a, b] : {std::pair{e.from, e.to}, std::pair{e.to, e.from}})
+        if (a == v && b != gone && !seen[std::size_t(b)]) seen[std::size_t(b)] = 1, todo.push_back(b);
+  }
+  for (int i = 2; i <= g.vertices(); ++i)
+    if (i != gone && !seen[std::size_t(i)]) return false;
+  return true;
+}
+
+/// The consensus graph's part of the summary: its size, the grounded Laplacian's slowest
+/// mode rate (tfc::mode_rates), the delay that breaks it, the losses it holds through.
+inline nlohmann::json consensus_design_json(const ChainConsensusConfig& c, const Graph& g) {
+  const int m = g.vertices();
+  const Eigen::MatrixXd M = g.laplacian().bottomRightCorner(m - 1, m - 1);  // grounded by UV1's edges
+  constexpr auto second = ConsensusConfig::Order::second;
+  const Eigen::VectorXcd mu = Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues();
+  const auto rates = mode_rates({mu.data(), mu.data() + mu.size()}, second, c.kp, c.kd);
+  int readers = 0;
+  for (int i = 2; i <= m; ++i)
+    for (const auto& r : g.reads(i)) readers += r.vehicle == 1;
+  nlohmann::json holds = nlohmann::json::array();
+  for (const auto& e : c.formation.events)
+    if (!e.rejoin) holds.push_back({{"vehicle", e.vehicle}, {"all_reach_uv1", reaches_leader_without(g, e.vehicle)}});
+  return {{"edges", g.edges().size()},
+          {"uv1_readers", readers},
+          {"slowest_rate_1_s", rates.front()},
+          {"breaking_delay_s", finite_or_null(neighbour_delay_margin(M, second, c.kp, c.kd))},
+          {"losses", holds}};
+}
+}  // namespace detail
+
+/// Runs a scenario of this kind into `dir` (run_scenario dispatches here).
+inline nlohmann::json run_kind(const Scenario& scenario, const CompareScenario& kind, const std::filesystem::path& dir, bool plot) {
+  OutputSet out(dir);
+  const auto warnings = figures_possible(plot);
+  nlohmann::json runs = nlohmann::json::array(), designs = nlohmann::json::array(), wall = nlohmann::json::array();
+  std::vector<std::pair<int, std::vector<std::vector<double>>>> string_figures;  // m: peak errors of both
+  std::vector<std::pair<std::string, std::vector<double>>> error_series;        // the first count's route
+  std::vector<double> error_t;
+  for (std::size_t j = 0; j < kind.vehicles.size(); ++j) {
+    const int m = kind.vehicles[j];
+    ChainConsensusConfig consensus = kind.consensus;
+    consensus.formation = kind.formations[j];
+    const Graph graph = chain_consensus_graph(consensus);
+    nlohmann::json tensegrity_design;
+    for (const auto& name : kind.cases) {
+      const FormationConfig task = kind.task(j, name);
+      CompareMeter chain(task), graph_meter(task);
+      const double chain_s = detail::run_tensegrity(scenario, task, chain, tensegrity_design);
+      consensus.formation = task;
+      const double graph_s = detail::run_consensus(scenario, consensus, graph, graph_meter);
+      for (const auto& [design, meter] : {std::pair{"tensegrity", &chain}, std::pair{"consensus", &graph_meter}}) {
+        auto row = meter->json(scenario.simulation.t_end);
+        row["design"] = design, row["vehicles"] = m, row["case"] = name;
+        runs.push_back(row);
+      }
+      wall.push_back({{"vehicles", m}, {"case", name}, {"tensegrity_s", chain_s}, {"consensus_s", graph_s}});
+      if (name == kind.cases.front()) {
+        string_figures.push_back({m, {runs[runs.size() - 2]["peak_error_by_vehicle_m"].get<std::vector<double>>(),
+                                      runs.back()["peak_error_by_vehicle_m"].get<std::vector<double>>()}});
+        if (j == 0) {
+          error_t = chain.times();
+          error_series = {{"tensegrity", chain.worst_errors()}, {"consensus", graph_meter.worst_errors()}};
+        }
+      }
+    }
+    consensus.formation = kind.formations[j];  // with the file's events, for the losses the graph holds through
+    designs.push_back({{"vehicles", m}, {"tensegrity", tensegrity_design}, {"consensus", detail::consensus_design_json(consensus, graph)}});
+  }
+  {  // compare.csv: a row per design, count and case
+    std::ofstream csv(out.stage("compare.csv"));
+    const char* keys[] = {"settling_time_s", "peak_error_m", "steady_error_m", "peak_link_speed_m_s",
+                          "peak_force_n", "force_energy_n2_s", "recovered_s", "diverged", "survives"};
+    csv << "design,vehicles,case";
+    for (const char* k : keys) csv << ',' << k;
+    csv << '\n' << std::setprecision(10);
+    for (const auto& r : runs) {
+      csv << r["design"].get<std::string>() << ',' << r["vehicles"].get<int>() << ',' << r["case"].get<std::string>();
+      for (const char* k : keys) {
+        const auto& v = r.contains(k) ? r[k] : nlohmann::json(nullptr);
+        csv << ',';
+        if (v.is_boolean()) csv << (v.get<bool>() ? 1 : 0);
+        else if (v.is_number()) csv << v.get<double>();
+      }
+      csv << '\n';
+    }
+    csv.close();
+    if (!csv) throw OutputError(ErrorCode::invalid_argument, "cannot write " + out.stage("compare.csv").string());
+  }
+  nlohmann::json summary = summary_of(scenario, {{"runs", runs}, {"designs", designs}}, sim::SimulationStats{});
+  summary["engine_reason"] = "the chain on its own engine (simulate_formation), the graph's law not linear: CVODE";
+  summary["wall_time_s"] = wall;
+  if (!warnings.empty()) summary["warnings"] = warnings;
+  write_summary(summary, out);
+  if (plot) {
+    for (const auto& [m, peaks] : string_figures) {
+      std::vector<double> k;
+      for (std::size_t i = 0; i < peaks[0].size(); ++i) k.push_back(double(i + 2));
+      plot_series(k, {{"tensegrity chain", peaks[0]}, {"consensus", peaks[1]}}, {}, "vehicle k", "peak error [m]", true,
+                  scenario.name + ": m = " + std::to_string(m) + ", " + kind.cases.front(),
+                  out.stage("string_stability_m" + std::to_string(m) + ".png"));
+    }
+    plot_series(error_t, error_series, {}, "t [s]", "worst error [m]", false,
+                scenario.name + ": m = " + std::to_string(kind.vehicles.front()) + ", " + kind.cases.front(),
+                out.stage("errors.png"));
+  }
+  out.commit();
+  return summary;
+}
+
+}  // namespace tfc::io
