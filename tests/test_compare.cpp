@@ -84,8 +84,15 @@ TEST_CASE("compare: the kind runs both designs on the same cases and says where 
   CHECK(run("consensus", 4, "route")["settling_time_s"].get<double>() < run("tensegrity", 4, "route")["settling_time_s"].get<double>());
   CHECK(run("consensus", 4, "route")["peak_error_m"].get<double>() < run("tensegrity", 4, "route")["peak_error_m"].get<double>());
   CHECK(run("consensus", 20, "route")["settling_time_s"].is_null());
-  // A lost vehicle: both recover after the re-join, consensus in a tenth of the time at m = 4.
-  CHECK(run("consensus", 4, "loss")["recovered_s"].get<double>() < 0.2 * run("tensegrity", 4, "loss")["recovered_s"].get<double>());
+  // A lost vehicle: back at its place after the re-join, consensus in less than half the
+  // chain's time (11 s against 28 s: a PD on its whole error against a servo on the link).
+  for (const int m : {4, 20}) {
+    const auto chain = run("tensegrity", m, "loss"), graph = run("consensus", m, "loss");
+    CHECK(graph["recovered_s"].get<double>() < 0.5 * chain["recovered_s"].get<double>());
+    CHECK(chain["survives"] == true);
+    CHECK(graph["survives"] == true);
+  }
+  CHECK(run("consensus", 20, "loss")["settles"] == false);  // its quiet ends stay outside the band
   // The delay that breaks each: the LQR link's margin (ch6: 35.8 ms); none on the others alone for the graph.
   const auto& designs = summary["metrics"]["designs"];
   CHECK(designs[0]["tensegrity"]["breaking_delay_s"].get<double>() == Approx(0.0358).epsilon(0.01));

@@ -13,9 +13,10 @@
 ///  - The law, on e_i = p_i - r_i: u_i = -sum_j a_ij (k_p (e_i - e_j) + k_d (s_i - s_j))
 ///    - b_i (k_p e_i + k_d s_i), b_i the weight of i's edge to UV1, s_i = v_i - r_i' the
 ///    velocity against the shape moving rigidly with UV1 (q_1' and the turn psi' at the
-///    present l; not the setpoint's rate l', as a link's damper acts on d' alone). Vehicles
-///    read psi, psi' and l as the tensegrity links do; only UV1's readers read its position.
-///    No feed-forward of UV1's acceleration (the links have none). The force's norm is
+///    present l; not the setpoint's rate l', as a link's damper acts on d' alone). Every
+///    vehicle reads UV1's pose and l (as every tensegrity link reads psi and l); UV1's
+///    position cancels in the differences e_i - e_j, and only UV1's readers act on their
+///    own e_i. No feed-forward of UV1's acceleration (the links have none). The force's norm is
 ///    bounded by `force_limit` (its direction kept; none by default, as the links).
 ///  - The disturbance: w(t) along the direction of vehicle i's link, as on its link.
 ///  - A lost vehicle stops where it is; the others drop their edges to it until it
@@ -69,12 +70,13 @@ namespace detail {
 /// blocks and read by every law.
 using LostFlags = std::shared_ptr<std::vector<char>>;
 
-/// The place's offset from UV1 and its rate for c at heading psi (rate psi'), length l (l').
-inline void place_offset(const Point3& c, double psi, double psi_rate, double l, double l_rate, double* r, double* r_rate) {
+/// The place's offset from UV1 for c at heading psi and length l, and the offset's rate as
+/// it turns with psi' (at l held: the damping does not act on the setpoint's rate).
+inline void place_offset(const Point3& c, double psi, double psi_rate, double l, double* r, double* r_rate) {
   const double cs = std::cos(psi), sn = std::sin(psi);
   const double x = cs * c.x - sn * c.y, y = sn * c.x + cs * c.y;  // R(psi) c
   r[0] = l * x, r[1] = l * y;
-  r_rate[0] = l_rate * x - l * psi_rate * y, r_rate[1] = l_rate * y + l * psi_rate * x;
+  r_rate[0] = -l * psi_rate * y, r_rate[1] = l * psi_rate * x;
 }
 }  // namespace detail
 
@@ -131,19 +133,19 @@ class ConsensusVehicle final : public sim::Block {
 };
 
 /// Follower i's error against its place: inputs "state" (its p, v), "frame" (UV1's pose)
-/// and "spacing" (l, l'; l' unread); output "e": e_i = p_i - r_i and s_i = v_i - (q_1' and
+/// and "spacing" (l); output "e": e_i = p_i - r_i and s_i = v_i - (q_1' and
 /// the turn psi' of the offset at the present l). Computed on board: what a vehicle sends
 /// the others is its error, so that a late message is a late error, not a late position
 /// set against a frame that has moved on.
 class PlaceError final : public sim::Block {
  public:
   explicit PlaceError(const Point3& place) : place_(place) {}
-  std::vector<sim::PortInfo> input_ports() const override { return {{"state", 4}, {"frame", pose_signal_size}, {"spacing", 2}}; }
+  std::vector<sim::PortInfo> input_ports() const override { return {{"state", 4}, {"frame", pose_signal_size}, {"spacing", 1}}; }
   std::vector<sim::PortInfo> output_ports() const override { return {{"e", 4}}; }
   void output(const sim::BlockContext& c, double* e) const override {
     const double *x = c.u[0], *frame = c.u[1];
     double r[2], r_rate[2];
-    detail::place_offset(place_, frame[6], frame[7], c.u[2][0], 0.0, r, r_rate);
+    detail::place_offset(place_, frame[6], frame[7], c.u[2][0], r, r_rate);
     for (int k = 0; k < 2; ++k) {
       e[k] = x[k] - frame[k] - r[k];
       e[2 + k] = x[2 + k] - frame[3 + k] - r_rate[k];
@@ -231,8 +233,8 @@ class BroadcastHold final : public sim::Block {
 };
 
 /// The consensus formation as a diagram: "UV1" (tfc::LeaderBlock), "setpoint" and
-/// "disturbance" (the formation's sources), "spacing" (the setpoint's first-order filter:
-/// l and l', from the formation's initial distance), and per follower i "UV<i>"
+/// "disturbance" (the formation's sources), "spacing" (the setpoint's first-order filter,
+/// l, from the formation's initial distance), and per follower i "UV<i>"
 /// (ConsensusVehicle), "place<i>" (PlaceError), "law<i>" (ChainConsensusLaw) and, with a
 /// network, "net<i>" (BroadcastHold of its error). Exported: "uv1" (UV1's pose),
 /// "spacing", "uv<i>" (p, v) and "u<i>".
@@ -263,7 +265,7 @@ inline sim::Diagram chain_consensus_diagram(const ChainConsensusConfig& c, const
     const double tau = f.setpoint_time_constant;
     StateSpace<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> filter(
         Eigen::MatrixXd::Constant(1, 1, -1 / tau), Eigen::MatrixXd::Constant(1, 1, 1 / tau),
-        (Eigen::MatrixXd(2, 1) << 1, -1 / tau).finished(), (Eigen::MatrixXd(2, 1) << 0, 1 / tau).finished());
+        Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Zero(1, 1));
     filter.x0(0) = f.initial_distance;
     b.add("spacing", std::move(filter));
   }
@@ -274,7 +276,7 @@ inline sim::Diagram chain_consensus_diagram(const ChainConsensusConfig& c, const
     const std::string id = std::to_string(i);
     VehiclePose p = start;  // at its place at the initial distance, moving with UV1
     double r[2], r_rate[2];
-    detail::place_offset(places[std::size_t(i - 1)], start.heading, start.heading_rate, f.initial_distance, 0, r, r_rate);
+    detail::place_offset(places[std::size_t(i - 1)], start.heading, start.heading_rate, f.initial_distance, r, r_rate);
     p.position.x += r[0], p.position.y += r[1], p.velocity.x += r_rate[0], p.velocity.y += r_rate[1];
     b.add("UV" + id, ConsensusVehicle(c, i, lost, p));
     b.add("place" + id, PlaceError(places[std::size_t(i - 1)]));

@@ -12,15 +12,18 @@
 /// so z = 1 / mu with mu an eigenvalue of diag(c / (P + c Delta_ii)) A, and |mu| = 1: the
 /// margin is the least tau = arg(mu) / w (mod 2 pi / w) over the frequencies where some
 /// |mu| crosses 1. No crossing: stable at every delay (first-order consensus over an
-/// undirected graph, Moreau 2004). Where every mode crosses 1 the loop is not stable at
-/// zero delay and the margin is 0. The frequencies are scanned on a log grid and each
-/// crossing bisected; two crossings inside one cell of the grid (300 over 6 decades) would
-/// be seen as none.
+/// undirected graph, Moreau 2004). Where every mode lies outside at the lowest frequency the
+/// loop is not stable at zero delay and the margin is 0. The frequencies are scanned on a
+/// log grid (40 a decade, two decades past the loops on M's slowest mode and its largest
+/// degree), each mode followed from cell to cell and its crossing bisected; a mode that
+/// crosses twice inside one cell would be seen as none. A continuous delay: the sampling of
+/// a network adds its own (docs/graphs.md).
 
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
@@ -46,39 +49,59 @@ inline double neighbour_delay_margin(const Eigen::MatrixXd& M, ConsensusConfig::
     for (Eigen::Index i = 0; i < n; ++i) N.row(i) *= c / (p + c * delta(i));
     return Eigen::ComplexEigenSolver<Eigen::MatrixXcd>(N, false).eigenvalues();
   };
-  const auto outside = [&](double w) {
-    const Eigen::VectorXcd mu = modes(w);
-    return int((mu.array().abs() > 1.0).count());
+  // The frequencies that matter lie between those of the loop on M's slowest mode and on its
+  // largest degree: sqrt(k_p mu) and k_d mu, or mu in first order, two decades beyond each.
+  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues();
+  const double slow = std::max(eig.cwiseAbs().minCoeff(), 1e-12 * std::max(1.0, delta.maxCoeff()));
+  const auto loop = [&](double mu, bool fastest) {
+    return second ? (fastest ? std::max(std::sqrt(kp * mu), kd * mu) : std::min(std::sqrt(kp * mu), kd * mu)) : mu;
   };
-  // The frequencies that matter lie about those of the loops: sqrt(k_p Delta) and k_d Delta.
-  const double top = std::max(1.0, delta.maxCoeff()) * (second ? std::max({1.0, kp, kd}) : 1.0);
-  const double lo = 1e-3 * top, hi = 1e3 * top;
-  constexpr int cells = 300;
+  const double lo = 1e-2 * loop(slow, false), hi = 1e2 * loop(delta.maxCoeff(), true);
+  const int cells = int(std::ceil(40 * std::log10(hi / lo)));  // 40 a decade
+  // Each mode followed from cell to cell (the nearest of the next cell's, greedily): near
+  // |mu| = 1 a large graph's modes lie close, and one may leave the disc where another
+  // enters it, which a count of those outside would not see.
+  const auto follow = [&](const Eigen::VectorXcd& before, const Eigen::VectorXcd& now) {
+    Eigen::VectorXcd next(n);
+    std::vector<char> taken(std::size_t(n), 0);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      Eigen::Index best = -1;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (!taken[std::size_t(j)] && (best < 0 || std::abs(now(j) - before(k)) < std::abs(now(best) - before(k)))) best = j;
+      taken[std::size_t(best)] = 1;
+      next(k) = now(best);
+    }
+    return next;
+  };
+  const auto phase_delay = [](C mu, double w) {
+    double phase = std::arg(mu);
+    if (phase < 0) phase += 2 * pi;
+    return phase / w;
+  };
   double margin = std::numeric_limits<double>::infinity();
   double w0 = lo;
-  int k0 = outside(w0);
-  if (k0 == n) return 0.0;  // every mode outside at the lowest frequency: not stable undelayed
+  Eigen::VectorXcd mu0 = modes(w0);
+  if ((mu0.array().abs() > 1.0).all()) return 0.0;  // every mode outside at the lowest frequency
   for (int j = 1; j <= cells; ++j) {
     const double w1 = lo * std::pow(hi / lo, double(j) / cells);
-    const int k1 = outside(w1);
-    if (k1 != k0) {  // a crossing in (w0, w1): bisect it, then take the mode on the unit circle
+    const Eigen::VectorXcd mu1 = follow(mu0, modes(w1));
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double g0 = std::abs(mu0(k)) - 1, g1 = std::abs(mu1(k)) - 1;
+      if ((g0 > 0) == (g1 > 0)) continue;
+      // Mode k meets the circle in (w0, w1): bisect on it (the mode nearest its last value).
       double a = w0, b = w1;
-      for (int it = 0; it < 40; ++it) {
+      C at = mu0(k), end = mu1(k);
+      for (int it = 0; it < 24; ++it) {
         const double m = std::sqrt(a * b);
-        (outside(m) == k0 ? a : b) = m;
+        const Eigen::VectorXcd v = modes(m);
+        Eigen::Index near = 0;
+        (v.array() - 0.5 * (at + end)).abs().minCoeff(&near);
+        if ((std::abs(v(near)) > 1) == (g0 > 0)) a = m, at = v(near);
+        else b = m, end = v(near);
       }
-      const double w = std::sqrt(a * b);
-      // Every mode on the unit circle there (a bipartite graph's come in pairs mu, -mu).
-      const Eigen::VectorXcd mu = modes(w);
-      const double nearest = (mu.array().abs() - 1.0).abs().minCoeff();
-      for (Eigen::Index k = 0; k < n; ++k) {
-        if (std::abs(std::abs(mu(k)) - 1.0) > nearest + 1e-6) continue;
-        double phase = std::arg(mu(k));
-        if (phase < 0) phase += 2 * pi;
-        margin = std::min(margin, phase / w);
-      }
+      margin = std::min(margin, phase_delay(0.5 * (at + end), std::sqrt(a * b)));
     }
-    w0 = w1, k0 = k1;
+    w0 = w1, mu0 = mu1;
   }
   return margin;
 }

@@ -35,31 +35,45 @@ struct CompareSample {
   std::vector<double> x, y, speed, force;
 };
 
-/// What a run measured (docs/graphs.md gives the definitions). Errors are taken only while
-/// every vehicle is in the formation (the chain closes up over a lost vehicle, the graph
-/// keeps its place open: their shapes then differ by design).
+/// What a run over [0, t_end] measured (docs/graphs.md gives the definitions). Errors are
+/// taken only while every vehicle is in the formation (the chain closes up over a lost
+/// vehicle, the graph keeps its place open: their shapes then differ by design).
 class CompareMeter {
  public:
-  explicit CompareMeter(const FormationConfig& f)
-      : f_(f), places_(chain_places(f)), peak_(std::size_t(f.vehicles - 1), 0.0), l_(f.initial_distance) {
+  CompareMeter(const FormationConfig& f, double t_end)
+      : f_(f), t_end_(t_end), places_(chain_places(f)), peak_(std::size_t(f.vehicles - 1), 0.0), steady_(peak_),
+        l_(f.initial_distance) {
     divergence_ = f.network ? f.network->divergence : 100.0;
-    for (const auto& e : f.events) last_event_ = std::max(last_event_, e.t);
-    windows_.push_back(Window{0.0, 0, -1, true, {}});
-    for (double tc = f.setpoints->next_change(0.0); std::isfinite(tc); tc = f.setpoints->next_change(tc)) windows_.push_back(Window{tc, 0, -1, true, {}});
+    moved_.assign(peak_.size(), 0);
+    for (const auto& e : f.events) last_event_ = std::max(last_event_, e.t), moved_[std::size_t(e.vehicle - 2)] = 1;
+    windows_.push_back(Window{0.0, 0, -1, true});
+    for (double tc = f.setpoints->next_change(0.0); std::isfinite(tc); tc = f.setpoints->next_change(tc))
+      windows_.push_back(Window{tc, 0, -1, true});
   }
 
   void add(const CompareSample& s) {
     advance_spacing(s.t);
     const double cs = std::cos(s.psi), sn = std::sin(s.psi), band = 0.02 * f_.setpoints->value(s.t);
     const bool whole = !anyone_lost(s.t);
+    // The window of the setpoint now: settled when the worst error is back within 2 % of the
+    // setpoint after its peak (as "reached" reads in chapter 4); its quiet end, the last 25 s.
+    const auto at = std::upper_bound(windows_.begin(), windows_.end(), s.t, [](double t, const Window& x) { return t < x.start; });
+    Window& w = *std::prev(at);
+    const bool quiet = s.t >= (at == windows_.end() ? t_end_ : at->start) - 25;
     double worst = 0, energy = 0;
+    bool back = s.t >= last_event_;  // every vehicle that failed or re-joined, at its place
     for (std::size_t i = 0; i < peak_.size(); ++i) {
-      if (lost(int(i) + 2, s.t)) continue;
+      if (lost(int(i) + 2, s.t)) {
+        back = back && !moved_[i];
+        continue;
+      }
       const Point3& c = places_[i + 1];
       const double ex = s.x[i] - s.x1 - l_ * (cs * c.x - sn * c.y), ey = s.y[i] - s.y1 - l_ * (sn * c.x + cs * c.y);
       const double e = std::hypot(ex, ey);
       worst = std::max(worst, e);
+      back = back && (!moved_[i] || e <= band);
       if (whole) peak_[i] = std::max(peak_[i], e);
+      if (whole && quiet) steady_[i] = std::max(steady_[i], e);
       peak_speed_ = std::max(peak_speed_, std::abs(s.speed[i]));
       peak_force_ = std::max(peak_force_, std::abs(s.force[i]));
       energy += s.force[i] * s.force[i];
@@ -68,34 +82,25 @@ class CompareMeter {
     energy_before_ = energy;
     t_.push_back(s.t);
     worst_.push_back(worst);
-    // The window of the setpoint now: settled when the worst error is back within 2 % of the
-    // setpoint after its peak (as "reached" reads in chapter 4); the quiet end, its last 25 s.
-    Window& w = *std::prev(std::upper_bound(windows_.begin(), windows_.end(), s.t,
-                                            [](double t, const Window& x) { return t < x.start; }));
     w.whole = w.whole && whole;
     if (worst > w.peak) w.peak = worst, w.settled = -1;  // back within the band after the peak
     if (w.settled < 0 && worst <= band) w.settled = s.t;
-    w.samples.emplace_back(s.t, worst);
-    if (s.t >= last_event_ && !f_.events.empty() && recovered_ < 0 && worst <= band) recovered_ = s.t;  // first back
+    if (!f_.events.empty() && recovered_ < 0 && back) recovered_ = s.t;
   }
 
-  nlohmann::json json(double t_end) const {
-    double settling = 0, steady = 0;
+  nlohmann::json json() const {
+    double settling = 0;
     bool settles = true;
-    for (std::size_t k = 0; k < windows_.size(); ++k) {
-      const Window& w = windows_[k];
-      if (!w.whole || w.samples.empty()) continue;  // someone lost in it: recovery says
+    for (const Window& w : windows_) {
+      if (!w.whole || w.start >= t_end_) continue;  // someone lost in it: recovery says
       if (w.settled < 0) settles = false;
       else settling = std::max(settling, w.settled - w.start);
-      const double end = k + 1 < windows_.size() ? windows_[k + 1].start : t_end;
-      for (const auto& [t, e] : w.samples)
-        if (t >= end - 25) steady = std::max(steady, e);
     }
-    const double peak = *std::max_element(peak_.begin(), peak_.end());
+    const double peak = *std::max_element(peak_.begin(), peak_.end()), steady = *std::max_element(steady_.begin(), steady_.end());
     // Diverged: the worst error over the run's last 25 s past the network's divergence bound
     // (100 m without one), or not finite; a large error that passes is a transient.
     bool diverged = false;
-    for (std::size_t k = t_.size(); k-- > 0 && t_[k] >= t_end - 25;)
+    for (std::size_t k = t_.size(); k-- > 0 && t_[k] >= t_end_ - 25;)
       diverged = diverged || !(worst_[k] <= divergence_);
     nlohmann::json j{{"settling_time_s", settles ? nlohmann::json(settling) : nlohmann::json(nullptr)},
                      {"peak_error_m", peak},
@@ -104,10 +109,12 @@ class CompareMeter {
                      {"peak_force_n", peak_force_},
                      {"force_energy_n2_s", force_energy_},
                      {"diverged", diverged},
-                     {"peak_error_by_vehicle_m", peak_}};
+                     {"peak_error_by_vehicle_m", peak_},
+                     {"steady_error_by_vehicle_m", steady_}};
     if (!f_.events.empty())
       j["recovered_s"] = recovered_ >= 0 ? nlohmann::json(recovered_ - last_event_) : nlohmann::json(nullptr);
-    j["survives"] = !diverged && (f_.events.empty() ? settles : recovered_ >= 0);
+    j["settles"] = settles;
+    j["survives"] = !diverged && (f_.events.empty() || recovered_ >= 0);
     return j;
   }
   const std::vector<double>& times() const { return t_; }
@@ -119,7 +126,6 @@ class CompareMeter {
     double peak = 0;      ///< the worst error in it so far
     double settled = -1;  ///< when the worst error came back within the band after its peak (-1: not yet)
     bool whole = true;    ///< nobody lost in it
-    std::vector<std::pair<double, double>> samples;
   };
   /// The filtered setpoint at t, exactly: l' = (setpoint - l) / tau, the setpoint a step sequence.
   void advance_spacing(double t) {
@@ -144,8 +150,10 @@ class CompareMeter {
   }
 
   const FormationConfig& f_;
+  double t_end_;
   std::vector<Point3> places_;
-  std::vector<double> peak_;
+  std::vector<double> peak_, steady_;  ///< each follower's peak error, and its peak in the quiet ends
+  std::vector<char> moved_;            ///< the followers an event acts on
   std::vector<Window> windows_;
   double l_, t_spacing_ = 0;
   double divergence_ = 100, last_event_ = 0, recovered_ = -1;
@@ -273,7 +281,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const CompareScenario& 
   OutputSet out(dir);
   const auto warnings = figures_possible(plot);
   nlohmann::json runs = nlohmann::json::array(), designs = nlohmann::json::array(), wall = nlohmann::json::array();
-  std::vector<std::pair<int, std::vector<std::vector<double>>>> string_figures;  // m: peak errors of both
+  std::vector<std::pair<int, nlohmann::json>> string_figures;  // m: the first case's runs of both
   std::vector<std::pair<std::string, std::vector<double>>> error_series;        // the first count's route
   std::vector<double> error_t;
   for (std::size_t j = 0; j < kind.vehicles.size(); ++j) {
@@ -284,19 +292,19 @@ inline nlohmann::json run_kind(const Scenario& scenario, const CompareScenario& 
     nlohmann::json tensegrity_design;
     for (const auto& name : kind.cases) {
       const FormationConfig task = kind.task(j, name);
-      CompareMeter chain(task), graph_meter(task);
+      const double t_end = scenario.simulation.t_end;
+      CompareMeter chain(task, t_end), graph_meter(task, t_end);
       const double chain_s = detail::run_tensegrity(scenario, task, chain, tensegrity_design);
       consensus.formation = task;
       const double graph_s = detail::run_consensus(scenario, consensus, graph, graph_meter);
       for (const auto& [design, meter] : {std::pair{"tensegrity", &chain}, std::pair{"consensus", &graph_meter}}) {
-        auto row = meter->json(scenario.simulation.t_end);
+        auto row = meter->json();
         row["design"] = design, row["vehicles"] = m, row["case"] = name;
         runs.push_back(row);
       }
       wall.push_back({{"vehicles", m}, {"case", name}, {"tensegrity_s", chain_s}, {"consensus_s", graph_s}});
       if (name == kind.cases.front()) {
-        string_figures.push_back({m, {runs[runs.size() - 2]["peak_error_by_vehicle_m"].get<std::vector<double>>(),
-                                      runs.back()["peak_error_by_vehicle_m"].get<std::vector<double>>()}});
+        string_figures.push_back({m, {runs[runs.size() - 2], runs.back()}});
         if (j == 0) {
           error_t = chain.times();
           error_series = {{"tensegrity", chain.worst_errors()}, {"consensus", graph_meter.worst_errors()}};
@@ -308,8 +316,8 @@ inline nlohmann::json run_kind(const Scenario& scenario, const CompareScenario& 
   }
   {  // compare.csv: a row per design, count and case
     std::ofstream csv(out.stage("compare.csv"));
-    const char* keys[] = {"settling_time_s", "peak_error_m", "steady_error_m", "peak_link_speed_m_s",
-                          "peak_force_n", "force_energy_n2_s", "recovered_s", "diverged", "survives"};
+    const char* keys[] = {"settling_time_s", "peak_error_m", "steady_error_m", "peak_link_speed_m_s", "peak_force_n",
+                          "force_energy_n2_s", "recovered_s", "settles", "diverged", "survives"};
     csv << "design,vehicles,case";
     for (const char* k : keys) csv << ',' << k;
     csv << '\n' << std::setprecision(10);
@@ -327,15 +335,23 @@ inline nlohmann::json run_kind(const Scenario& scenario, const CompareScenario& 
     if (!csv) throw OutputError(ErrorCode::invalid_argument, "cannot write " + out.stage("compare.csv").string());
   }
   nlohmann::json summary = summary_of(scenario, {{"runs", runs}, {"designs", designs}}, sim::SimulationStats{});
-  summary["engine_reason"] = "the chain on its own engine (simulate_formation), the graph's law not linear: CVODE";
+  summary["engine_reason"] =
+      "the chain on its own engine (simulate_formation); the graph's law is not linear: CVODE, or with a network rk45";
   summary["wall_time_s"] = wall;
   if (!warnings.empty()) summary["warnings"] = warnings;
   write_summary(summary, out);
   if (plot) {
-    for (const auto& [m, peaks] : string_figures) {
+    for (const auto& [m, pair] : string_figures) {
       std::vector<double> k;
-      for (std::size_t i = 0; i < peaks[0].size(); ++i) k.push_back(double(i + 2));
-      plot_series(k, {{"tensegrity chain", peaks[0]}, {"consensus", peaks[1]}}, {}, "vehicle k", "peak error [m]", true,
+      for (int i = 2; i <= m; ++i) k.push_back(double(i));
+      std::vector<std::pair<std::string, std::vector<double>>> series;
+      for (const auto& [key, what] : {std::pair{"peak_error_by_vehicle_m", "peak"}, std::pair{"steady_error_by_vehicle_m", "quiet ends"}})
+        for (std::size_t d = 0; d < 2; ++d) {
+          auto y = pair[d][key].get<std::vector<double>>();
+          for (auto& v : y) v = std::max(v, 1e-6);  // on the log axis
+          series.emplace_back(std::string(d == 0 ? "tensegrity chain, " : "consensus, ") + what, std::move(y));
+        }
+      plot_series(k, series, {}, "vehicle k", "error [m]", true,
                   scenario.name + ": m = " + std::to_string(m) + ", " + kind.cases.front(),
                   out.stage("string_stability_m" + std::to_string(m) + ".png"));
     }
