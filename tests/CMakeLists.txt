@@ -103,6 +103,8 @@ if(TFC_LONG_TESTS)
       --answer ${CMAKE_CURRENT_SOURCE_DIR}/answers/${scenario}.json)
     set_tests_properties(answer_${scenario} PROPERTIES LABELS "answer;long")
   endforeach()
+  # The longest answer (18 runs on both cores, some 26 s alone): started first (COST).
+  set_tests_properties(answer_compare_tensegrity_consensus PROPERTIES COST 5000)
 endif()
 
 # The command-line program: help, version, listing, a plotted run, refused input.

@@ -39,9 +39,7 @@ TEST_CASE("compare: consensus on the chain's places holds the shape about UV1, t
   const auto graph = tfc::chain_consensus_graph(c);
   CHECK(graph.vertices() == 6);
   tfc::sim::BlockSystem system(tfc::chain_consensus_diagram(c, graph));
-  tfc::sim::SimulationOptions options(0, 250, 0.5);
-  options.solver.relative_tolerance = 1e-9, options.solver.absolute_tolerance = 1e-10;
-  const auto r = tfc::sim::simulate(system, options);
+  const auto r = tfc::sim::simulate(system, tfc::sim::SimulationOptions(0, 250, 0.5));
   for (int i = 2; i <= 6; ++i) CHECK(final_error(r, f, i, 30) < 0.05);  // UV1 turns at 300 m: a small lag
   // Lost at 250 s, back at 350 s (the file's events).
   c.formation.events = task(6).events;

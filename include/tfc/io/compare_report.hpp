@@ -9,11 +9,15 @@
 /// summary.json and the figures.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tfc/formation/run_by_parts.hpp"
@@ -25,6 +29,7 @@
 #include "tfc/io/scenario.hpp"
 #include "tfc/io/summary.hpp"
 #include "tfc/sim/engine.hpp"
+#include "tfc/sim/parallel_for.hpp"
 
 namespace tfc::io {
 
@@ -280,39 +285,79 @@ inline nlohmann::json consensus_design_json(const ChainConsensusConfig& c, const
 inline nlohmann::json run_kind(const Scenario& scenario, const CompareScenario& kind, const std::filesystem::path& dir, bool plot) {
   OutputSet out(dir);
   const auto warnings = figures_possible(plot);
+  // Every run is independent: they go to the cores from a queue, the network's (the longest:
+  // every clock tick is an event) and the larger counts first.
+  struct Run {
+    std::size_t count;  ///< index into kind.vehicles
+    std::string name;   ///< the case
+    bool chain;         ///< the tensegrity chain, or the graph
+    FormationConfig task;
+    std::optional<CompareMeter> meter;
+    nlohmann::json design;  ///< the chain's delay margin
+    double wall_s = 0;
+  };
+  std::vector<Run> jobs;
+  std::vector<Graph> graphs;
+  for (std::size_t j = 0; j < kind.vehicles.size(); ++j) {
+    ChainConsensusConfig c = kind.consensus;
+    c.formation = kind.formations[j];
+    graphs.push_back(chain_consensus_graph(c));
+    for (const auto& name : kind.cases)
+      for (const bool chain : {true, false}) jobs.push_back({j, name, chain, kind.task(j, name), std::nullopt, nullptr, 0});
+  }
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const auto cost = [&](const Run& r) { return std::pair{r.task.network.has_value(), r.task.vehicles}; };
+    return cost(jobs[a]) > cost(jobs[b]);
+  });
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(jobs.size());
+  const auto work = [&] {
+    for (std::size_t k; (k = next++) < order.size();) try {
+        Run& r = jobs[order[k]];
+        r.meter.emplace(r.task, scenario.simulation.t_end);
+        if (r.chain) {
+          r.wall_s = detail::run_tensegrity(scenario, r.task, *r.meter, r.design);
+        } else {
+          ChainConsensusConfig c = kind.consensus;
+          c.formation = r.task;
+          r.wall_s = detail::run_consensus(scenario, c, graphs[r.count], *r.meter);
+        }
+      } catch (...) {
+        errors[order[k]] = std::current_exception();
+      }
+  };
+  {
+    std::vector<std::thread> threads;
+    for (int t = 1; t < std::min(sim::thread_count(0), int(jobs.size())); ++t) threads.emplace_back(work);
+    work();
+    for (auto& t : threads) t.join();
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
   nlohmann::json runs = nlohmann::json::array(), designs = nlohmann::json::array(), wall = nlohmann::json::array();
   std::vector<std::pair<int, nlohmann::json>> string_figures;  // m: the first case's runs of both
-  std::vector<std::pair<std::string, std::vector<double>>> error_series;        // the first count's route
+  std::vector<std::pair<std::string, std::vector<double>>> error_series;  // the first count's first case
   std::vector<double> error_t;
-  for (std::size_t j = 0; j < kind.vehicles.size(); ++j) {
-    const int m = kind.vehicles[j];
-    ChainConsensusConfig consensus = kind.consensus;
-    consensus.formation = kind.formations[j];
-    const Graph graph = chain_consensus_graph(consensus);
-    nlohmann::json tensegrity_design;
-    for (const auto& name : kind.cases) {
-      const FormationConfig task = kind.task(j, name);
-      const double t_end = scenario.simulation.t_end;
-      CompareMeter chain(task, t_end), graph_meter(task, t_end);
-      const double chain_s = detail::run_tensegrity(scenario, task, chain, tensegrity_design);
-      consensus.formation = task;
-      const double graph_s = detail::run_consensus(scenario, consensus, graph, graph_meter);
-      for (const auto& [design, meter] : {std::pair{"tensegrity", &chain}, std::pair{"consensus", &graph_meter}}) {
-        auto row = meter->json();
-        row["design"] = design, row["vehicles"] = m, row["case"] = name;
-        runs.push_back(row);
-      }
-      wall.push_back({{"vehicles", m}, {"case", name}, {"tensegrity_s", chain_s}, {"consensus_s", graph_s}});
-      if (name == kind.cases.front()) {
-        string_figures.push_back({m, {runs[runs.size() - 2], runs.back()}});
-        if (j == 0) {
-          error_t = chain.times();
-          error_series = {{"tensegrity", chain.worst_errors()}, {"consensus", graph_meter.worst_errors()}};
-        }
-      }
+  for (std::size_t i = 0; i < jobs.size(); i += 2) {  // in pairs: the chain, then the graph
+    const Run &chain = jobs[i], &graph = jobs[i + 1];
+    const int m = kind.vehicles[chain.count];
+    for (const Run* r : {&chain, &graph}) {
+      auto row = r->meter->json();
+      row["design"] = r->chain ? "tensegrity" : "consensus", row["vehicles"] = m, row["case"] = r->name;
+      runs.push_back(row);
     }
-    consensus.formation = kind.formations[j];  // with the file's events, for the losses the graph holds through
-    designs.push_back({{"vehicles", m}, {"tensegrity", tensegrity_design}, {"consensus", detail::consensus_design_json(consensus, graph)}});
+    wall.push_back({{"vehicles", m}, {"case", chain.name}, {"tensegrity_s", chain.wall_s}, {"consensus_s", graph.wall_s}});
+    if (chain.name != kind.cases.front()) continue;
+    string_figures.push_back({m, {runs[runs.size() - 2], runs.back()}});
+    if (chain.count == 0) {
+      error_t = chain.meter->times();
+      error_series = {{"tensegrity", chain.meter->worst_errors()}, {"consensus", graph.meter->worst_errors()}};
+    }
+    ChainConsensusConfig c = kind.consensus;
+    c.formation = kind.formations[chain.count];  // with the file's events, for the losses the graph holds through
+    designs.push_back({{"vehicles", m}, {"tensegrity", chain.design}, {"consensus", detail::consensus_design_json(c, graphs[chain.count])}});
   }
   {  // compare.csv: a row per design, count and case
     std::ofstream csv(out.stage("compare.csv"));
