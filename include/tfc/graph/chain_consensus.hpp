@@ -36,6 +36,7 @@
 #include "tfc/core/state_space.hpp"
 #include "tfc/formation/formation_blocks.hpp"
 #include "tfc/formation/formation_config.hpp"
+#include "tfc/graph/consensus.hpp"
 #include "tfc/graph/graph.hpp"
 #include "tfc/sim/channel.hpp"
 #include "tfc/sim/random.hpp"
@@ -185,8 +186,7 @@ class ChainConsensusLaw final : public sim::Block {
       const double* ej = c.u[j + 1];
       for (int k = 0; k < 2; ++k) y[k] -= reads_[j].weight * (kp_ * (e[k] - ej[k]) + kd_ * (e[2 + k] - ej[2 + k]));
     }
-    const double norm = std::hypot(y[0], y[1]);
-    if (norm > limit_) y[0] *= limit_ / norm, y[1] *= limit_ / norm;
+    detail::bound_norm(y, 2, limit_);
   }
 
  private:

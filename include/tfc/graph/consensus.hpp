@@ -69,6 +69,18 @@ struct ConsensusConfig {
   double command_limit = std::numeric_limits<double>::infinity();
 };
 
+namespace detail {
+/// A command y of d values past `limit` in norm scaled back to it, its direction kept.
+inline void bound_norm(double* y, int d, double limit) {
+  if (!std::isfinite(limit)) return;
+  double norm = 0;
+  for (int k = 0; k < d; ++k) norm += y[k] * y[k];
+  norm = std::sqrt(norm);
+  if (norm > limit)
+    for (int k = 0; k < d; ++k) y[k] *= limit / norm;
+}
+}  // namespace detail
+
 /// Vehicle i's law: inputs "self" (its states: p, or p and v), "from<j>" for every j it
 /// reads (their states) and, for a reader of the leader, "leader" (the leader's p and v);
 /// output "u" (its command). Linear, with D read off the gains.
@@ -116,13 +128,7 @@ class ConsensusLaw final : public sim::Block {
       }
       y[k] = u + kp_ * offset_[std::size_t(k)];
     }
-    if (std::isfinite(limit_)) {
-      double norm = 0;
-      for (int k = 0; k < d_; ++k) norm += y[k] * y[k];
-      norm = std::sqrt(norm);
-      if (norm > limit_)
-        for (int k = 0; k < d_; ++k) y[k] *= limit_ / norm;
-    }
+    detail::bound_norm(y, d_, limit_);
   }
   std::optional<sim::LinearModel> linear() const override {
     if (std::isfinite(limit_)) return std::nullopt;  // the bound makes it piecewise
@@ -270,6 +276,14 @@ inline sim::Diagram consensus_diagram(const Graph& graph, const ConsensusConfig&
       c.delay_own_states);
 }
 
+/// L + b diag(readers): the Laplacian grounded by the leader's readers (no leader: L).
+inline Eigen::MatrixXd grounded_laplacian(const Graph& g, const ConsensusConfig& c) {
+  Eigen::MatrixXd L = g.laplacian();
+  if (c.leader)
+    for (const int r : c.leader->readers) L(r - 1, r - 1) += c.leader->gain;
+  return L;
+}
+
 /// The Laplacian eigenvalues the disagreement moves on: L's but its zero one (the
 /// consensus mode), from the graph's analysis `a`; with a leader, every one of the
 /// grounded L + b diag(readers), whose modes all decay (the leader is the consensus mode).
@@ -280,9 +294,7 @@ inline std::vector<std::complex<double>> disagreement_modes(const Graph& g, cons
     if (a.eigenvalues.empty()) return {};
     return {a.eigenvalues.begin() + 1, a.eigenvalues.end()};
   }
-  Eigen::MatrixXd L = g.laplacian();
-  for (const int r : c.leader->readers) L(r - 1, r - 1) += c.leader->gain;
-  const Eigen::VectorXcd v = Eigen::EigenSolver<Eigen::MatrixXd>(L, false).eigenvalues();
+  const Eigen::VectorXcd v = Eigen::EigenSolver<Eigen::MatrixXd>(grounded_laplacian(g, c), false).eigenvalues();
   return {v.data(), v.data() + v.size()};
 }
 

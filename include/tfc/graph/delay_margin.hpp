@@ -109,10 +109,7 @@ inline double neighbour_delay_margin(const Eigen::MatrixXd& M, ConsensusConfig::
 /// The margin of a consensus configuration on graph g: its Laplacian grounded by the
 /// leader's readers (ConsensusConfig::leader), the law's order and gains.
 inline double neighbour_delay_margin(const Graph& g, const ConsensusConfig& c) {
-  Eigen::MatrixXd M = g.laplacian();
-  if (c.leader)
-    for (const int r : c.leader->readers) M(r - 1, r - 1) += c.leader->gain;
-  return neighbour_delay_margin(M, c.order, c.kp, c.kd);
+  return neighbour_delay_margin(grounded_laplacian(g, c), c.order, c.kp, c.kd);
 }
 
 }  // namespace tfc

@@ -242,21 +242,13 @@ inline double run_consensus(const Scenario& scenario, const ChainConsensusConfig
       });
 }
 
-/// Whether every follower but `gone` still reaches UV1 (vertex 1) along the graph's edges.
+/// Whether every follower but `gone` still reaches UV1 along the graph's edges: without
+/// gone's edges the graph has two components, gone alone and the rest (Graph::analyse's).
 inline bool reaches_leader_without(const Graph& g, int gone) {
-  std::vector<char> seen(std::size_t(g.vertices()) + 1, 0);
-  std::vector<int> todo{1};
-  seen[1] = 1;
-  while (!todo.empty()) {
-    const int v = todo.back();
-    todo.pop_back();
-    for (const auto& e : g.edges())
-      for (const auto& [a, b] : {std::pair{e.from, e.to}, std::pair{e.to, e.from}})
-        if (a == v && b != gone && !seen[std::size_t(b)]) seen[std::size_t(b)] = 1, todo.push_back(b);
-  }
-  for (int i = 2; i <= g.vertices(); ++i)
-    if (i != gone && !seen[std::size_t(i)]) return false;
-  return true;
+  std::vector<GraphEdge> kept;
+  for (const auto& e : g.edges())
+    if (e.from != gone && e.to != gone) kept.push_back(e);
+  return Graph(g.vertices(), std::move(kept), g.directed()).analyse(false).components.size() == 2;
 }
 
 /// The consensus graph's part of the summary: its size, the grounded Laplacian's slowest
