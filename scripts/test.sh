@@ -7,7 +7,8 @@
 # long scenario runs (tests/CMakeLists.txt);
 # TFC_NUMERICS_FROM (with TFC_SANITIZE): a Release build folder whose Riccati and geometry
 # libraries the sanitizer build links instead of compiling them (.ci/run);
-# CI=true turns warnings into errors.
+# CI=true turns warnings into errors; TFC_VENV: the Python environment (default .venv, made
+# by scripts/install-deps.sh), whose python builds and tests the Python package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 stage() {  # stage NAME COMMAND...: runs the command, then prints the stage's time
@@ -23,14 +24,16 @@ export CCACHE_BASEDIR="$PWD"
 # The examples are built and run once, by the installed package's consumer
 # (install_and_consume), as a user builds them, not a second time in the build tree.
 args=(-DTFC_BUILD_TESTS=ON -DTFC_BUILD_BENCHMARKS=ON -DTFC_BUILD_EXAMPLES=OFF
-      -DTFC_WERROR="$([ "${CI:-}" = true ] && echo ON || echo OFF)")
+      -DTFC_WERROR="$([ "${CI:-}" = true ] && echo ON || echo OFF)"
+      -DTFC_BUILD_PYTHON=ON -DPython_EXECUTABLE="$PWD/${TFC_VENV:-.venv}/bin/python")
 exclude='benchmark|smoke'
 label=""
 if [ -n "${TFC_SANITIZE:-}" ]; then
   # Sanitizers want frame pointers and little inlining; -O1 keeps the tests quick (-O0
   # saved 4 % of the build and cost five times the test time, docs/development.md).
+  # No Python module: an instrumented one would not load into an uninstrumented python.
   args+=(-DTFC_SANITIZE="$TFC_SANITIZE" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1
-         -DTFC_BUILD_BENCHMARKS=OFF -DTFC_LONG_TESTS=OFF)
+         -DTFC_BUILD_BENCHMARKS=OFF -DTFC_LONG_TESTS=OFF -DTFC_BUILD_PYTHON=OFF)
   exclude='benchmark|smoke|long|packaging'
   label="sanitizer "
   # Linking another build's numerics, it has none of its own to install.

@@ -12,6 +12,7 @@
 
 #include "tfc/control/law_design.hpp"
 #include "tfc/guidance/waypoints.hpp"
+#include "tfc/io/table_writer.hpp"
 #include "tfc/io/toml_reader.hpp"
 #include "tfc/sim/signals.hpp"
 #include "tfc/sim/simulator.hpp"
@@ -69,6 +70,10 @@ struct OutputOptions {
   /// The links (1-based) whose columns (and their followers') are written; none: all.
   std::optional<std::vector<int>> links;
   LinkMetrics link_metrics = LinkMetrics::automatic;
+  /// Set by a caller that keeps the table in memory (tfc.run; never by a file): the rows go
+  /// there too, and, without `write_table`, only there.
+  std::shared_ptr<ColumnTable> capture;
+  bool write_table = true;
 };
 
 /// `links`: the formation's link count, -1 for a kind without links.

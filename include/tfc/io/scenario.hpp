@@ -138,4 +138,13 @@ TFC_SCENARIO_READER Scenario read_scenario(const std::string& path, const std::v
 #undef TFC_SCENARIO_READER
 #endif
 
+/// Reads and validates a scenario from TOML text, applying `overrides` first; `name` stands
+/// for the file in errors, and the paths the text names are the working folder's (tfc.run).
+inline Scenario read_scenario_text(const std::string& text, const std::string& name,
+                                   const std::vector<std::string>& overrides = {}) {
+  toml::table source = parse_toml_text(text, name);
+  for (const auto& o : overrides) apply_override(source, o);
+  return read_scenario_table(std::move(source), name);
+}
+
 }  // namespace tfc::io

@@ -64,12 +64,19 @@ inline void write_summary(const nlohmann::json& summary, OutputSet& out) {
   if (!json) throw OutputError(ErrorCode::invalid_argument, "cannot write " + out.stage("summary.json").string());
 }
 
-/// The writer of a run's samples: DIR/timeseries.csv, or DIR/timeseries.h5 (HDF5).
+/// The writer of a run's samples: DIR/timeseries.csv, or DIR/timeseries.h5 (HDF5), and the
+/// options' capture in memory when there is one.
 inline std::unique_ptr<TableWriter> open_table(const OutputOptions& options, OutputSet& out,
                                                const std::vector<std::string>& columns, std::vector<std::size_t> kept) {
-  if (options.format == OutputOptions::Format::hdf5)
-    return std::make_unique<Hdf5Writer>(out.stage("timeseries.h5"), columns, std::move(kept));
-  return std::make_unique<CsvWriter>(out.stage("timeseries.csv"), columns, std::move(kept));
+  std::unique_ptr<TableWriter> file;
+  if (options.write_table || !options.capture) {
+    if (options.format == OutputOptions::Format::hdf5)
+      file = std::make_unique<Hdf5Writer>(out.stage("timeseries.h5"), columns, kept);
+    else
+      file = std::make_unique<CsvWriter>(out.stage("timeseries.csv"), columns, kept);
+  }
+  if (!options.capture) return file;
+  return std::make_unique<ColumnCapture>(*options.capture, columns, std::move(kept), std::move(file));
 }
 
 /// What run_and_write writes of the samples and keeps of them.

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -78,6 +79,36 @@ class CsvWriter final : public TableWriter {
   std::filesystem::path path_;
   std::ofstream out_;
   std::string line_;
+};
+
+/// A run's table held in memory, column by column (tfc.run hands each column to numpy
+/// without a copy).
+struct ColumnTable {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+};
+
+/// Keeps the rows' columns in a ColumnTable, and writes them on to a file's writer when
+/// there is one.
+class ColumnCapture final : public TableWriter {
+ public:
+  ColumnCapture(ColumnTable& table, const std::vector<std::string>& columns, std::vector<std::size_t> kept,
+                std::unique_ptr<TableWriter> file)
+      : TableWriter(columns, std::move(kept)), table_(table), file_(std::move(file)) {
+    table_.names = names();
+    table_.columns.assign(names().size(), {});
+  }
+  void write(const double* row) override {
+    for (std::size_t c = 0; c < kept().size(); ++c) table_.columns[c].push_back(row[kept()[c]]);
+    if (file_) file_->write(row);
+  }
+  void close() override {
+    if (file_) file_->close();
+  }
+
+ private:
+  ColumnTable& table_;
+  std::unique_ptr<TableWriter> file_;
 };
 
 }  // namespace tfc::io

@@ -325,6 +325,17 @@ inline void check_toml_bounds(const std::string& text, const std::string& where)
   end_key();
 }
 
+/// Parses a TOML text that `where` names in errors (a file, or "<string>"); a syntax error
+/// becomes a ScenarioError with the line, a text past TomlBounds is refused before it is parsed.
+inline toml::table parse_toml_text(const std::string& text, const std::string& where) {
+  check_toml_bounds(text, where);
+  try {
+    return toml::parse(text, where);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError(where + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+}
+
 /// Parses a TOML file; a syntax error becomes a ScenarioError with file and line, a text
 /// past TomlBounds is refused before it is parsed.
 inline toml::table parse_toml_file(const std::string& path) {
@@ -336,12 +347,7 @@ inline toml::table parse_toml_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in && !in.eof()) throw ScenarioError(path + ": cannot read");
-  check_toml_bounds(text, path);
-  try {
-    return toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError(path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
+  return parse_toml_text(text, path);
 }
 
 /// Applies `key=value` overrides (dotted keys, TOML values) to a parsed table.
