@@ -38,9 +38,9 @@ if(TFC_BUILD_TESTS)
   file(GLOB tfc_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
   foreach(test ${tfc_python_tests})
     get_filename_component(name ${test} NAME_WE)
-    add_test(NAME "python: ${name}" COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test}
+    add_test(NAME "python:${name}" COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties("python: ${name}" PROPERTIES LABELS python
+    set_tests_properties("python:${name}" PROPERTIES LABELS python
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TFC_FORMATION_SIM=$<TARGET_FILE:formation_sim>;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()

@@ -18,6 +18,7 @@ packages=(
   libslicot-dev          # SLICOT: the Riccati test and benchmark baseline (never linked by the library)
   ccache                 # compiler cache (used when present)
   python3-dev python3-venv  # the Python package (python/) and its .venv
+  slurm-wlm munge        # the Slurm backend's test cluster (scripts/slurm-local.sh)
 )
 
 missing=()

@@ -9,7 +9,15 @@
 
 #include <tfc/control/lqr.hpp>
 #include <tfc/control/margins.hpp>
+#include <tfc/control/servo_feedback.hpp>
+#include <tfc/control/state_feedback.hpp>
+#include <tfc/core/state_space.hpp>
 #include <tfc/io/run_capture.hpp>
+#include <tfc/io/summary.hpp>
+#include <tfc/sim/block_system.hpp>
+#include <tfc/sim/diagram.hpp>
+#include <tfc/sim/engine.hpp>
+#include <tfc/sim/signal_source.hpp>
 #include <tfc/linalg/care.hpp>
 #include <tfc/linalg/dare.hpp>
 
@@ -59,6 +67,50 @@ nb::object exception_class(nb::module_& m, const char* name, std::initializer_li
   return type;
 }
 
+/// A table as (names, numpy views of its columns), all sharing one owner: no copy.
+nb::tuple numpy_columns(std::shared_ptr<tfc::io::ColumnTable> shared) {
+  auto* table = new std::shared_ptr<tfc::io::ColumnTable>(std::move(shared));
+  nb::capsule owner(table, [](void* p) noexcept { delete static_cast<std::shared_ptr<tfc::io::ColumnTable>*>(p); });
+  nb::list columns;
+  for (auto& column : (*table)->columns)
+    columns.append(nb::ndarray<nb::numpy, const double, nb::ndim<1>>(column.data(), {column.size()}, owner));
+  return nb::make_tuple((*table)->names, columns);
+}
+
+tfc::sim::Engine engine_named(const std::string& name) {
+  for (auto e : {tfc::sim::Engine::automatic, tfc::sim::Engine::exact, tfc::sim::Engine::monolithic,
+                 tfc::sim::Engine::partitioned})
+    if (name == tfc::sim::to_string(e)) return e;
+  throw tfc::InputError(tfc::ErrorCode::invalid_argument,
+                        "engine '" + name + "' is not one of: automatic, exact, monolithic, partitioned");
+}
+
+/// Builds the diagram and simulates it: (summary JSON text, names, columns).
+nb::tuple simulate_diagram(tfc::sim::DiagramBuilder& builder, double t_start, double t_end, double output_interval,
+                           const std::string& engine, double rtol, double atol) {
+  tfc::sim::SimulationOptions options(t_start, t_end, output_interval);
+  options.engine = engine_named(engine);
+  options.solver.relative_tolerance = rtol;
+  options.solver.absolute_tolerance = atol;
+  auto table = std::make_shared<tfc::io::ColumnTable>();
+  nlohmann::json summary;
+  {
+    nb::gil_scoped_release released;
+    tfc::sim::BlockSystem system(builder.build());
+    const auto result = tfc::sim::simulate_on_engine(system, options);
+    const auto& recorded = result.table;
+    table->names = recorded.columns();
+    table->columns.assign(table->names.size(), std::vector<double>(recorded.rows()));
+    for (std::size_t r = 0; r < recorded.rows(); ++r)
+      for (std::size_t c = 0; c < table->names.size(); ++c) table->columns[c][r] = recorded.at(r, c);
+    summary = {{"engine", result.stats.engine.empty() ? tfc::sim::to_string(options.engine) : result.stats.engine},
+               {"engine_reason", result.stats.engine_reason},
+               {"solver", tfc::io::solver_json(result.stats)}};
+  }
+  const auto columns = numpy_columns(std::move(table));
+  return nb::make_tuple(summary.dump(), columns[0], columns[1]);
+}
+
 /// A run: its summary (JSON text), the table's column names and numpy views of its columns
 /// (sharing one owner, no copy), and the folder written ("" for none).
 nb::tuple run(const std::string& source, bool is_file, const std::vector<std::string>& overrides, const std::string& out,
@@ -70,12 +122,8 @@ nb::tuple run(const std::string& source, bool is_file, const std::vector<std::st
                             : tfc::io::read_scenario_text(source, "<string>", overrides);
     result = tfc::io::run_capturing(std::move(scenario), out, plot);
   }
-  auto* table = new std::shared_ptr<tfc::io::ColumnTable>(result.table);
-  nb::capsule owner(table, [](void* p) noexcept { delete static_cast<std::shared_ptr<tfc::io::ColumnTable>*>(p); });
-  nb::list columns;
-  for (auto& column : (*table)->columns)
-    columns.append(nb::ndarray<nb::numpy, const double, nb::ndim<1>>(column.data(), {column.size()}, owner));
-  return nb::make_tuple(result.summary.dump(), (*table)->names, columns, result.dir.string());
+  const auto columns = numpy_columns(result.table);
+  return nb::make_tuple(result.summary.dump(), columns[0], columns[1], result.dir.string());
 }
 
 }  // namespace
@@ -175,4 +223,40 @@ NB_MODULE(_core, m) {
       "A"_a, "B"_a, "C"_a, "D"_a = 0.0, "delay"_a = 0.0, "w_min"_a = 1e-4, "w_max"_a = 1e4, "points"_a = 4000,
       "margins of the loop L(s) = C (sI - A)^-1 B + D, with an added delay");
   m.def("_run", &run, "source"_a, "is_file"_a, "overrides"_a, "out"_a, "plot"_a);
+
+  // The block layer's builder; tfc.Diagram (python/tfc/diagram.py) records its calls and
+  // builds a fresh one for each simulation.
+  using Builder = tfc::sim::DiagramBuilder;
+  nb::class_<Builder>(m, "_DiagramBuilder")
+      .def(nb::init<>())
+      .def("state_space",
+           [](Builder& b, const std::string& name, const Matrix& A, const Matrix& B, const Matrix& C, const Matrix& D,
+              const std::optional<Eigen::VectorXd>& x0) {
+             tfc::StateSpace<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> plant(A, B, C, D);
+             if (x0) {
+               if (x0->size() != A.rows())
+                 throw tfc::InputError(tfc::ErrorCode::dimension_mismatch,
+                                       tfc::detail::concat(name, ": x0 has ", x0->size(), " entries for ", A.rows(), " states"));
+               plant.x0 = *x0;
+             }
+             b.add(name, std::move(plant));
+           })
+      .def("state_feedback", [](Builder& b, const std::string& name, const Matrix& K) { b.add(name, tfc::state_feedback(K)); })
+      .def("sampled_state_feedback", [](Builder& b, const std::string& name, const Matrix& K, double period) {
+        b.add(name, tfc::sampled_state_feedback(K, period));
+      })
+      .def("servo", [](Builder& b, const std::string& name, const Matrix& Ki, const Matrix& Kx, const Matrix& C) {
+        b.add(name, tfc::ServoFeedback(Ki, Kx, C));
+      })
+      .def("sampled_servo",
+           [](Builder& b, const std::string& name, const Matrix& Ki, const Matrix& Kx, const Matrix& C, double period) {
+             b.add(name, tfc::SampledServoFeedback(Ki, Kx, C, period));
+           })
+      .def("steps",
+           [](Builder& b, const std::string& name, std::vector<double> times, std::vector<double> values) {
+             b.add(name, tfc::sim::SignalSource(std::make_shared<tfc::sim::StepSequence>(std::move(times), std::move(values))));
+           })
+      .def("connect", &Builder::connect)
+      .def("export_output", &Builder::export_output)
+      .def("simulate", &simulate_diagram, "t_start"_a, "t_end"_a, "output_interval"_a, "engine"_a, "rtol"_a, "atol"_a);
 }

@@ -25,11 +25,12 @@ from tfc._core import (
     lqr_servo,
     margins,
 )
+from tfc.diagram import Diagram
 from tfc.runs import Run, run
 
 __all__ = [
     "Error", "InputError", "ScenarioError", "RiccatiError", "SolverError", "OutputError",
     "RiccatiResult", "LqrResult", "LqrServoResult", "Margins",
     "care", "dare", "lqr", "dlqr", "lqr_servo", "dlqr_servo", "margins",
-    "Run", "run", "__version__",
+    "Run", "run", "Diagram", "__version__",
 ]
