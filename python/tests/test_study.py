@@ -143,3 +143,21 @@ def test_the_command_line(tmp_path):
     assert pq.read_table(tmp_path / "o" / "results.parquet").num_rows == 18
     bad = subprocess.run([sys.executable, "-m", "tfc.study", str(tmp_path / "none.toml")], capture_output=True, text=True)
     assert bad.returncode == 2 and "cannot read" in bad.stderr
+
+
+def test_a_million_run_study_is_estimated_before_it_starts(tmp_path):
+    path = write_study(tmp_path, """seed = 1
+replicates = 1000
+seed_key = "seed"
+[[axis]]
+key = "follower.rate_limit_pct_per_s"
+grid = [50.0, 150.0, 1000]
+""")
+    done = subprocess.run([sys.executable, "-m", "tfc.study", str(path), "--out", str(tmp_path / "o"), "--estimate",
+                           "--workers", "2"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    line = next(l for l in done.stderr.splitlines() if "measured" in l)
+    runs, seconds = re.search(r"s: (\d+) runs x ([0-9.e-]+) s \(measured\)", line).groups()
+    assert int(runs) == 10**6 and 0 < float(seconds) < 10
+    assert "on 2 worker(s)" in line
+    assert len((tmp_path / "o" / "results.jsonl").read_text().splitlines()) == 1  # the timed run, kept

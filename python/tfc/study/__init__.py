@@ -65,8 +65,8 @@ def estimate(study: Study, runs: int, seconds_per_run: float, workers: int) -> s
 class Progress:
     """A bar of runs done and failed, with the time left (tqdm), or silence."""
 
-    def __init__(self, total: int, done: int, show: bool, name: str):
-        self.failed = 0
+    def __init__(self, total: int, done: int, show: bool, name: str, failed: int = 0):
+        self.failed = failed
         self.bar = None
         if show:
             from tqdm import tqdm
@@ -87,9 +87,11 @@ class Progress:
 def run(study: str | os.PathLike | Study, backend: str = "local", *, workers: int | None = None,
         out: str | os.PathLike | None = None, scheduler: str | None = None, dask_local: int | None = None,
         shard: tuple[int, int] | None = None, retry_failed: bool = False, progress: bool = True,
-        quiet: bool = False) -> Path:
+        quiet: bool = False, estimate_only: bool = False) -> Path | None:
     """Runs the study's runs not yet done and writes its table; returns the table's path.
 
+    Before the runs start, one run is timed and the study's time estimated from it (printed
+    unless `quiet`; with `estimate_only`, the study stops there and returns None).
     ``shard=(k, count)`` runs every count-th run from the k-th and writes
     OUT/shard-k-of-count.parquet (:func:`merge` joins them).
     """
@@ -111,15 +113,18 @@ def run(study: str | os.PathLike | Study, backend: str = "local", *, workers: in
             client, cluster = dask_client(scheduler, dask_local)
             workers = len(client.scheduler_info().get("workers", {})) or 1
         workers = workers or os.cpu_count() or 1
-        bar = Progress(len(specs), len(specs) - len(todo), progress and not quiet, study.name)
+        failed = 0
         if todo:
             # The first run measures the study before it starts.
             first = run_batch(scenario, todo[:1], wanted, outputs)[0]
             journal.add(first)
-            bar.add(first)
-            if not quiet:
+            failed = first["status"] != "ok"
+            if not quiet or estimate_only:
                 print(estimate(study, len(todo), first["wall_s"], workers), file=sys.stderr, flush=True)
-            rest = todo[1:]
+        bar = Progress(len(specs), len(specs) - len(todo) + bool(todo), progress and not quiet and not estimate_only,
+                       study.name, failed)
+        if todo:
+            rest = [] if estimate_only else todo[1:]
             rows = (local_rows(scenario, rest, wanted, outputs, workers) if backend == "local"
                     else dask_rows(client, scenario, rest, wanted, outputs, workers))
             for row in rows:
@@ -132,6 +137,8 @@ def run(study: str | os.PathLike | Study, backend: str = "local", *, workers: in
             client.close()
         if cluster is not None:
             cluster.close()
+    if estimate_only:
+        return None
     ids = {s.id for s in specs}
     rows = [r for r in journal_rows([journal.path]) if r["id"] in ids]
     table = folder / f"{stem}.parquet"

@@ -36,6 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--shard", help="run shard K/COUNT only (a Slurm task's part)")
     p.add_argument("--retry-failed", action="store_true", help="run the failed runs again")
     p.add_argument("--quiet", action="store_true", help="no estimate, no progress bar")
+    p.add_argument("--estimate", action="store_true", help="time one run, print the study's estimate, and stop")
     a = p.parse_args(argv)
     if a.backend == "slurm":
         if not a.tasks:
@@ -44,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     shard = study.parse_shard(a.shard) if a.shard else None
     return report(lambda: study.run(a.study, a.backend, workers=a.workers, out=a.out, scheduler=a.scheduler,
                                     dask_local=a.dask_local, shard=shard, retry_failed=a.retry_failed,
-                                    quiet=a.quiet))
+                                    quiet=a.quiet, estimate_only=a.estimate) or "estimated; no run beyond the first")
 
 
 def report(action) -> int:

@@ -192,17 +192,26 @@ def plan(study: Study) -> list[RunSpec]:
     draw_axes = [a for a in study.axes if a.kind in DRAW_KINDS]
     draws = draw_table(draw_axes, study.samples, draw_seq)
     base_hash = hashlib.sha256(study.base_text.encode()).hexdigest()
-    runs = []
-    points = itertools.product(*(grid_values(a) for a in grid_axes))
-    for index, (point, sample, replicate) in enumerate(
-            itertools.product(points, range(study.samples), range(study.replicates))):
-        overrides = {a.key: plain(v) for a, v in zip(grid_axes, point)}
-        overrides.update({a.key: plain(draws[a.key][sample]) for a in draw_axes})
+    # What varies within a grid point, once: the draws of each sample and, for each
+    # replicate, a seed spawned from the root by (sample, replicate). Every grid point gets
+    # the same ones (common random numbers: points differ by their keys alone).
+    inner = []
+    for sample, replicate in itertools.product(range(study.samples), range(study.replicates)):
+        values = {a.key: plain(draws[a.key][sample]) for a in draw_axes}
         if study.seed_key:
-            # Replicate r of every point and sample: seeds spawned from the root by position.
             child = np.random.SeedSequence(seed_seq.entropy, spawn_key=seed_seq.spawn_key + (sample, replicate))
-            overrides[study.seed_key] = int(child.generate_state(1, np.uint32)[0])
-        runs.append(RunSpec(index, run_id(base_hash, overrides), overrides))
+            values[study.seed_key] = int(child.generate_state(1, np.uint32)[0])
+        inner.append(values)
+    grid_keys = [a.key for a in grid_axes]
+    points = itertools.product(*([plain(v) for v in grid_values(a)] for a in grid_axes))
+    runs = []
+    index = 0
+    for point in points:
+        fixed = dict(zip(grid_keys, point))
+        for values in inner:
+            overrides = {**fixed, **values}
+            runs.append(RunSpec(index, run_id(base_hash, overrides), overrides))
+            index += 1
     return runs
 
 
@@ -230,7 +239,9 @@ def draw_table(axes: list[Axis], samples: int, seq: np.random.SeedSequence) -> d
     return table
 
 
+_encode = json.JSONEncoder(sort_keys=True, separators=(",", ":")).encode
+
+
 def run_id(base_hash: str, overrides: dict[str, Any]) -> str:
     """16 hex digits of the hash of the base scenario and its sorted overrides."""
-    text = base_hash + json.dumps(overrides, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    return hashlib.sha256((base_hash + _encode(overrides)).encode()).hexdigest()[:16]
