@@ -28,3 +28,13 @@ endif()
 tfc_add_benchmark(bench_ch3 bench_ch3.cpp LIBS tfc_scenarios)
 tfc_add_benchmark(bench_formation bench_formation.cpp LIBS tfc_scenarios)
 tfc_add_benchmark(bench_nxt bench_nxt.cpp LIBS tfc_scenarios)
+# The study tool (Python, docs/studies.md): its overhead per run and its throughput on 1 and
+# 2 workers and on Dask, where the Python package is built.
+if(TARGET tfc_python)
+  add_test(NAME bench_study COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_study.py
+    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_study.json)
+  set_tests_properties(bench_study PROPERTIES LABELS benchmark RUN_SERIAL ON TIMEOUT 1800
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  add_test(NAME bench_study_smoke COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_study.py --smoke)
+  set_tests_properties(bench_study_smoke PROPERTIES LABELS smoke ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+endif()

@@ -161,3 +161,12 @@ grid = [50.0, 150.0, 1000]
     assert int(runs) == 10**6 and 0 < float(seconds) < 10
     assert "on 2 worker(s)" in line
     assert len((tmp_path / "o" / "results.jsonl").read_text().splitlines()) == 1  # the timed run, kept
+
+
+def test_keys_every_run_sets_alike(tmp_path):
+    s = study.load(write_study(tmp_path, GRID.replace("[[axis]]", "[study.set]\nsimulation.output_interval_s = 0.5\n\n[[axis]]", 1)))
+    runs = study.plan(s)
+    assert all(r.overrides["simulation.output_interval_s"] == 0.5 for r in runs)
+    assert {r.id for r in runs}.isdisjoint({r.id for r in study.plan(study.load(write_study(tmp_path, GRID)))})
+    with pytest.raises(study.StudyError, match=re.escape("key 'study.set.seed': is also varied")):
+        study.load(write_study(tmp_path, GRID.replace("[[axis]]", "[study.set]\nseed = 3\n\n[[axis]]", 1)))

@@ -10,6 +10,9 @@
     replicates = 10        # runs of each point, each with a seed of its own ...
     seed_key = "seed"      # ... set at this key
 
+    [study.set]            # keys every run sets alike (part of each run's id)
+    simulation.t_end_s = 150.0
+
     [[axis]]               # one per key; list and grid axes multiply
     key = "controller.kp"
     values = [1.0, 2.0]    # or grid = [start, stop, count], uniform = [lo, hi],
@@ -37,7 +40,7 @@ from tfc import _core
 GRID_KINDS = ("values", "grid")
 DRAW_KINDS = ("uniform", "normal", "choice", "lhs")
 STUDY_KEYS = {"name", "scenario", "seed", "samples", "replicates", "seed_key", "metrics", "keep_outputs",
-              "description"}
+              "description", "set"}
 
 
 class StudyError(_core.InputError):
@@ -71,6 +74,7 @@ class Study:
     metrics: list[str] | None = None  #: prefixes of the summary's fields kept; None: all metrics
     keep_outputs: bool = False
     description: str = ""
+    fixed: dict[str, Any] = field(default_factory=dict)  #: [study.set]: key -> value, every run
     base_text: str = field(default="", repr=False)
 
     @property
@@ -144,16 +148,32 @@ def load(path: str | Path) -> Study:
         axis = Axis(a["key"], kinds[0], a[kinds[0]])
         check_axis(file, where, axis)
         axes.append(axis)
+    fixed: dict[str, Any] = {}
+    if not isinstance(s.get("set", {}), dict):
+        fail(file, "study.set", "is not a table of keys and values")
+    flatten_keys(s.get("set", {}), "", fixed)
+    for key in fixed:
+        if key in seen or key == seed_key:
+            fail(file, f"study.set.{key}", "is also varied")
     draws = any(a.kind in DRAW_KINDS for a in axes)
     study = Study(name=name, file=file, scenario=scenario, seed=integer("seed", 0, 0),
                   samples=integer("samples", None if draws else 1, 1), replicates=integer("replicates", 1, 1),
                   seed_key=seed_key, axes=axes, metrics=metrics, keep_outputs=bool(s.get("keep_outputs", False)),
-                  description=str(s.get("description", "")), base_text=scenario.read_text())
+                  description=str(s.get("description", "")), fixed=fixed, base_text=scenario.read_text())
     if study.samples > 1 and not draws:
         fail(file, "study.samples", "is for random or Latin hypercube axes; this study has none")
     if study.replicates > 1 and not seed_key:
         fail(file, "study.replicates", "needs study.seed_key: replicates differ only in their seed")
     return study
+
+
+def flatten_keys(table: dict, prefix: str, into: dict[str, Any]) -> None:
+    """{"simulation": {"t_end_s": 150}} as {"simulation.t_end_s": 150}."""
+    for k, v in table.items():
+        if isinstance(v, dict):
+            flatten_keys(v, f"{prefix}{k}.", into)
+        else:
+            into[prefix + k] = v
 
 
 def check_axis(file: Path, where: str, a: Axis) -> None:
@@ -207,7 +227,7 @@ def plan(study: Study) -> list[RunSpec]:
     runs = []
     index = 0
     for point in points:
-        fixed = dict(zip(grid_keys, point))
+        fixed = {**study.fixed, **dict(zip(grid_keys, point))}
         for values in inner:
             overrides = {**fixed, **values}
             runs.append(RunSpec(index, run_id(base_hash, overrides), overrides))
