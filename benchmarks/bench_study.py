@@ -3,7 +3,8 @@ and on a Dask LocalCluster (docs/studies.md).
 
     PYTHONPATH=build/python .venv/bin/python benchmarks/bench_study.py [--runs 1000] [--json FILE]
 
-- simulation: the median time of one run of the scenario through tfc._core, as
+- simulation: the median time of one run of the scenario (the NXT hold, 20 s of it)
+  through tfc._core, as
   formation_sim would do it (reading the file, building, simulating, the summary);
 - local 1, local 2: a study of RUNS runs (replicates of the scenario, each with its own
   seed) on 1 and on 2 threads; the overhead per run is the wall time per run on 1 thread
@@ -28,10 +29,13 @@ from tfc import _core, study
 ROOT = Path(__file__).resolve().parents[1]
 
 
+T_END = 20.0  # s of the NXT hold: runs of some 25 ms
+
+
 def study_file(folder: Path, scenario: Path, runs: int) -> Path:
     path = folder / "bench.toml"
     path.write_text(f'[study]\nname = "bench"\nscenario = "{scenario}"\nseed = 1\n'
-                    f'replicates = {runs}\nseed_key = "seed"\n')
+                    f'replicates = {runs}\nseed_key = "seed"\n[study.set]\nsimulation.t_end_s = {T_END}\n')
     return path
 
 
@@ -55,7 +59,7 @@ def main() -> int:
     direct = []
     for _ in range(max(20, a.runs // 10)):
         start = time.perf_counter()
-        _core._run(str(scenario), True, [], "", False)
+        _core._run(str(scenario), True, [f"simulation.t_end_s={T_END}"], "", False)
         direct.append(time.perf_counter() - start)
     simulation = statistics.median(direct)
     walls: dict[str, list[float]] = {"local 1": [], "local 2": [], "dask": []}

@@ -81,7 +81,8 @@ set xlabel "latency [ms]"; set ylabel "messages lost, in bursts of 5 [%]"
 set view map; set palette defined (0 "#fff7ec", 1 "#fc8d59", 2 "#7f0000"); set cblabel "log10 peak link error [m]"
 set xrange [{latency.min() - step / 2}:{latency.max() + step / 2}]; set yrange [-1.5:58.5]
 set arrow from {margin - period},-1.5 to {margin - period},58.5 nohead lw 2 lc rgb "#1f77b4" front
-set label "delay margin {margin:.1f} ms - period {period:.0f} ms" at {margin - period + 0.5},55 front tc rgb "#1f77b4"
+set label "delay margin {margin:.1f} ms\\nless the {period:.0f} ms period" at {margin - period - 13},4 front tc rgb "#1f77b4"
+set key top left opaque
 plot "{tmp / 'map.dat'}" u 1:2:3 w image notitle, "" u 1:($4 > 0 ? $2 : 1/0) w p pt 2 ps 1.2 lc rgb "black" t "diverged"
 """)
 

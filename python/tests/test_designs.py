@@ -115,3 +115,10 @@ def test_bad_input_raises_tfc_errors_with_tfc_messages():
     with pytest.raises(tfc.InputError, match="not one column"):
         tfc.margins(np.eye(2), np.eye(2), np.ones((1, 2)))
     assert issubclass(tfc.SolverError, RuntimeError) and issubclass(tfc.OutputError, OSError)
+
+
+def test_lists_and_scalars_are_matrices():
+    K = tfc.lqr([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 1]], 1).K
+    close(K, [[1.0, np.sqrt(3)]], 1e-14)
+    with pytest.raises(tfc.InputError, match=r"A: a matrix \(2-D array\) is needed, got shape \(2,\)"):
+        tfc.lqr([0, 1], [[0], [1]], np.eye(2), 1)

@@ -17,14 +17,8 @@ from tfc._core import (
     ScenarioError,
     SolverError,
     __version__,
-    care,
-    dare,
-    dlqr,
-    dlqr_servo,
-    lqr,
-    lqr_servo,
-    margins,
 )
+from tfc.designs import care, dare, dlqr, dlqr_servo, lqr, lqr_servo, margins
 from tfc.diagram import Diagram
 from tfc.runs import Run, run
 
