@@ -14,3 +14,18 @@ def formation_sim() -> str:
     if not path or not Path(path).is_file():
         pytest.fail("TFC_FORMATION_SIM names no formation_sim (ctest sets it; run the tests through ctest)")
     return path
+
+
+def seeds_study(path: Path, name: str, scenario: str, seed: int, replicates: int) -> Path:
+    """A study file: the NXT scenario over 20 s and 30 s, `replicates` seeds each."""
+    path.write_text(f"""[study]
+name = "{name}"
+scenario = "{SCENARIOS / scenario}"
+seed = {seed}
+replicates = {replicates}
+seed_key = "seed"
+[[axis]]
+key = "simulation.t_end_s"
+values = [20.0, 30.0]
+""")
+    return path

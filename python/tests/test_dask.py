@@ -2,21 +2,11 @@
 import pyarrow.parquet as pq
 
 from tfc import study
-from conftest import SCENARIOS
+from conftest import seeds_study
 
 
 def test_a_50_run_study_on_a_dask_local_cluster(tmp_path):
-    path = tmp_path / "study.toml"
-    path.write_text(f"""[study]
-name = "dask50"
-scenario = "{SCENARIOS / 'ch5_nxt_pid_hold.toml'}"
-seed = 5
-replicates = 25
-seed_key = "seed"
-[[axis]]
-key = "simulation.t_end_s"
-values = [20.0, 30.0]
-""")
+    path = seeds_study(tmp_path / "study.toml", "dask50", "ch5_nxt_pid_hold.toml", 5, 25)
     dask = pq.read_table(study.run(path, "dask", dask_local=2, out=tmp_path / "dask", progress=False)).to_pandas()
     assert len(dask) == 50 and (dask["status"] == "ok").all()
     local = pq.read_table(study.run(path, out=tmp_path / "local", progress=False)).to_pandas()

@@ -9,7 +9,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from tfc import study
-from conftest import ROOT, SCENARIOS
+from conftest import ROOT, seeds_study
 
 
 @pytest.fixture(scope="module")
@@ -31,17 +31,8 @@ def slurm(tmp_path_factory):
 
 
 def test_a_20_task_array_gives_the_one_shot_table(slurm, tmp_path):
-    path = tmp_path / "study with spaces.toml"  # the script quotes every path it names
-    path.write_text(f"""[study]
-name = "slurm20"
-scenario = "{SCENARIOS / 'ch5_nxt_lqr_step.toml'}"
-seed = 9
-replicates = 20
-seed_key = "seed"
-[[axis]]
-key = "simulation.t_end_s"
-values = [20.0, 30.0]
-""")
+    # The script quotes every path it names.
+    path = seeds_study(tmp_path / "study with spaces.toml", "slurm20", "ch5_nxt_lqr_step.toml", 9, 20)
     out = tmp_path / "out dir"
     done = subprocess.run([sys.executable, "-m", "tfc.study", str(path), "--backend", "slurm", "--tasks", "20",
                            "--wait", "--out", str(out)], capture_output=True, text=True, timeout=600)
