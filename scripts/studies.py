@@ -87,6 +87,19 @@ plot "{tmp / 'map.dat'}" u 1:2:3 w image notitle, "" u 1:($4 > 0 ? $2 : 1/0) w p
 """)
 
 
+def obstacle_fields(out: Path) -> None:
+    table = pq.read_table(study.run(STUDIES / "obstacle_fields.toml", out=out / "obstacle_fields",
+                                    quiet=True)).to_pandas()
+    ok = table[table["status"] == "ok"]
+    clearance = ok["metrics.obstacles.clearance_min_m"].to_numpy()
+    infeasible = ok["metrics.obstacles.infeasible_max_s"].to_numpy()
+    print(f"obstacle fields: {len(ok)} of {len(table)} runs ({len(table) - len(ok)} refused: "
+          f"{sorted(set(table.loc[table['status'] != 'ok', 'error'].str.split(':').str[0]))}); "
+          f"collisions (clearance < 0) in {np.mean(clearance < 0) * 100:.1f} %; clearance min {clearance.min():.6f} m, "
+          f"median {np.median(clearance):.6f} m; infeasible in {np.mean(infeasible > 0) * 100:.1f} % of the fields, "
+          f"at most {infeasible.max():.1f} s; re-formed in {ok['metrics.obstacles.reformed'].mean() * 100:.0f} %")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="out/studies")
@@ -95,6 +108,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="tfc-studies-") as tmp:
         nxt(out, Path(tmp))
         latency_loss(out, Path(tmp))
+    obstacle_fields(out)
 
 
 if __name__ == "__main__":

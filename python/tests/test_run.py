@@ -94,3 +94,18 @@ def test_errors_name_the_key_and_are_python_exceptions(tmp_path):
     assert (tmp_path / "mine" / "notes.txt").read_text() == "a user's file"
     with pytest.raises(TypeError):
         tfc.run(42)
+
+
+def test_set_reaches_into_arrays_by_index():
+    """A part that is a number indexes an array: an array of tables, or of numbers."""
+    obstacles = SCENARIOS / "ch6_obstacles.toml"
+    run = tfc.run(obstacles, set={"simulation.t_end_s": 1.0, "obstacles.0.center_m.1": 14.5,
+                                  "obstacles.1.radius_m": 3.5})
+    given = run.summary["parameters"]["obstacles"]
+    assert given[0]["center_m"] == [80, 14.5] and given[1]["radius_m"] == 3.5
+    with pytest.raises(tfc.ScenarioError, match=r"'8' is not an index of 'obstacles' \(it has 8 entries, from 0\)"):
+        tfc.run(obstacles, set={"obstacles.8.radius_m": 3.0})
+    with pytest.raises(tfc.ScenarioError, match=r"'x' is not an index of 'obstacles.0.center_m'"):
+        tfc.run(obstacles, set={"obstacles.0.center_m.x": 3.0})
+    with pytest.raises(tfc.ScenarioError, match=r"'name' is not a table or an array"):
+        tfc.run(obstacles, set={"name.part": 3.0})

@@ -31,8 +31,11 @@ def scenario_source(scenario: str | os.PathLike | Mapping[str, Any]) -> tuple[st
     if isinstance(scenario, os.PathLike):
         return os.fspath(scenario), True
     if isinstance(scenario, str):
-        # A TOML text has a line break or an '='; a path to a file has neither.
-        return (scenario, False) if ("\n" in scenario or "=" in scenario) else (scenario, True)
+        # A TOML text has a line break or an '=': a string is a path unless it has one of
+        # them and names no file.
+        if "\n" in scenario or ("=" in scenario and not os.path.isfile(scenario)):
+            return scenario, False
+        return scenario, True
     raise TypeError(f"scenario: a path, a TOML text or a dict, not {type(scenario).__name__}")
 
 

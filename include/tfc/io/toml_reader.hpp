@@ -350,7 +350,8 @@ inline toml::table parse_toml_file(const std::string& path) {
   return parse_toml_text(text, path);
 }
 
-/// Applies `key=value` overrides (dotted keys, TOML values) to a parsed table.
+/// Applies `key=value` overrides (dotted keys, TOML values) to a parsed table; a key's part
+/// that is a number indexes an array (an array of tables, or of values).
 inline void apply_override(toml::table& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -370,19 +371,37 @@ inline void apply_override(toml::table& root, const std::string& assignment) {
       throw ScenarioError("--set " + key + ": cannot read value '" + text + "'");
     }
   }
-  toml::table* table = &root;
+  // Through tables by name and arrays by index: obstacles.0.radius_m, obstacles.0.center_m.1.
+  toml::node* node = &root;
+  std::string above = "the file";
   std::size_t start = 0;
   for (;;) {
     const auto dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (part.empty()) throw ScenarioError("--set '" + key + "': empty key part");
-    if (dot == std::string::npos) {
-      parsed.get("v")->visit([&](const auto& value) { table->insert_or_assign(part, value); });
-      return;
+    const bool last = dot == std::string::npos;
+    if (toml::table* table = node->as_table()) {
+      if (last) {
+        parsed.get("v")->visit([&](const auto& value) { table->insert_or_assign(part, value); });
+        return;
+      }
+      if (!table->contains(part)) table->insert(part, toml::table{});
+      node = table->get(part);
+    } else if (toml::array* array = node->as_array()) {
+      const bool digits = part.size() <= 9 && part.find_first_not_of("0123456789") == std::string::npos;
+      const std::size_t index = digits ? std::stoul(part) : 0;
+      if (!digits || index >= array->size())
+        throw ScenarioError(detail::concat("--set '", key, "': '", part, "' is not an index of '", above, "' (it has ",
+                                           array->size(), " entries, from 0)"));
+      if (last) {
+        parsed.get("v")->visit([&](const auto& value) { array->replace(array->cbegin() + std::ptrdiff_t(index), value); });
+        return;
+      }
+      node = array->get(index);
+    } else {
+      throw ScenarioError("--set '" + key + "': '" + above + "' is not a table or an array");
     }
-    if (!table->contains(part)) table->insert(part, toml::table{});
-    table = (*table)[part].as_table();
-    if (!table) throw ScenarioError("--set '" + key + "': '" + part + "' is not a table");
+    above = key.substr(0, last ? key.size() : dot);
     start = dot + 1;
   }
 }
