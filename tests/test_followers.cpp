@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
+#include <set>
 #include <sstream>
 #include <tfc/io/run.hpp>
 #include <tfc/sim/sparse_jacobian.hpp>
 #include <tfc/formation/vehicle_formation.hpp>
+#include <tfc/formation/neighbour_grid.hpp>
 
 #include "test_helpers.hpp"
 
@@ -50,7 +53,7 @@ double largest_deviation(const Run& a, const Run& b, int vehicles) {
 }  // namespace
 
 TEST_CASE("followers: ideally fast point masses give back the kinematic chain of eq. 4.1") {
-  const std::vector<std::string> span{"simulation.t_end_s=300"};
+  const std::vector<std::string> span{"simulation.t_end_s=300", "formation.initial_distance_m=26"};
   const auto kinematic = run("ch4_formation_lqr", span);
   const auto ideal = [&](double wn) {
     auto o = span;
@@ -104,7 +107,7 @@ TEST_CASE("followers: ships cannot follow the SMC's links, and the metrics say s
   }
 }
 
-TEST_CASE("followers: nonlinear Mariners hold the straight legs, and lose the shape in the turns") {
+TEST_CASE("followers: nonlinear Mariners hold the formation at ship scale, on a route they can turn with") {
   const auto r = run("ch6_followers_mariner_lqr");
   const auto& f = r.followers();
   INFO(f.dump());
@@ -113,15 +116,24 @@ TEST_CASE("followers: nonlinear Mariners hold the straight legs, and lose the sh
     const auto& e = r.columns.at("uv" + std::to_string(i) + "_error_m");
     const auto& speed = r.columns.at("uv" + std::to_string(i) + "_speed_m_s");
     for (std::size_t k = 0; k < t.size(); ++k) {
-      // At the ends of the windows on the first, straight leg: within a few metres (the
-      // PD without integral leaves 1.7 m against the hull's asymmetry).
-      if (t[k] == 999 || t[k] == 1999 || t[k] == 2999) CHECK(e[k] < 5);
-      if (t[k] > 600) CHECK(speed[k] <= 9.5 + 1e-6);
+      // At the ends of the windows on the straight legs: within a few metres (the PD
+      // without integral leaves 2 m against the hull's asymmetry).
+      if (t[k] == 3999 || t[k] == 11999 || t[k] == 27999) CHECK(e[k] < 5);
+      CHECK(speed[k] <= 9.5 + 1e-6);
     }
   }
-  // The leader's 45-degree turns swing the frame faster than a 161 m ship can follow.
-  CHECK(f["tracking_error_max_m"].get<double>() > 200);
-  CHECK_FALSE(f["keep_up"].get<bool>());
+  // On 1.0-2.6 km links and a 15 km turn radius the ships keep up: settled within 10 % of
+  // the setpoint (measured 125 m, in the first turn), the shape's direction within 3 deg.
+  CHECK(f["keep_up"].get<bool>());
+  CHECK(f["tracking_error_settled_max_m"].get<double>() < 150);
+  CHECK(f["shape_bearing_error_max_deg"].get<double>() < 5);
+  // And never near each other: at least 876 m of water between two hulls.
+  CHECK(r.summary["metrics"]["separation"]["least_clearance_m"].get<double>() > 500);
+  // The same route with sharp corners is refused at load: the shape would swing faster
+  // than a Mariner can follow.
+  CHECK_THROWS_WITH(run("ch6_followers_mariner_lqr", {"virtual_vehicle.route.turn_radius_m=5000"}),
+                    Catch::Matchers::Contains("key 'virtual_vehicle.route.turn_radius_m'") &&
+                        Catch::Matchers::Contains("a turn radius of at least 13788"));
 }
 
 TEST_CASE("followers: NXT robots hold the chapter 4 formation at 1/50 scale") {
@@ -168,7 +180,8 @@ std::string source_of(const tfc::VehicleFormation& formation, const std::string&
 TEST_CASE("followers: the declared Jacobian pattern holds every entry of the Jacobian, and the sparse run agrees") {
   // Ships (their pose from their states): every entry of a difference Jacobian of the whole
   // system, away from the start, lies inside the groups of the formation's diagram.
-  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"), {"formation.vehicles=6"});
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"),
+                                         {"formation.vehicles=6", "formation.theta_deg=[135, 225, 315, 225, 135]"});
   tfc::VehicleFormation formation(scenario.as<tfc::io::FormationScenario>().vehicles());
   const auto n = formation.state_size();
   std::vector<double> x(n), dx(n);
@@ -202,7 +215,8 @@ TEST_CASE("followers: a follower re-hung at a failure is re-wired to its new par
   // Ships; vehicle 3 lost at t = 20: vehicle 4's point is placed from vehicle 2's pose, the
   // lost one coasts (its point read from UV1, which it does not use), and the difference
   // Jacobian there lies inside the pattern the diagram now gives.
-  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"), {"formation.vehicles=5"});
+  auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"),
+                                         {"formation.vehicles=5", "formation.theta_deg=[135, 225, 315, 225]"});
   auto config = scenario.as<tfc::io::FormationScenario>().vehicles();
   config.formation.events.push_back({3, 20.0});
   tfc::VehicleFormation formation(config);
@@ -271,6 +285,120 @@ TEST_CASE("followers: bad input is named", "[errors]") {
                                                                  {"simulation.engine=\"exact\""}),
                                           dir, false),
                     Catch::Matchers::Contains("followers with dynamics run on the engine 'monolithic' only"));
+}
+
+TEST_CASE("separation: the neighbour grid finds every close pair, and the closest, as the brute force does") {
+  std::mt19937 rng(7);
+  for (const bool spatial : {false, true}) {
+    std::uniform_real_distribution<double> at(-50, 50);
+    std::vector<tfc::Point3> p(400);
+    for (auto& q : p) q = {at(rng), at(rng), spatial ? at(rng) : 0.0};
+    p[17] = p[300];  // two at one point
+    tfc::NeighbourGrid grid;
+    for (const double h : {0.5, 3.0, 20.0}) {
+      std::set<std::pair<int, int>> found, expected;
+      grid.pairs_within(p, h, spatial, [&](int i, int j, double d) {
+        CHECK(i < j);
+        CHECK(d == Approx(tfc::norm(p[std::size_t(i)] - p[std::size_t(j)])));
+        found.insert({i, j});
+      });
+      for (int i = 0; i < int(p.size()); ++i)
+        for (int j = i + 1; j < int(p.size()); ++j)
+          if (tfc::norm(p[std::size_t(i)] - p[std::size_t(j)]) < h) expected.insert({i, j});
+      CHECK(found == expected);
+      CHECK(expected.size() > 0);
+    }
+    p[17].x += 0.01;  // the closest pair, apart
+    const auto c = grid.closest(p, spatial);
+    CHECK(c.i == 17);
+    CHECK(c.j == 300);
+    CHECK(c.distance == Approx(0.01));
+  }
+  CHECK_THROWS_WITH(tfc::NeighbourGrid().pairs_within({}, 0.0, false, [](int, int, double) {}),
+                    Catch::Matchers::Contains("cell size must be > 0"));
+}
+
+TEST_CASE("route: rounded corners are arcs of the radius, tangent to both legs") {
+  // A 90-degree left turn at (100, 0) towards (100, 100), radius 20 m: the arc from (80, 0)
+  // to (100, 20) about (80, 20), in 18 pieces of 5 degrees.
+  const auto w = tfc::rounded_corners({0, 0}, {{100, 0}, {100, 100}}, 20);
+  REQUIRE(w.size() == 19 + 1);
+  CHECK(w.front().at.x == Approx(80));
+  CHECK(w.front().at.y == Approx(0).margin(1e-12));
+  CHECK(w[18].at.x == Approx(100));
+  CHECK(w[18].at.y == Approx(20));
+  for (std::size_t k = 0; k <= 18; ++k) {
+    CHECK(std::hypot(w[k].at.x - 80, w[k].at.y - 20) == Approx(20));
+    CHECK(w[k].source == 0);
+  }
+  CHECK(w.back().at.x == 100);
+  CHECK(w.back().at.y == 100);
+  CHECK(w.back().source == 1);
+  // A right turn mirrors it; a straight corner stays a corner.
+  const auto right = tfc::rounded_corners({0, 0}, {{100, 0}, {100, -100}}, 20);
+  CHECK(right[18].at.y == Approx(-20));
+  CHECK(tfc::rounded_corners({0, 0}, {{50, 0}, {100, 0}}, 20).size() == 2);
+  CHECK_THROWS_WITH(tfc::rounded_corners({0, 0}, {{100, 0}, {100, 100}}, 60),
+                    Catch::Matchers::Contains("the largest radius that fits is 50"));
+}
+
+TEST_CASE("separation: a formation whose vehicles touch is reported, and one that starts so is refused") {
+  // UV3 hangs from UV2 at 170 deg: 2 d sin(5 deg) from UV1, 4.5 m at d = 26 m; at d = 10 m
+  // it is 1.74 m, within the 2 m of two point masses of radius 1 m.
+  const std::vector<std::string> close{"formation.vehicles=3", "formation.theta_deg=[0, 170]",
+                                       "setpoints.times_s=[0, 100]", "setpoints.distance_m=[26, 10]",
+                                       "simulation.t_end_s=200", "formation.initial_distance_m=26",
+                                       "followers.model=\"point_mass\"", "followers.force_limit_n=1e3"};
+  const auto r = run("ch4_formation_lqr", close);
+  const auto& s = r.summary["metrics"]["separation"];
+  INFO(s.dump());
+  CHECK(s["collision"].get<bool>());
+  CHECK(s["pair"] == nlohmann::json::array({1, 3}));
+  CHECK(s["radius_m"].get<double>() == 1.0);
+  CHECK(s["contact_distance_m"].get<double>() == 2.0);
+  CHECK(s["least_distance_m"].get<double>() == Approx(20 * std::sin(tfc::deg2rad(5))).margin(0.05));
+  CHECK(s["t_s"].get<double>() > 100);
+  // In contact from when the link is within 2 / (2 sin 5 deg) = 11.5 m to the end.
+  CHECK(s["contact_time_s"].get<double>() > 80);
+  CHECK(s["contact_time_s"].get<double>() < 100);
+  CHECK(s["pairs_in_contact"].get<int>() == 1);
+  // The same, with the vehicles smaller than the gap, does not touch.
+  auto small = close;
+  small.push_back("followers.radius_m=0.5");
+  const auto apart = run("ch4_formation_lqr", small);
+  const auto& clear = apart.summary["metrics"]["separation"];
+  CHECK_FALSE(clear["collision"].get<bool>());
+  CHECK(clear["least_clearance_m"].get<double>() == Approx(20 * std::sin(tfc::deg2rad(5)) - 1).margin(0.05));
+  CHECK(clear["contact_time_s"].get<double>() == 0);
+  // Started at 10 m, UV1 and UV3 overlap: refused, naming them and the key.
+  auto overlap = close;
+  overlap[5] = "formation.initial_distance_m=10";
+  CHECK_THROWS_WITH(run("ch4_formation_lqr", overlap),
+                    Catch::Matchers::Contains("key 'formation.initial_distance_m'") &&
+                        Catch::Matchers::Contains("vehicles 1 and 3 start 1.74"));
+}
+
+TEST_CASE("separation: no shipped scenario's vehicles touch (the answer files)") {
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(tfc::paths::scenario_dir) / ".." / "tests" / "answers")) {
+    std::ifstream in(entry.path());
+    const auto answer = nlohmann::json::parse(in);
+    if (!answer["metrics"].contains("separation")) continue;
+    const auto& s = answer["metrics"]["separation"];
+    const std::string name = entry.path().stem().string();
+    INFO(name << ": " << s.dump());
+    ++checked;
+    if (name == "ch6_followers_nomoto_smc") {
+      // The ships that cannot follow the relay's chattering links circle after their
+      // points, and two of them touch: reported, and left to the ship model that turns as
+      // a ship does (issue 32, docs/future-work.md).
+      CHECK(s["collision"].get<bool>());
+      continue;
+    }
+    CHECK_FALSE(s["collision"].get<bool>());
+    CHECK(s["least_clearance_m"].get<double>() > 0);
+  }
+  CHECK(checked >= 10);  // every scenario whose followers are vehicles
 }
 
 TEST_CASE("followers in space: aircraft hold the 3-D formation through the climb and the turns") {
@@ -358,9 +486,9 @@ TEST_CASE("followers in space: a lost aircraft coasts, the chain re-forms and re
 }
 
 TEST_CASE("followers in space: SMC links outrun a 10 N thrust", "[long]") {
-  // The first 100 s (the whole run's keep_up = false is in its answer file): the thrust
-  // is at its bound most of the time, and the last aircraft falls behind.
-  const auto r = run("ch6_3d_formation_smc", {"simulation.t_end_s=100"});
+  // The first 150 s (the whole run's keep_up = false is in its answer file): the thrust
+  // is at its bound most of the time, and at the 40 m step (100 s) the aircraft fall behind.
+  const auto r = run("ch6_3d_formation_smc", {"simulation.t_end_s=150"});
   const auto& f = r.followers();
   INFO(f.dump());
   for (const auto& v : f["vehicles"]) CHECK(v["saturation_time_s"].get<double>() > 50);

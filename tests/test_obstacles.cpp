@@ -163,9 +163,13 @@ TEST_CASE("obstacles: bad input is named", "[errors]") {
   };
   REQUIRE_TFC_ERROR(run({"obstacles=[{center_m = [-20, 20], radius_m = 3}]"}), tfc::ErrorCode::scenario,
                     "key 'obstacles': vehicle formation: obstacle 1 overlaps the start of vehicle 2");
-  REQUIRE_TFC_ERROR(run({"formation.initial_distance_m=0"}), tfc::ErrorCode::scenario,
-                    "key 'safety_filter.separation_m': vehicle formation: vehicles 2 and 3 start 0 m apart, within the "
+  // Clear of each other (3 m, two sizes of 1 m), but within the filter's separation.
+  REQUIRE_TFC_ERROR(run({"formation.initial_distance_m=3"}), tfc::ErrorCode::scenario,
+                    "key 'safety_filter.separation_m': vehicle formation: vehicles 2 and 3 start 3 m apart, within the "
                     "separation 5 m");
+  REQUIRE_TFC_ERROR(run({"formation.initial_distance_m=0"}), tfc::ErrorCode::scenario,
+                    "key 'formation.initial_distance_m': vehicle formation: vehicles 1 and 2 start 0 m apart, closer "
+                    "than their sizes allow");
   refused({"obstacles=[{center_m = [80, 12, 5], radius_m = 3}]"}, "key 'obstacles[0].center_m': a third coordinate");
 }
 

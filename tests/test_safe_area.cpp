@@ -119,7 +119,7 @@ TEST_CASE("safe area: bad input is named", "[errors]") {
   REQUIRE_TFC_ERROR(run({"visitors=[{vehicle = 5, start_m = [100, 0]}]"}), tfc::ErrorCode::scenario,
                     "key 'visitors': formation: visitor 5 starts 30 m inside the safe area");
   REQUIRE_TFC_ERROR(run({"safe_area.polygon_m=[[10, 10], [100, 10], [100, 100], [10, 100]]"}),
-                    tfc::ErrorCode::scenario, "key 'safe_area': formation: vehicle 2 starts 14.1421");
+                    tfc::ErrorCode::scenario, "key 'safe_area': formation: vehicle 2 starts 28.3847");
   refused({"visitors=[{vehicle = 5, start_m = [150, -120, 3]}]"}, "key 'visitors[0].start_m': a third coordinate");
   CHECK_THROWS_WITH(run({"simulation.engine=\"exact\""}), Catch::Matchers::Contains("on the engine 'monolithic' only"));
 }

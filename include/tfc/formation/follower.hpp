@@ -19,6 +19,11 @@ class Follower {
   virtual std::string model() const = 0;  ///< "ship", "robot", "point_mass"
   virtual int states() const = 0;
   virtual double top_speed() const = 0;  ///< [m/s]
+  /// The least speed it holds under way [m/s] (a ship's speed loop may not go below it).
+  virtual double min_speed() const { return 0; }
+  /// Its size: the radius of the disc (the ball, in space) that holds it [m]. Two vehicles
+  /// closer than the sum of their sizes are in contact (tfc/formation/separation.hpp).
+  virtual double radius() const = 0;
   /// At `start`'s position, heading and velocity (as far as the vehicle can move so).
   virtual void initial_state(const VehiclePose& start, double* x) const = 0;
   /// x' while tracking `target`.

@@ -49,6 +49,8 @@ class MarinerFollower final : public Follower {
   std::string model() const override { return "mariner"; }
   int states() const override { return M::states() + law_.states(); }
   double top_speed() const override { return c_.top_speed; }
+  double min_speed() const override { return c_.min_speed; }
+  double radius() const override { return c_.ship.length / 2; }
 
   void initial_state(const VehiclePose& start, double* x) const override {
     std::fill(x, x + states(), 0.0);

@@ -19,6 +19,7 @@ struct PointMassFollowerConfig {
   PdTracking tracking;
   /// [m/s]: a point mass is bound by its thrust, not a speed (summary.json: null)
   double top_speed = std::numeric_limits<double>::infinity();
+  double radius = 1;  ///< [m]: a small vehicle's (a 2 m wingspan)
 };
 
 class PointMassFollower final : public Follower {
@@ -26,11 +27,14 @@ class PointMassFollower final : public Follower {
   explicit PointMassFollower(PointMassFollowerConfig c) : c_(c) {
     c_.body.check();
     c_.tracking.check();
+    if (!(c_.radius > 0) || !std::isfinite(c_.radius))
+      throw InputError(ErrorCode::invalid_argument, detail::concat("point mass follower: radius must be > 0 m, got ", c_.radius));
   }
 
   std::string model() const override { return "point_mass"; }
   int states() const override { return PointMass::states; }
   double top_speed() const override { return c_.top_speed; }
+  double radius() const override { return c_.radius; }
 
   void initial_state(const VehiclePose& start, double* x) const override {
     const Point3 p = start.position, v = start.velocity;

@@ -17,12 +17,15 @@ struct RobotFollowerConfig {
   DifferentialDrive drive;
   PointPursuit pursuit{2.0};
   double heading_time_constant = 0.5;  ///< yaw rate = heading error / this [s]
+  double radius = 0.1;                 ///< [m]: the NXT tricycle is some 0.2 m long
 };
 
 class RobotFollower final : public Follower {
  public:
   explicit RobotFollower(RobotFollowerConfig c) : c_(std::move(c)) {
     c_.pursuit.check();
+    if (!(c_.radius > 0) || !std::isfinite(c_.radius))
+      throw InputError(ErrorCode::invalid_argument, detail::concat("robot follower: radius must be > 0 m, got ", c_.radius));
     if (!(c_.heading_time_constant > 0))
       throw InputError(ErrorCode::invalid_argument, "robot follower: heading_time_constant must be > 0");
   }
@@ -30,6 +33,7 @@ class RobotFollower final : public Follower {
   std::string model() const override { return "robot"; }
   int states() const override { return DifferentialDrive::states; }
   double top_speed() const override { return c_.drive.top_speed(); }
+  double radius() const override { return c_.radius; }
 
   void initial_state(const VehiclePose& start, double* x) const override {
     const double v = std::clamp(std::hypot(start.velocity.x, start.velocity.y), 0.0, top_speed());

@@ -35,6 +35,7 @@ struct ShipFollowerConfig {
   double heading_bandwidth = 1;  ///< the PD's natural frequency [rad/s], critically damped
   PointPursuit pursuit;
   double speed_response_time = 2;  ///< the speed loop's time constant [s]
+  double length = 2;               ///< the hull's length [m]; its size is half of it
 };
 
 class ShipFollower final : public Follower {
@@ -52,6 +53,8 @@ class ShipFollower final : public Follower {
     c_.pursuit.check();
     if (!(c_.rudder_limit > 0))
       throw InputError(ErrorCode::invalid_argument, "ship follower: rudder_limit must be > 0");
+    if (!(c_.length > 0) || !std::isfinite(c_.length))
+      throw InputError(ErrorCode::invalid_argument, detail::concat("ship follower: length must be > 0 m, got ", c_.length));
     if (!(c_.heading_bandwidth > 0))
       throw InputError(ErrorCode::invalid_argument, "ship follower: heading_bandwidth must be > 0");
     if (!(c_.speed_response_time > 0))
@@ -65,6 +68,7 @@ class ShipFollower final : public Follower {
   std::string model() const override { return "ship"; }
   int states() const override { return law + law_.states(); }
   double top_speed() const override { return c_.surge.top_speed; }
+  double radius() const override { return c_.length / 2; }
 
   void initial_state(const VehiclePose& start, double* x) const override {
     std::fill(x, x + states(), 0.0);

@@ -24,6 +24,7 @@
 #include "tfc/formation/follower.hpp"
 #include "tfc/formation/follower_blocks.hpp"
 #include "tfc/formation/formation.hpp"
+#include "tfc/formation/neighbour_grid.hpp"
 #include "tfc/guidance/safety_filter.hpp"
 
 namespace tfc {
@@ -37,6 +38,47 @@ struct VehicleFormationConfig {
   /// commanded by an acceleration); none: the commands as they are.
   std::optional<SafetyFilterConfig> safety;
 };
+
+/// What the followers are asked for while the virtual vehicle turns on a rounded route
+/// (WaypointRoute::turn_radius R) at its speed U, every link at its longest setpoint: the
+/// leader's frame turns the whole shape at U / R, so the point farthest from the virtual
+/// vehicle, at `reach`, moves at up to U (1 + reach / R) on the outside of the turn and
+/// down to U (1 - reach / R) on the inside (the links' own rates come on top).
+struct TurnEnvelope {
+  double reach = 0;                ///< the farthest tensegrity point from the virtual vehicle [m]
+  double slowest = 0, fastest = 0;  ///< [m/s]
+};
+inline TurnEnvelope turn_envelope(const FormationConfig& c) {
+  const double longest = *std::max_element(c.setpoints->values().begin(), c.setpoints->values().end());
+  TurnEnvelope e;
+  Point3 at;
+  for (int i = 2; i <= c.vehicles; ++i) {  // the chain as it starts: each on the one before
+    const double phi = c.phi.empty() ? 0.0 : c.phi[std::size_t(i - 2)];
+    at = at + longest * link_direction(c.theta[std::size_t(i - 2)], phi, 0.0, 0.0);
+    e.reach = std::max(e.reach, std::hypot(at.x, at.y));
+  }
+  const double U = c.leader.route.speed, R = c.leader.route.turn_radius;
+  e.fastest = R > 0 ? U * (1 + e.reach / R) : std::numeric_limits<double>::infinity();
+  e.slowest = R > 0 ? U * (1 - e.reach / R) : -std::numeric_limits<double>::infinity();
+  return e;
+}
+
+/// Throws InputError when the rounded route's turns ask the followers for more than their
+/// speeds: a virtual vehicle that turns faster than its followers can follow.
+inline void check_turn_envelope(const FormationConfig& c, const Follower& f) {
+  if (!(c.leader.route.turn_radius > 0)) return;
+  const auto e = turn_envelope(c);
+  const double U = c.leader.route.speed, top = f.top_speed(), least = f.min_speed();
+  if (e.fastest <= top && e.slowest >= least) return;
+  // R >= U reach / (top - U), and R >= U reach / (U - least)
+  const double needed = std::max(top > U ? U * e.reach / (top - U) : std::numeric_limits<double>::infinity(),
+                                 least > 0 ? (U > least ? U * e.reach / (U - least) : std::numeric_limits<double>::infinity()) : 0.0);
+  throw InputError(ErrorCode::invalid_argument,
+                   detail::concat("vehicle formation: turning at radius ", c.leader.route.turn_radius, " m and ", U,
+                                  " m/s, the point ", e.reach, " m from the virtual vehicle moves at ", e.slowest, " to ",
+                                  e.fastest, " m/s, outside the followers' ", least, " to ", top,
+                                  " m/s: a turn radius of at least ", needed, " m keeps it within"));
+}
 
 class VehicleFormation final : public sim::HybridSystem {
  public:
@@ -75,6 +117,9 @@ class VehicleFormation final : public sim::HybridSystem {
   int vehicles() const { return c_.formation.vehicles; }
   const Formation& reference() const { return reference_; }
   const Follower& follower() const { return *follower_; }
+  /// Every vehicle's size (tfc/formation/separation.hpp): the followers' model's; the
+  /// virtual vehicle, which the chain hangs from, is taken to be one of them.
+  double vehicle_radius() const { return follower_->radius(); }
   const VehicleFormationConfig& config() const { return c_; }
   /// Where follower i's states (2..m) start in the state vector.
   std::size_t follower_offset(int vehicle) const {
@@ -111,6 +156,7 @@ class VehicleFormation final : public sim::HybridSystem {
       follower_->derivatives(target, xi, dx + follower_offset(i));
       pose[std::size_t(i)] = follower_->pose(xi, dx + follower_offset(i));
     }
+    check_clear_start(pose);
     if (safety_) check_safe_start(pose);
   }
 
@@ -222,6 +268,7 @@ class VehicleFormation final : public sim::HybridSystem {
  private:
   static VehicleFormationConfig checked(VehicleFormationConfig c) {
     if (!c.follower) throw InputError(ErrorCode::invalid_argument, "vehicle formation: no follower model");
+    check_turn_envelope(c.formation, *c.follower);
     if (c.safety && !c.follower->commands_acceleration())
       throw InputError(ErrorCode::invalid_argument,
                        "vehicle formation: the safety filter needs followers commanded by an acceleration "
@@ -307,6 +354,23 @@ class VehicleFormation final : public sim::HybridSystem {
   /// Vehicle i's filtered acceleration at the last evaluation.
   const double* command(int vehicle) const {
     return reference_.parts().last_output(safety_index_, std::size_t(vehicle - 2));
+  }
+
+  /// No two vehicles start in contact: closer than the sum of their sizes.
+  void check_clear_start(const std::vector<VehiclePose>& pose) const {
+    std::vector<Point3> at;
+    for (std::size_t i = 1; i < pose.size(); ++i) at.push_back(pose[i].position);
+    const double reach = 2 * vehicle_radius();
+    NeighbourGrid::Pair overlap;
+    NeighbourGrid().pairs_within(at, reach, reference_.spatial(), [&](int i, int j, double d) {
+      if (overlap.i < 0 || i < overlap.i || (i == overlap.i && j < overlap.j)) overlap = {i, j, d};
+    });
+    if (overlap.i >= 0)
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("vehicle formation: vehicles ", overlap.i + 1, " and ", overlap.j + 1, " start ",
+                                      overlap.distance, " m apart, closer than their sizes allow (", reach,
+                                      " m: two of radius ", vehicle_radius(),
+                                      " m); start the links apart (initial_distance_m)"));
   }
 
   /// Every follower starts clear of every obstacle by the margin, and of every other by the

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tfc/core/angles.hpp"
+#include "tfc/core/error.hpp"
 
 namespace tfc {
 
@@ -21,6 +22,56 @@ inline BearingTo bearing_to(const Point& target, double x, double y, double vx, 
   const double dx = target.x - x, dy = target.y - y;
   const double rho2 = dx * dx + dy * dy;
   return {std::atan2(dy, dx), rho2 > 0 ? (dy * vx - dx * vy) / rho2 : 0.0, std::sqrt(rho2)};
+}
+
+/// A waypoint of a rounded route, and the waypoint of the route it was made from.
+struct RoundedWaypoint {
+  Point at;
+  std::size_t source;
+};
+
+/// The route start -> waypoints with each corner rounded by an arc of `radius` [m], given as
+/// waypoints at most `step` of heading apart: the heading reference then turns at about
+/// speed / radius, a turn-rate-limited path that followers with a speed envelope can
+/// follow. An arc's points take the corner's waypoint as their source. A corner whose arc
+/// does not fit within half of each of its legs is refused, naming it and the largest
+/// radius that fits.
+inline std::vector<RoundedWaypoint> rounded_corners(Point start, const std::vector<Point>& waypoints, double radius,
+                                                    double step = deg2rad(5)) {
+  std::vector<RoundedWaypoint> out;
+  const auto leg = [](Point a, Point b) { return Point{b.x - a.x, b.y - a.y}; };
+  for (std::size_t k = 0; k < waypoints.size(); ++k) {
+    const Point from = k == 0 ? start : waypoints[k - 1], corner = waypoints[k];
+    if (k + 1 == waypoints.size()) {
+      out.push_back({corner, k});
+      break;
+    }
+    const Point in = leg(from, corner), outgoing = leg(corner, waypoints[k + 1]);
+    const double a = std::hypot(in.x, in.y), b = std::hypot(outgoing.x, outgoing.y);
+    const double turn = a > 0 && b > 0 ? wrap_angle(std::atan2(outgoing.y, outgoing.x) - std::atan2(in.y, in.x)) : 0.0;
+    if (std::abs(turn) < 1e-9) {  // straight on
+      out.push_back({corner, k});
+      continue;
+    }
+    const double tangent = radius * std::tan(std::abs(turn) / 2), room = std::min(a, b) / 2;
+    if (tangent > room)
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("route: waypoint ", k + 1, "'s turn of ", rad2deg(std::abs(turn)), " deg needs ",
+                                      tangent, " m of each leg for a radius of ", radius, " m, more than half its legs (",
+                                      room, " m): the largest radius that fits is ", room / std::tan(std::abs(turn) / 2),
+                                      " m"));
+    // The arc from the tangent point on the leg in to the one on the leg out, about the
+    // centre on the inside of the turn.
+    const double heading = std::atan2(in.y, in.x), side = turn > 0 ? 1.0 : -1.0;
+    const Point enter{corner.x - tangent * in.x / a, corner.y - tangent * in.y / a};
+    const Point centre{enter.x - side * radius * std::sin(heading), enter.y + side * radius * std::cos(heading)};
+    const int pieces = std::max(1, int(std::ceil(std::abs(turn) / step)));
+    for (int p = 0; p <= pieces; ++p) {
+      const double h = heading + turn * double(p) / double(pieces);
+      out.push_back({{centre.x + side * radius * std::sin(h), centre.y - side * radius * std::cos(h)}, k});
+    }
+  }
+  return out;
 }
 
 }  // namespace tfc
@@ -38,6 +89,9 @@ struct WaypointRoute {
   /// towards the active waypoint's altitude while it flies to it.
   std::vector<double> altitudes;
   double start_altitude = 0;
+  /// The radius its corners were rounded by (rounded_corners; 0: as given) [m]: the
+  /// heading reference then turns at about speed / turn_radius.
+  double turn_radius = 0;
   /// The altitude asked for while waypoint `active` is active (the last one's after the end).
   double altitude(std::size_t active) const {
     if (altitudes.empty()) return start_altitude;

@@ -15,6 +15,7 @@
 #include "tfc/io/network_metrics.hpp"
 #include "tfc/io/safe_area_metrics.hpp"
 #include "tfc/io/safety_metrics.hpp"
+#include "tfc/io/separation_metrics.hpp"
 #include "tfc/io/output.hpp"
 #include "tfc/io/plot.hpp"
 #include "tfc/io/scenario.hpp"
@@ -159,7 +160,8 @@ sim::SimulationResult with_start_keys(const Scenario& scenario, Run run) {
     static const std::pair<const char*, const char*> keys[] = {{"visitor", "visitors"},
                                                                {"safe area", "safe_area"},
                                                                {"obstacle", "obstacles"},
-                                                               {"within the separation", "safety_filter.separation_m"}};
+                                                               {"within the separation", "safety_filter.separation_m"},
+                                                               {"closer than their sizes", "formation.initial_distance_m"}};
     for (const auto& [phrase, key] : keys)
       if (what.find(phrase) != std::string::npos) throw ScenarioError(scenario.file + ": key '" + key + "': " + what);
     throw;
@@ -182,11 +184,13 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
     const auto columns = columns_of(outputs);
     FormationMetrics links(formation.reference(), columns, t_end);
     FollowerMetrics followers(formation, columns, t_end);
+    SeparationMetrics separation(formation, columns);
     std::optional<SafetyMetrics> safety;
     if (formation.safety_filter()) safety.emplace(formation, columns);
     const auto metrics = [&](const sim::SimulationResult& r) {
       auto m = links.json(r.stats, t_end, scenario.output.link_metrics);
       m["followers"] = followers.json();
+      m["separation"] = separation.json();
       if (kind.formation.network) m["network"] = network_json(formation.reference());
       if (kind.formation.safe_area) m["safe_area"] = safe_area_json(formation.reference());
       if (safety) m["obstacles"] = safety->json();
@@ -207,6 +211,7 @@ inline nlohmann::json run_kind(const Scenario& scenario, const FormationScenario
       options.on_sample = [&, write = options.on_sample](const double* row, std::size_t size) {
         links.add(row);
         followers.add(row);
+        separation.add(row);
         if (safety) safety->add(row);
         write(row, size);
       };

@@ -240,6 +240,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     c.rudder_limit = deg2rad(t.number("rudder_limit_deg", rad2deg(c.rudder_limit), 1e-3, 90));
     c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
     c.heading_bandwidth = t.number("heading_bandwidth_rad_s", c.heading_bandwidth, 1e-6, 1e3);
+    c.length = t.number("length_m", c.length, 1e-3, 1e4);
     if (t.has("autopilot")) {
       TableReader a = t.table("autopilot");
       const auto type = a.string("type", std::nullopt, {"lqr", "pid"});
@@ -272,6 +273,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     d.motor.time_constant = t.number("motor_time_constant_s", d.motor.time_constant, 1e-6, 1e3);
     c.heading_time_constant = t.number("heading_time_constant_s", c.heading_time_constant, 1e-6, 1e6);
     c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
+    c.radius = t.number("radius_m", c.radius, 1e-6, 10);
     s.follower = std::make_shared<RobotFollower>(c);
   } else if (model == "point_mass") {
     PointMassFollowerConfig c;
@@ -279,6 +281,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     c.body.force_limit = t.number("force_limit_n", c.body.force_limit, 1e-9, 1e12);
     c.tracking.natural_frequency = t.number("natural_frequency_rad_s", c.tracking.natural_frequency, 1e-6, 1e6);
     c.tracking.damping = t.number("damping", c.tracking.damping, 1e-6, 1e3);
+    c.radius = t.number("radius_m", c.radius, 1e-6, 1e4);
     s.follower = std::make_shared<PointMassFollower>(c);
   }
   t.finish();
@@ -335,6 +338,11 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   if (root.has("safe_area")) f.safe_area = read_safe_area(root.table("safe_area"));
   read_gusts_and_visitors(root, f);
   read_followers(root.table("followers"), s);
+  if (s.follower) try {
+      check_turn_envelope(f, *s.follower);
+    } catch (const InputError& e) {
+      throw ScenarioError(root.file() + ": key 'virtual_vehicle.route.turn_radius_m': " + e.what());
+    }
   if (root.has("safety_filter") || root.has("obstacles")) {
     if (!s.follower || !s.follower->commands_acceleration())
       root.fail("safety_filter", nullptr,

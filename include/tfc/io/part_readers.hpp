@@ -137,6 +137,23 @@ inline WaypointRoute read_route(TableReader t, bool aircraft = false) {
       t.fail("altitudes_m", nullptr,
              detail::concat("needs one altitude per waypoint (", r.waypoints.size(), "), got ", r.altitudes.size()));
   }
+  if (t.has("turn_radius_m")) {  // the corners rounded: a turn-rate-limited path
+    r.turn_radius = t.number("turn_radius_m", std::nullopt, 1e-3, 1e7);
+    std::vector<RoundedWaypoint> rounded;
+    try {
+      rounded = rounded_corners(r.start, r.waypoints, r.turn_radius);
+    } catch (const InputError& e) {
+      t.fail("turn_radius_m", t.raw("turn_radius_m"), e.what());
+    }
+    std::vector<Point> points;
+    std::vector<double> altitudes;
+    for (const auto& w : rounded) {
+      points.push_back(w.at);
+      if (!r.altitudes.empty()) altitudes.push_back(r.altitudes[w.source]);
+    }
+    r.waypoints = std::move(points);
+    r.altitudes = std::move(altitudes);
+  }
   t.finish();
   return r;
 }
