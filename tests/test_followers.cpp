@@ -73,31 +73,42 @@ TEST_CASE("followers: ideally fast point masses give back the kinematic chain of
   CHECK(fast.followers()["keep_up"].get<bool>());
 }
 
-TEST_CASE("followers: ships keep up with LQR and PID links, within their own speed") {
+TEST_CASE("followers: ships that turn as ships do fall behind in the leader's sharp turns, within their rudder") {
   for (const char* name : {"ch6_followers_nomoto_lqr", "ch6_followers_nomoto_pid"}) {
     INFO(name);
     const auto r = run(name);
     const auto& f = r.followers();
     INFO(f.dump());
-    CHECK(f["keep_up"].get<bool>());
-    CHECK(f["tracking_error_settled_max_m"].get<double>() < 0.3);  // measured 0.16 m
-    CHECK(f["shape_bearing_error_max_deg"].get<double>() < 0.5);
+    // The virtual vehicle's 45-degree turns swing the points faster than a 2 m hull that
+    // turns on a 13 m circle can follow: up to 25 m behind (measured 24.5 and 25.8 m),
+    // settled within 4.2 m, the last window's 1.6 m keep-up bound missed by UV2.
+    CHECK_FALSE(f["keep_up"].get<bool>());
+    CHECK(f["tracking_error_max_m"].get<double>() > 15);
+    CHECK(f["tracking_error_max_m"].get<double>() < 35);
+    CHECK(f["tracking_error_settled_max_m"].get<double>() < 6);
+    CHECK(f["saturation_time_max_s"].get<double>() > 100);
     for (const auto& v : f["vehicles"]) CHECK(v["peak_speed_m_s"].get<double>() <= 3.0 + 1e-9);
+    // The rudder moves within its servo's 40 deg and 44.9 deg/s.
+    const auto& t = r.columns.at("t");
+    for (int i = 2; i <= 4; ++i) {
+      const auto& rudder = r.columns.at("uv" + std::to_string(i) + "_rudder_deg");
+      for (std::size_t k = 1; k < t.size(); ++k) {
+        CHECK(std::abs(rudder[k]) <= 40 + 0.01);  // to the integrator's tolerance
+        if (std::abs(rudder[k] - rudder[k - 1]) > 44.86 * (t[k] - t[k - 1]) + 1e-6) FAIL("rudder rate at t = " << t[k]);
+      }
+    }
     // The columns of the tensegrity points and the actuators are written.
     for (const char* c : {"uv2_ref_x_m", "uv4_ref_y_m", "uv3_rudder_deg", "uv3_throttle", "link3_measured_m"})
       CHECK(r.columns.count(c) == 1);
   }
-  // LQR's links are measured within 0.13 m of the setpoint between the vehicles; PID's
-  // keep their steady error |w| / (k + P) of up to 2 m.
-  CHECK(run("ch6_followers_nomoto_lqr").followers()["shape_distance_error_max_m"].get<double>() < 0.3);
 }
 
 TEST_CASE("followers: ships cannot follow the SMC's links, and the metrics say so", "[long]") {
-  const auto r = run("ch6_followers_nomoto_smc", {"simulation.t_end_s=100"});
+  const auto r = run("ch6_followers_nomoto_smc", {"simulation.t_end_s=200"});
   const auto& f = r.followers();
   INFO(f.dump());
-  // The links reach 26 m in a few seconds at more than 20 m/s, and then chatter at
-  // +-20 m/s; a ship of 3 m/s is left behind, its rudder at the limit.
+  // The links step to 40 m at more than 20 m/s, and chatter at +-20 m/s; a ship of 3 m/s
+  // is left behind, its rudder at the limit.
   CHECK(r.summary["metrics"]["links"][0]["setpoint_changes"][0]["peak_speed_m_s"].get<double>() > 20);
   CHECK_FALSE(f["keep_up"].get<bool>());
   CHECK(f["tracking_error_settled_max_m"].get<double>() > 10);
@@ -385,16 +396,8 @@ TEST_CASE("separation: no shipped scenario's vehicles touch (the answer files)")
     const auto answer = nlohmann::json::parse(in);
     if (!answer["metrics"].contains("separation")) continue;
     const auto& s = answer["metrics"]["separation"];
-    const std::string name = entry.path().stem().string();
-    INFO(name << ": " << s.dump());
+    INFO(entry.path().filename().string() << ": " << s.dump());
     ++checked;
-    if (name == "ch6_followers_nomoto_smc") {
-      // The ships that cannot follow the relay's chattering links circle after their
-      // points, and two of them touch: reported, and left to the ship model that turns as
-      // a ship does (issue 32, docs/future-work.md).
-      CHECK(s["collision"].get<bool>());
-      continue;
-    }
     CHECK_FALSE(s["collision"].get<bool>());
     CHECK(s["least_clearance_m"].get<double>() > 0);
   }

@@ -2,6 +2,7 @@
 // designs on it, and the chattering-free sliding modes (boundary layer, super-twisting)
 // against the relay.
 #include <tfc/io/run.hpp>
+#include <tfc/models/manoeuvring_ship.hpp>
 
 #include "test_helpers.hpp"
 
@@ -171,6 +172,77 @@ TEST_CASE("Manoeuvres side by side: the Nomoto models hold for small rudder only
         Approx(7.2).margin(0.5));
   CHECK(zigzag["ships"]["nomoto1"]["first_overshoot_deg"].get<double>() >
         2 * zigzag["ships"]["mariner"]["first_overshoot_deg"].get<double>());
+}
+
+TEST_CASE("The manoeuvring ship (Norrbin's form, fitted) holds the Mariner's turning circle and zig-zags") {
+  const auto ships = [](const std::string& name) {
+    const auto dir = tfc_test::scratch_dir(name) / "out";
+    return tfc::io::run_scenario(tfc::io::read_scenario(tfc::paths::scenario(name)), dir, false)["metrics"]["ships"];
+  };
+  const auto near = [](const nlohmann::json& a, const nlohmann::json& b, const char* key, double margin) {
+    INFO(key << ": norrbin " << a[key] << ", mariner " << b[key]);
+    CHECK(a[key].get<double>() == Approx(b[key].get<double>()).margin(margin));
+  };
+  // 35 deg turning circle: tactical diameter 1040 m against 1029 m (+1.0 %), advance 614 m
+  // against 570 m (+7.6 %; the fitted ship keeps its speed, the Mariner slows to 6.0 m/s).
+  const auto circle = ships("mariner_turning_circle");
+  near(circle["norrbin"], circle["mariner"], "tactical_diameter_m", 0.05 * 1029);
+  near(circle["norrbin"], circle["mariner"], "advance_m", 0.12 * 570);
+  // The steady turn rate r' = r L / U over the rudder angles, which n3' was fitted to:
+  // within 7 % (measured -2.6 %, -6.7 %, -1.1 % at 1, 5 and 20 deg).
+  for (const char* step : {"mariner_step_1deg", "mariner_step_5deg", "mariner_step_20deg"}) {
+    INFO(step);
+    const auto s = ships(step);
+    const double fitted = s["norrbin"]["yaw_rate_gain_1_s"], ship = s["mariner"]["yaw_rate_gain_1_s"];
+    // The Mariner's rate over its own speed, as r' = r L / U is what the fit holds.
+    const double at_speed = 7.7175 / s["mariner"]["final_speed_m_s"].get<double>();
+    CHECK(fitted == Approx(ship * at_speed).epsilon(0.08));
+  }
+  // 20/20 zig-zag: overshoots 7.7 and 7.8 deg against 7.2 and 6.8, period 205 s against
+  // 203 s; the linear first-order model overshoots 20.3 and 41.1 deg.
+  const auto z20 = ships("mariner_zigzag_20");
+  near(z20["norrbin"], z20["mariner"], "first_overshoot_deg", 1.0);
+  near(z20["norrbin"], z20["mariner"], "second_overshoot_deg", 1.5);
+  near(z20["norrbin"], z20["mariner"], "period_s", 0.05 * 203);
+  // 10/10 zig-zag: 5.6 and 6.7 deg against 4.1 and 5.3 (the first-order form has no T2
+  // and T3, the sway lag that the second-order model's 5.0 deg shows), period 190.5 s
+  // against 171 s.
+  const auto z10 = ships("mariner_zigzag_10");
+  near(z10["norrbin"], z10["mariner"], "first_overshoot_deg", 2.0);
+  near(z10["norrbin"], z10["mariner"], "second_overshoot_deg", 2.0);
+  near(z10["norrbin"], z10["mariner"], "period_s", 0.15 * 171);
+  CHECK(z10["nomoto1"]["second_overshoot_deg"].get<double>() > 2 * z10["mariner"]["second_overshoot_deg"].get<double>());
+}
+
+TEST_CASE("The manoeuvring ship: constants that scale with speed, no steerage at rest, a rudder behind its servo") {
+  const auto hull = tfc::ManoeuvringShip::mariner_form(2, 3);
+  // K = K' U / L, T = T' L / U.
+  const auto slow = hull.linear_at(1.5), fast = hull.linear_at(3);
+  CHECK(slow.K == Approx(3.858 * 1.5 / 2));
+  CHECK(slow.T == Approx(5.146 * 2 / 1.5));
+  CHECK(fast.K == Approx(2 * slow.K));
+  CHECK(fast.T == Approx(slow.T / 2));
+  // The rudder's yaw acceleration goes as U^2: none at rest.
+  CHECK(hull.yaw_acceleration(0.0, 0.0, 0.5) == 0);
+  CHECK(hull.yaw_acceleration(3.0, 0.0, 0.5) == Approx(4 * hull.yaw_acceleration(1.5, 0.0, 0.5)));
+  // Froude-scaled servo: 40 deg at 5 deg/s / sqrt(2 / 160.93) = 44.9 deg/s.
+  CHECK(tfc::rad2deg(hull.rudder.rate_limit) == Approx(44.85).epsilon(1e-3));
+  CHECK(hull.rudder.rate(0.0, 1.0) == Approx(hull.rudder.rate_limit));
+  CHECK(hull.rudder.rate(tfc::deg2rad(40), 1.0) == 0);  // held at its limit
+  // At full rudder and 1.5 m/s the steady turn: r' + n3' r'^3 = K' delta gives r' = 0.310,
+  // a turning radius of L / r' = 6.4 m (3.2 ship lengths) at any speed, 13 deg/s here.
+  std::vector<double> x{0, 0, 0, 0, 0, 1.5}, dx(6);
+  double r = 0;
+  for (int k = 0; k < 200000; ++k) {  // Euler to the steady turn, the rudder held
+    x[2] = tfc::deg2rad(35);
+    hull.derivatives(x.data(), tfc::deg2rad(35), 0.5, dx.data());
+    x[1] += 1e-3 * dx[1];
+    r = x[1];
+  }
+  CHECK(r * 2 / 1.5 == Approx(0.310).epsilon(0.01));
+  auto bad = hull;
+  bad.length = 0;
+  CHECK_THROWS_WITH(bad.check(), Catch::Matchers::Contains("length, K', T'"));
 }
 
 }  // namespace tfc_test_mariner

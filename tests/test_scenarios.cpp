@@ -250,8 +250,9 @@ TEST_CASE("scenario values the models cannot use are refused when the file is re
             "key 'gusts[0].force_n': value");
   }
   refused("ch3_heading_lqr", {"controller.R=1e400"}, "key 'controller.R'");  // inf as TOML reads it
-  refused("ch6_followers_nomoto_lqr", {"followers.T3=20"},
-          "key 'followers.T3': 20 is not below T1 + T2 = 8.04374: the heading PD is placed on the first-order Nomoto model");
+  refused("ch6_followers_nomoto_lqr", {"followers.steerage_way_m_s=3"},
+          "key 'followers.steerage_way_m_s': 3 is not below the top speed 3 m/s");
+  refused("ch6_followers_nomoto_lqr", {"followers.T3=20"}, "key 'followers.T3': unknown key");  // the old hull's
   refused("ch3_heading_lqr", {"name=\"a/b\""}, "key 'name': 'a/b' holds a path separator");
   refused("ch3_heading_lqr", {"name=\"..\""}, "key 'name': '..' is not a name");
   refused("ch3_heading_lqr", {"controller.R=\"five\""}, "key 'controller.R': expected a number, got a string");

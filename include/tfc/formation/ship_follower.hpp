@@ -1,10 +1,12 @@
 #pragma once
 /// \file
-/// A ship as a follower: the rudder-limited ship (tfc/models/rudder_limited_ship.hpp: the
-/// second-order Nomoto model at its own speed, a first-order surge under a throttle), pure pursuit of its tensegrity point
-/// (tfc/guidance/point_tracking.hpp), a heading autopilot (any tfc::Law without switches,
-/// designed on the Nomoto model; by default a PD placed on it) and a speed loop. States [psi, r, x3, x, y, u, the autopilot's states]; the rudder and the throttle
-/// are clipped to their limits.
+/// A ship as a follower: the manoeuvring ship (tfc/models/manoeuvring_ship.hpp: Norrbin's
+/// nonlinear Nomoto model with constants that scale with its speed, a rudder servo with
+/// angle and rate limits, no steerage at zero speed, a first-order surge under a throttle),
+/// pure pursuit of its tensegrity point (tfc/guidance/point_tracking.hpp), a heading
+/// autopilot and a speed loop. The autopilot is any tfc::Law without switches, designed on
+/// the linear Nomoto model at the design speed; by default a PD placed on it. States
+/// [psi, r, delta, x, y, u, the autopilot's states]; the throttle is clipped to [0, 1].
 
 #include <algorithm>
 #include <cmath>
@@ -13,52 +15,46 @@
 
 #include "tfc/control/law_design.hpp"
 #include "tfc/formation/follower.hpp"
-#include "tfc/models/rudder_limited_ship.hpp"
+#include "tfc/models/manoeuvring_ship.hpp"
 
 namespace tfc {
 
-/// The PD that gives the first-order Nomoto model (T = T1 + T2 - T3) the closed loop
+/// The PD that gives the first-order Nomoto model the closed loop
 /// T psi'' + (1 + K D) psi' + K P psi = K P psi_c with natural frequency wn = bandwidth
 /// and damping 1: P = T wn^2 / K, D = (2 wn T - 1) / K (0 if negative). The heading loop
 /// must be faster than the pursuit's 1 / approach_time, or the two oscillate.
-inline Pid nomoto_heading_pd(const NomotoSecondOrder& ship, double bandwidth) {
-  const double T = ship.T1 + ship.T2 - ship.T3, wn = bandwidth;
+inline Pid nomoto_heading_pd(const NomotoFirstOrder& ship, double bandwidth) {
+  const double T = ship.T, wn = bandwidth;
   return Pid(T * wn * wn / ship.K, 0.0, std::max(0.0, (2 * wn * T - 1) / ship.K), 100.0);
+}
+/// The same on the second-order model's first-order reduction, T = T1 + T2 - T3.
+inline Pid nomoto_heading_pd(const NomotoSecondOrder& ship, double bandwidth) {
+  return nomoto_heading_pd(NomotoFirstOrder{ship.K, ship.T1 + ship.T2 - ship.T3}, bandwidth);
 }
 
 struct ShipFollowerConfig {
-  NomotoSecondOrder ship = NomotoSecondOrder::mariner();
-  FirstOrderSurge surge;
-  double rudder_limit = deg2rad(35);
-  /// The heading autopilot; none: nomoto_heading_pd, a PD placed on the Nomoto model.
+  /// A 2 m hull of the Mariner's form, 3 m/s at full throttle: its rudder, servo and surge
+  /// scaled by Froude's time scale (40 deg at 45 deg/s, T_u = 10.6 s).
+  ManoeuvringShip hull = ManoeuvringShip::mariner_form(2, 3);
+  double design_speed = 1.5;  ///< [m/s]: the autopilot is designed on the hull's linear model here
+  /// The heading autopilot; none: nomoto_heading_pd, a PD placed on the linear model.
   std::optional<LawSpec> autopilot;
   double heading_bandwidth = 1;  ///< the PD's natural frequency [rad/s], critically damped
   PointPursuit pursuit;
   double speed_response_time = 2;  ///< the speed loop's time constant [s]
-  double length = 2;               ///< the hull's length [m]; its size is half of it
+  /// [m/s]: the least speed the pursuit commands, a third of the top speed: a ship turns
+  /// only under way (its turning circle is the same at any speed, the time to go round it
+  /// is not), and one stopped with its point astern would stay there, its rudder hard over.
+  double steerage_way = 1;
 };
 
 class ShipFollower final : public Follower {
  public:
-  enum : int { psi = RudderLimitedShip::psi, r, x3, px, py, u, law };
-  static_assert(int(law) == RudderLimitedShip::states, "the autopilot's states follow the hull's");
+  using Hull = ManoeuvringShip;
+  enum : int { psi = Hull::psi, r, delta, px, py, u, law };
+  static_assert(int(law) == Hull::states, "the autopilot's states follow the hull's");
 
-  explicit ShipFollower(ShipFollowerConfig c)
-      : c_(std::move(c)),
-        law_(design_law(c_.autopilot.value_or(nomoto_heading_pd(c_.ship, c_.heading_bandwidth)), c_.ship.A(), c_.ship.B(), Eigen::RowVector3d(1, 0, 0),
-                        c_.rudder_limit, "ship follower autopilot")
-                 .law),
-        hull_{c_.ship, c_.surge, c_.rudder_limit} {
-    c_.surge.check();
-    c_.pursuit.check();
-    if (!(c_.rudder_limit > 0))
-      throw InputError(ErrorCode::invalid_argument, "ship follower: rudder_limit must be > 0");
-    if (!(c_.length > 0) || !std::isfinite(c_.length))
-      throw InputError(ErrorCode::invalid_argument, detail::concat("ship follower: length must be > 0 m, got ", c_.length));
-    if (!(c_.heading_bandwidth > 0))
-      throw InputError(ErrorCode::invalid_argument, "ship follower: heading_bandwidth must be > 0");
-    if (!(c_.speed_response_time > 0))
-      throw InputError(ErrorCode::invalid_argument, "ship follower: speed_response_time must be > 0");
+  explicit ShipFollower(ShipFollowerConfig c) : c_(checked(std::move(c))), law_(autopilot(c_)) {
     if (law_.switching())
       throw InputError(ErrorCode::invalid_argument,
                        "ship follower: the autopilot may not be a relay (its switches are not located for followers)");
@@ -67,8 +63,9 @@ class ShipFollower final : public Follower {
 
   std::string model() const override { return "ship"; }
   int states() const override { return law + law_.states(); }
-  double top_speed() const override { return c_.surge.top_speed; }
-  double radius() const override { return c_.length / 2; }
+  double top_speed() const override { return c_.hull.surge.top_speed; }
+  double min_speed() const override { return c_.steerage_way; }
+  double radius() const override { return c_.hull.length / 2; }
 
   void initial_state(const VehiclePose& start, double* x) const override {
     std::fill(x, x + states(), 0.0);
@@ -80,12 +77,12 @@ class ShipFollower final : public Follower {
 
   void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
     const auto s = loop(target, x);
-    hull_.derivatives(x, law_.output(s.signals, x + law), throttle(s.command, x), dx);
+    c_.hull.derivatives(x, law_.output(s.signals, x + law), throttle(s.command, x), dx);
     law_.derivatives(s.signals, x + law, dx + law);
   }
 
   void coast(const double* x, double* dx) const override {
-    hull_.derivatives(x, 0.0, 0.0, dx);
+    c_.hull.derivatives(x, 0.0, 0.0, dx);  // the rudder servo returns it amidships
     std::fill(dx + law, dx + states(), 0.0);  // the autopilot holds its states
   }
   bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone
@@ -101,16 +98,42 @@ class ShipFollower final : public Follower {
   std::vector<std::string> actuator_names() const override { return {"rudder_deg", "throttle"}; }
   void actuators(const TrackingTarget& target, const double* x, double* out) const override {
     const auto s = loop(target, x);
-    out[0] = rad2deg(law_.output(s.signals, x + law));
+    out[0] = rad2deg(x[delta]);
     out[1] = std::clamp(throttle(s.command, x), 0.0, 1.0);
   }
+  /// At a limit: the rudder at its angle or moving at its rate, or the throttle clipped.
   bool saturated(const TrackingTarget& target, const double* x) const override {
     const auto s = loop(target, x);
     const double thr = throttle(s.command, x);
-    return std::abs(law_.output(s.signals, x + law)) >= c_.rudder_limit * (1 - 1e-12) || thr < 0 || thr > 1;
+    const auto& servo = c_.hull.rudder;
+    const double rate = servo.rate(x[delta], law_.output(s.signals, x + law));
+    return std::abs(x[delta]) >= servo.limit * (1 - 1e-9) || std::abs(rate) >= servo.rate_limit * (1 - 1e-12) ||
+           thr < 0 || thr > 1;
   }
 
  private:
+  static ShipFollowerConfig checked(ShipFollowerConfig c) {
+    c.hull.check();
+    c.pursuit.check();
+    if (!(c.design_speed > 0) || !std::isfinite(c.design_speed))
+      throw InputError(ErrorCode::invalid_argument, detail::concat("ship follower: design_speed must be > 0, got ", c.design_speed));
+    if (!(c.heading_bandwidth > 0))
+      throw InputError(ErrorCode::invalid_argument, "ship follower: heading_bandwidth must be > 0");
+    if (!(c.steerage_way >= 0) || !(c.steerage_way < c.hull.surge.top_speed))
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("ship follower: steerage_way must lie in [0, the top speed ", c.hull.surge.top_speed,
+                                      " m/s), got ", c.steerage_way));
+    if (!(c.speed_response_time > 0))
+      throw InputError(ErrorCode::invalid_argument, "ship follower: speed_response_time must be > 0");
+    return c;
+  }
+  static Law autopilot(const ShipFollowerConfig& c) {
+    const auto linear = c.hull.linear_at(c.design_speed);
+    return design_law(c.autopilot.value_or(nomoto_heading_pd(linear, c.heading_bandwidth)), linear.A(), linear.B(),
+                      Eigen::RowVector2d(1, 0), c.hull.rudder.limit, "ship follower autopilot")
+        .law;
+  }
+
   struct Loop {
     PointPursuit::Command command;
     LoopSignals signals;
@@ -118,16 +141,15 @@ class ShipFollower final : public Follower {
   // The heading loop on the pursuit's command: e = wrap(psi_c - psi), e' = -r (the
   // command's own rate is not fed forward).
   Loop loop(const TrackingTarget& target, const double* x) const {
-    const auto command = c_.pursuit.command(target, {x[px], x[py], 0}, x[psi], top_speed());
+    const auto command = c_.pursuit.command(target, {x[px], x[py], 0}, x[psi], top_speed(), c_.steerage_way);
     return {command, {wrap_angle(command.heading - x[psi]), -x[r], x}};
   }
   double throttle(const PointPursuit::Command& command, const double* x) const {
-    return c_.surge.throttle_for(command.speed, x[u], c_.speed_response_time);
+    return c_.hull.surge.throttle_for(command.speed, x[u], c_.speed_response_time);
   }
 
   ShipFollowerConfig c_;
   Law law_;
-  RudderLimitedShip hull_;  ///< the plant: c_'s ship, surge and rudder limit
 };
 
 }  // namespace tfc

@@ -6,7 +6,8 @@
 ///   velocity v_ref + (p_ref - p) / approach_time, clipped to the vehicle's top speed. Its
 ///   direction is the heading command: line-of-sight guidance on the moving point, with a
 ///   look-ahead of |v_ref| approach_time. Its length, scaled down by the cosine of the
-///   heading error, is the speed command, so a vehicle pointing the wrong way turns first.
+///   heading error, is the speed command, so a vehicle pointing the wrong way turns first;
+///   a ship, which turns only under way, is given a least speed (its steerage way).
 /// - PdTracking, for force-commanded vehicles (point masses): a PD on the position error
 ///   plus the reference's velocity, e'' + 2 zeta wn e' + wn^2 e = 0 while unclipped.
 
@@ -35,15 +36,17 @@ struct PointPursuit {
     double heading;  ///< [rad]; the vehicle's own when the desired velocity vanishes
     double speed;    ///< [m/s], >= 0
   };
-  /// The command for a vehicle at `position` heading `heading` whose top speed is `top_speed`.
-  Command command(const TrackingTarget& target, const Point3& position, double heading, double top_speed) const {
+  /// The command for a vehicle at `position` heading `heading` whose top speed is
+  /// `top_speed`, and which keeps at least `least_speed` while it tracks.
+  Command command(const TrackingTarget& target, const Point3& position, double heading, double top_speed,
+                  double least_speed = 0) const {
     const Point3 e = target.position - position;
     const double vx = target.velocity.x + e.x / approach_time, vy = target.velocity.y + e.y / approach_time;
     const double v = std::hypot(vx, vy);
     if (!(v > 1e-9)) return {heading, 0.0};
     const double desired = std::atan2(vy, vx);
     const double speed = std::min(v, top_speed) * std::max(0.0, std::cos(wrap_angle(desired - heading)));
-    return {desired, speed};
+    return {desired, std::max(speed, least_speed)};
   }
 };
 

@@ -215,7 +215,7 @@ inline NetworkConfig read_network(TableReader t) {
 }
 
 /// [followers]: the model of every follower and its tracking law's keys (docs/scenarios.md);
-/// every default is the library's. The ship's Nomoto model defaults to the virtual vehicle's.
+/// every default is the library's. The ship is the Mariner's form at its length and top speed.
 inline void read_followers(TableReader t, FormationScenario& s) {
   const auto model = t.string("model", "kinematic", {"kinematic", "ship", "mariner", "robot", "point_mass"});
   s.frame = t.string("frame", "leader", {"leader", "parent"}) == "parent" ? VehicleFormationConfig::Frame::parent
@@ -227,24 +227,31 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     t.fail("model", nullptr, "links with an elevation (phi_deg) need followers that fly: 'point_mass' or 'kinematic'");
   if (model == "ship") {
     ShipFollowerConfig c;
-    const auto& v = s.formation.leader.ship;
-    c.ship = {t.number("K", v.K, 1e-9, 1e3), t.number("T1", v.T1, 1e-6, 1e6), t.number("T2", v.T2, 1e-6, 1e6),
-              t.number("T3", v.T3, 0.0, 1e6)};
-    if (!(c.ship.T1 + c.ship.T2 - c.ship.T3 > 0))
-      t.fail("T3", t.raw("T3"),
-             detail::concat(c.ship.T3, " is not below T1 + T2 = ", c.ship.T1 + c.ship.T2,
-                            ": the heading PD is placed on the first-order Nomoto model, T = T1 + T2 - T3 > 0"));
-    c.surge.top_speed = t.number("top_speed_m_s", c.surge.top_speed, 1e-6, 1e3);
-    c.surge.time_constant = t.number("surge_time_constant_s", c.surge.time_constant, 1e-6, 1e6);
+    // The Mariner's form at the hull's length and top speed, then any constant given.
+    const double length = t.number("length_m", c.hull.length, 1e-2, 1e3);
+    const double top = t.number("top_speed_m_s", c.hull.surge.top_speed, 1e-3, 1e3);
+    c.hull = ManoeuvringShip::mariner_form(length, top);
+    auto& h = c.hull;
+    h.K = t.number("K_prime", h.K, 1e-6, 1e3);
+    h.T = t.number("T_prime", h.T, 1e-6, 1e3);
+    h.n3 = t.number("n3_prime", h.n3, 0.0, 1e6);
+    h.surge.time_constant = t.number("surge_time_constant_s", h.surge.time_constant, 1e-6, 1e6);
+    h.rudder.limit = deg2rad(t.number("rudder_limit_deg", rad2deg(h.rudder.limit), 1e-3, 90));
+    h.rudder.rate_limit = deg2rad(t.number("rudder_rate_limit_deg_s", rad2deg(h.rudder.rate_limit), 1e-3, 1e4));
+    h.rudder.time_constant = t.number("rudder_time_constant_s", h.rudder.time_constant, 1e-6, 1e3);
+    h.steerage_speed = t.number("steerage_speed_m_s", h.steerage_speed, 1e-6, 1e3);
+    c.design_speed = t.number("design_speed_m_s", c.design_speed, 1e-6, 1e3);
+    c.steerage_way = t.number("steerage_way_m_s", top / 3, 0.0, 1e3);
+    if (!(c.steerage_way < top))
+      t.fail("steerage_way_m_s", t.raw("steerage_way_m_s"),
+             detail::concat(c.steerage_way, " is not below the top speed ", top, " m/s"));
     c.speed_response_time = t.number("speed_response_time_s", c.speed_response_time, 1e-6, 1e6);
-    c.rudder_limit = deg2rad(t.number("rudder_limit_deg", rad2deg(c.rudder_limit), 1e-3, 90));
     c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
     c.heading_bandwidth = t.number("heading_bandwidth_rad_s", c.heading_bandwidth, 1e-6, 1e3);
-    c.length = t.number("length_m", c.length, 1e-3, 1e4);
     if (t.has("autopilot")) {
       TableReader a = t.table("autopilot");
       const auto type = a.string("type", std::nullopt, {"lqr", "pid"});
-      c.autopilot = type == "pid" ? LawSpec(read_pid(a)) : LawSpec(read_lqr(a, 4, "[xi, psi, r, x3]"));
+      c.autopilot = type == "pid" ? LawSpec(read_pid(a)) : LawSpec(read_lqr(a, 3, "[xi, psi, r]"));
       a.finish();
     }
     s.follower = std::make_shared<ShipFollower>(c);

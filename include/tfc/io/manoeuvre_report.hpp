@@ -1,9 +1,9 @@
 #pragma once
 /// \file
-/// Runs a manoeuvre scenario on the three ship models side by side and reports, per
+/// Runs a manoeuvre scenario on the four ship models side by side and reports, per
 /// model: the yaw rate and speed at the end, the steady yaw-rate gain (step), the
 /// tactical diameter and advance (a turn past 180 deg), and the zig-zag's first and
-/// second overshoots and period; with the linear models' deviation from the nonlinear ship.
+/// second overshoots and period; with the other models' deviation from the nonlinear ship.
 
 #include <cmath>
 
@@ -54,7 +54,7 @@ inline nlohmann::json manoeuvre_metrics(const ManoeuvreTrial& trial, const sim::
   }
   // How far each linear model is from the nonlinear ship, in % of the nonlinear value.
   nlohmann::json deviation = nlohmann::json::object();
-  for (const char* linear : {"nomoto1", "nomoto2"}) {
+  for (const char* linear : {"nomoto1", "nomoto2", "norrbin"}) {
     nlohmann::json d = nlohmann::json::object();
     for (const auto& [key, value] : ships["mariner"].items())
       if (value.is_number() && ships[linear][key].is_number() && value.get<double>() != 0)

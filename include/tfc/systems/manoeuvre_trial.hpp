@@ -1,10 +1,12 @@
 #pragma once
 /// \file
 /// Standard manoeuvres (rudder step, zig-zag, turning circle) run side by side on the
-/// first-order Nomoto model, the second-order Nomoto model and the nonlinear Mariner,
-/// to show where the linear models stop being trustworthy. Each ship has its own
-/// rudder servo (the Mariner's: first order, angle and rate limited) so that all three
-/// see the same actuator; the Nomoto ships move at the constant service speed. In a
+/// first-order Nomoto model, the second-order Nomoto model, the nonlinear Mariner and
+/// the manoeuvring ship fitted to it (Norrbin's form, tfc/models/manoeuvring_ship.hpp),
+/// to show where the linear models stop being trustworthy and how near the fitted one
+/// stays. Each ship has its own rudder servo (the Mariner's: first order, angle and rate
+/// limited) so that all see the same actuator; the Nomoto and Norrbin ships move at the
+/// constant service speed. In a
 /// zig-zag each ship reverses its own rudder when its heading passes +-trigger
 /// (located roots).
 
@@ -12,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "tfc/models/manoeuvring_ship.hpp"
 #include "tfc/models/mariner.hpp"
 #include "tfc/models/nomoto.hpp"
 #include "tfc/sim/hybrid_system.hpp"
@@ -27,22 +30,30 @@ struct ManoeuvreConfig {
   NomotoFirstOrder first_order = NomotoFirstOrder::mariner();
   NomotoSecondOrder second_order = NomotoSecondOrder::mariner();
   MarinerNonlinear mariner;
+  ManoeuvringShip norrbin;  ///< the Mariner's form (its defaults)
 };
 
 class ManoeuvreTrial final : public sim::HybridSystem {
  public:
-  static constexpr int ships = 3;
-  static constexpr std::array<const char*, ships> names{"nomoto1", "nomoto2", "mariner"};
+  static constexpr int ships = 4;
+  static constexpr std::array<const char*, ships> names{"nomoto1", "nomoto2", "mariner", "norrbin"};
 
   explicit ManoeuvreTrial(ManoeuvreConfig config) : c_(std::move(config)) {}
   const ManoeuvreConfig& config() const { return c_; }
 
-  // Layout: nomoto1 [psi, r, delta, x, y], nomoto2 [psi, r, x3, delta, x, y], mariner (7).
-  static constexpr int offset(int ship) { return ship == 0 ? 0 : ship == 1 ? 5 : 11; }
-  static constexpr int rudder_index(int ship) { return offset(ship) + (ship == 0 ? 2 : ship == 1 ? 3 : MarinerNonlinear::delta); }
-  static constexpr int x_index(int ship) { return offset(ship) + (ship == 0 ? 3 : ship == 1 ? 4 : MarinerNonlinear::x); }
+  // Layout: nomoto1 [psi, r, delta, x, y], nomoto2 [psi, r, x3, delta, x, y], mariner (7),
+  // norrbin [psi, r, delta, x, y].
+  static constexpr int offset(int ship) {
+    return ship == 0 ? 0 : ship == 1 ? 5 : ship == 2 ? 11 : 11 + MarinerNonlinear::states();
+  }
+  static constexpr int rudder_index(int ship) {
+    return offset(ship) + (ship == 0 || ship == 3 ? 2 : ship == 1 ? 3 : MarinerNonlinear::delta);
+  }
+  static constexpr int x_index(int ship) {
+    return offset(ship) + (ship == 0 || ship == 3 ? 3 : ship == 1 ? 4 : MarinerNonlinear::x);
+  }
 
-  std::size_t state_size() const override { return 11 + MarinerNonlinear::states(); }
+  std::size_t state_size() const override { return 16 + MarinerNonlinear::states(); }
   void initial_state(double* x) override {
     std::fill(x, x + state_size(), 0.0);
     sign_.fill(1);
@@ -58,7 +69,11 @@ class ManoeuvreTrial final : public sim::HybridSystem {
         continue;
       }
       if (k == 0) c_.first_order.derivatives(s, delta, ds);
-      else c_.second_order.derivatives(s, delta, ds);
+      else if (k == 1) c_.second_order.derivatives(s, delta, ds);
+      else {
+        ds[0] = s[1];
+        ds[1] = c_.norrbin.yaw_acceleration(U, s[1], delta);
+      }
       dx[rudder_index(k)] = c_.mariner.rudder_rate(delta, command);
       dx[x_index(k)] = U * std::cos(s[0]);
       dx[x_index(k) + 1] = U * std::sin(s[0]);
