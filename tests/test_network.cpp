@@ -199,6 +199,53 @@ TEST_CASE("network: a relay chain fails from the depth at which the nominal dela
   }
 }
 
+TEST_CASE("network: the realised delay is the clocks' own, and it predicts each link of other seeds", "[long]") {
+  // The transit of every sample a follower takes (the age at the tick it arrives) is the
+  // realised delay less the hold's half period.
+  for (const auto a : {NetworkArchitecture::relay, NetworkArchitecture::broadcast, NetworkArchitecture::sensor}) {
+    const double T = 0.005;
+    auto n = network(a, T, 0.002, true);
+    n.seed = 3;
+    FormationNetwork net(n, 8);
+    const auto truth = [](double t) { return [t](int) { return std::pair{t, 0.0}; }; };
+    net.start(truth(0));
+    int seen = 0;
+    for (double t = net.next_tick(0); t <= 0.5; t = net.next_tick(t)) {
+      const auto formation = [&] { return std::vector<double>(2 * 7, t); };
+      for (int i : net.tick(t, formation, truth(t))) {
+        INFO(tfc::to_string(a) << ", vehicle " << i << " at " << t);
+        CHECK(t - net.measurement(i).taken == Approx(net.realised_delay(i) - T / 2).margin(1e-9));
+        ++seen;
+      }
+    }
+    CHECK(seen > 7 * 50);
+  }
+  // Seeds whose clocks make the first unstable depth 7 and 10 on this chain, where the
+  // nominal delay says 8: every link whose realised delay is below the margin holds, and
+  // every one 1 ms or more past it diverges. Within 1 ms past it a link's oscillation grows
+  // too slowly to be sure of within the run (the 20-vehicle study of docs/future-work.md
+  // has one such link among 456).
+  for (const std::uint64_t seed : {2, 4}) {
+    INFO("seed " << seed);
+    auto n = network(NetworkArchitecture::relay, 0.005, 0.002, true);
+    n.seed = seed;
+    const auto r = run_network(n, 12, 30);
+    CHECK(r.json["predicted_unstable_depth"] == 8);
+    CHECK(r.json["first_diverged_depth"] == (seed == 2 ? 7 : 10));
+    const double margin = r.json["link_margins"]["delay_margin_s"];
+    int decided = 0;
+    for (const auto& l : r.json["links"]) {
+      INFO("link " << l["link"] << ": " << l.dump());
+      const double delay = l["realised_delay_s"];
+      CHECK((l["predicted"] == "unstable") == (delay >= margin));
+      if (delay < margin) CHECK(l["diverged_at_s"].is_null());
+      if (delay >= margin + 0.001) CHECK_FALSE(l["diverged_at_s"].is_null());
+      decided += delay < margin || delay >= margin + 0.001;
+    }
+    CHECK(decided >= 10);
+  }
+}
+
 TEST_CASE("network: a failed vehicle's follower is re-hung and takes no sample of its old link") {
   auto n = network(NetworkArchitecture::relay, 0.005, 0.002, true);
   tfc::FormationConfig c;

@@ -101,6 +101,7 @@ class FormationNetwork {
       for (int i = 2; i <= m_; ++i) phase[std::size_t(i)] = c_.channel.period * random_.uniform();
     clocks_.clear();
     for (int i = 1; i <= m_; ++i) clocks_.push_back({phase[std::size_t(i)], i});
+    phase_ = phase;
     std::stable_sort(clocks_.begin(), clocks_.end(), [](const Clock& a, const Clock& b) { return a.phase < b.phase; });
     stats_ = {};
   }
@@ -194,6 +195,28 @@ class FormationNetwork {
     return s;
   }
 
+  /// The delay of the samples vehicle i's law uses, as the clocks' phases make it (without
+  /// jitter): every hop's latency and the wait from the sample's arrival to the receiver's
+  /// next tick, and half a period for the law's hold. The nominal delay takes every wait
+  /// as half a period; this one is the run's own, link by link. Against the link's delay
+  /// margin it predicts which links diverge.
+  double realised_delay(int vehicle) const {
+    const double T = c_.channel.period, L = c_.channel.latency;
+    const auto hop = [&](int from, int to) {
+      const double wait = std::fmod(phase_[std::size_t(to)] - phase_[std::size_t(from)] - L, T);
+      return L + (wait < 0 ? wait + T : wait);
+    };
+    double d = T / 2;
+    switch (c_.architecture) {
+      case NetworkArchitecture::sensor: return d + hop(vehicle, vehicle);  // its own sample, back to itself
+      case NetworkArchitecture::broadcast: return d + hop(1, vehicle);
+      case NetworkArchitecture::relay:
+        for (int v = vehicle; v > 1; v = parent_[std::size_t(v)]) d += hop(parent_[std::size_t(v)], v);
+        return d;
+    }
+    return d;
+  }
+
   /// How deep vehicle i hangs in the current chain (the leader's followers: 1).
   int depth(int vehicle) const {
     int d = 0;
@@ -250,6 +273,7 @@ class FormationNetwork {
   std::vector<LinkMeasurement> measured_;
   std::vector<double> rehung_, forwarded_, diverged_at_, peak_error_;
   std::vector<int> parent_;
+  std::vector<double> phase_;  ///< each vehicle's clock phase in [0, period) (the leader's: 0)
   std::vector<bool> active_;
   std::vector<Clock> clocks_;  ///< by phase
   NetworkStats stats_;

@@ -53,7 +53,7 @@ inline nlohmann::json network_json(const Formation& formation) {
   const double margin = margins.is_object() && margins["delay_margin_s"].is_number() ? margins["delay_margin_s"].get<double>()
                                                                                       : std::nan("");
   nlohmann::json links = nlohmann::json::array();
-  int diverged = 0, first_depth = 0, predicted_depth = 0;
+  int diverged = 0, first_depth = 0, predicted_depth = 0, realised_depth = 0, agree = 0;
   double peak = 0;
   for (int i = 2; i <= formation.config().vehicles; ++i) {
     const int depth = net->depth(i);
@@ -70,8 +70,14 @@ inline nlohmann::json network_json(const Formation& formation) {
       if (!first_depth || depth < first_depth) first_depth = depth;
     }
     if (std::isfinite(margin) && delay >= margin && (!predicted_depth || depth < predicted_depth)) predicted_depth = depth;
-    links.push_back({{"link", i - 1}, {"depth", depth}, {"nominal_delay_s", delay}, {"diverged_at_s", finite_or_null(at)},
-                     {"peak_error_m", net->peak_error(i)}});
+    // The per-link criterion: the link's own realised delay against the margin.
+    const double realised = net->realised_delay(i);
+    const bool unstable = std::isfinite(margin) && realised >= margin;
+    if (unstable && (!realised_depth || depth < realised_depth)) realised_depth = depth;
+    if (unstable == std::isfinite(at)) ++agree;
+    links.push_back({{"link", i - 1}, {"depth", depth}, {"nominal_delay_s", delay}, {"realised_delay_s", realised},
+                     {"predicted", std::isfinite(margin) ? nlohmann::json(unstable ? "unstable" : "stable") : nlohmann::json()},
+                     {"diverged_at_s", finite_or_null(at)}, {"peak_error_m", net->peak_error(i)}});
   }
   return {{"architecture", to_string(c.architecture)},
           {"period_s", T},
@@ -87,7 +93,9 @@ inline nlohmann::json network_json(const Formation& formation) {
           {"peak_link_error_m", peak},
           {"holds", diverged == 0},
           {"first_diverged_depth", first_depth ? nlohmann::json(first_depth) : nlohmann::json()},
-          {"predicted_unstable_depth", predicted_depth ? nlohmann::json(predicted_depth) : nlohmann::json()}};
+          {"predicted_unstable_depth", predicted_depth ? nlohmann::json(predicted_depth) : nlohmann::json()},
+          {"realised_unstable_depth", realised_depth ? nlohmann::json(realised_depth) : nlohmann::json()},
+          {"links_predicted", agree}};
 }
 
 }  // namespace tfc::io
