@@ -118,7 +118,10 @@ add_test(NAME formation_sim_plot COMMAND formation_sim --scenario ${PROJECT_SOUR
   --out ${CMAKE_CURRENT_BINARY_DIR}/plot_run --plot)
 add_test(NAME formation_sim_nxt_plot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch5_nxt_pid_hold.toml
   --out ${CMAKE_CURRENT_BINARY_DIR}/nxt_plot_run --plot)
-set_tests_properties(formation_sim_plot formation_sim_nxt_plot PROPERTIES LABELS long)
+# The manoeuvres draw every ship of the trial (a fourth once crashed the plot).
+add_test(NAME formation_sim_manoeuvre_plot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/mariner_zigzag_10.toml
+  --out ${CMAKE_CURRENT_BINARY_DIR}/manoeuvre_plot_run --plot)
+set_tests_properties(formation_sim_plot formation_sim_nxt_plot formation_sim_manoeuvre_plot PROPERTIES LABELS long)
 # The formation's parts as Graphviz text: the chain as it hangs (UV4 on UV3), the event sources.
 add_test(NAME formation_sim_dot COMMAND formation_sim --scenario ${PROJECT_SOURCE_DIR}/scenarios/ch6_safe_area.toml --dot)
 set_tests_properties(formation_sim_dot PROPERTIES PASS_REGULAR_EXPRESSION "UV3 -> UV4.*gusts -> UV4.*area -> UV5")

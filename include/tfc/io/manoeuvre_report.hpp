@@ -70,17 +70,17 @@ inline nlohmann::json run_kind(const Scenario& scenario, const ManoeuvreScenario
   const auto metrics = [&](const sim::SimulationResult& r) { return manoeuvre_metrics(trial, r); };
   const auto draw = [&](const sim::Recorder& table, OutputSet& out) {
     Panel heading{"heading [deg]", {}}, rate{"yaw rate [deg/s]", {}}, rudder{"rudder [deg]", {}};
-    const char* titles[] = {"Nomoto 1st order", "Nomoto 2nd order", "nonlinear Mariner"};
+    const auto& titles = ManoeuvreTrial::titles;
     std::vector<std::pair<std::string, std::string>> xy;
-    for (int k = 0; k < ManoeuvreTrial::ships; ++k) {
-      const std::string p = ManoeuvreTrial::names[std::size_t(k)];
+    for (std::size_t k = 0; k < titles.size(); ++k) {
+      const std::string p = ManoeuvreTrial::names[k];
       heading.curves.push_back({p + "_psi_deg", titles[k]});
       rate.curves.push_back({p + "_r_deg_s", titles[k]});
       rudder.curves.push_back({p + "_rudder_deg", titles[k]});
       xy.emplace_back(p + "_x_m", p + "_y_m");
     }
     plot_panels(table, {heading, rate, rudder}, scenario.name, out.stage("manoeuvre.png"));
-    plot_trajectories(table, xy, {titles[0], titles[1], titles[2]}, {}, scenario.name, out.stage("tracks.png"));
+    plot_trajectories(table, xy, {titles.begin(), titles.end()}, {}, scenario.name, out.stage("tracks.png"));
   };
   return simulate_and_write(scenario, trial, dir, plot, metrics, draw);
 }

@@ -74,6 +74,9 @@ inline void plot_trajectories(const sim::Recorder& table,
                               const std::string& ylabel = "y [m]", bool equal_axes = true,
                               const std::vector<Outline>& outlines = {},
                               const std::optional<std::array<double, 4>>& window = std::nullopt) {
+  if (titles.size() != xy.size())
+    throw InputError(ErrorCode::dimension_mismatch,
+                     detail::concat("plot: ", xy.size(), " trajectories but ", titles.size(), " titles"));
   GnuplotProcess plot(png);
   auto& gp = plot.script();
   gp << "size 900," << (equal_axes ? 800 : 500) << " font 'Sans,10'\n";
@@ -107,6 +110,9 @@ inline void plot_trajectories_3d(const sim::Recorder& table, const std::vector<s
                                  const std::vector<std::string>& titles,
                                  const std::vector<std::array<double, 3>>& marks, const std::string& title,
                                  const std::filesystem::path& png) {
+  if (titles.size() != xyz.size())
+    throw InputError(ErrorCode::dimension_mismatch,
+                     detail::concat("plot: ", xyz.size(), " trajectories but ", titles.size(), " titles"));
   GnuplotProcess plot(png);
   auto& gp = plot.script();
   gp << "size 1000,800 font 'Sans,10'\n";

@@ -37,6 +37,8 @@ class ManoeuvreTrial final : public sim::HybridSystem {
  public:
   static constexpr int ships = 4;
   static constexpr std::array<const char*, ships> names{"nomoto1", "nomoto2", "mariner", "norrbin"};
+  static constexpr std::array<const char*, ships> titles{"Nomoto 1st order", "Nomoto 2nd order", "nonlinear Mariner",
+                                                         "Norrbin, fitted"};
 
   explicit ManoeuvreTrial(ManoeuvreConfig config) : c_(std::move(config)) {}
   const ManoeuvreConfig& config() const { return c_; }
