@@ -75,8 +75,10 @@ void register_all(tfc::bench::Registry& reg) {
   // some 8x per doubling. The large cases run once each (m = 1000: minutes), 700 s each.
   auto* ships = reg.add("ch6_followers_nomoto_lqr/monolithic", [](benchmark::State& state) {
     const auto m = state.range(0);
+    // A zig-zag column (135, 225 deg repeated): the shipped square of 135, 225, 315 deg
+    // would put every fourth ship on another, a start the formation refuses.
     const auto scenario = tfc::io::read_scenario(tfc::paths::scenario("ch6_followers_nomoto_lqr"),
-                                                 {"formation.vehicles=" + std::to_string(m)});
+                                                 {"formation.vehicles=" + std::to_string(m), "formation.theta_deg=[135, 225]"});
     tfc::VehicleFormation formation(scenario.as<tfc::io::FormationScenario>().vehicles());
     auto options = scenario.simulation;
     options.keep_table = false;  // 700 s of 1000 ships: 1.3e8 values, past what a table holds
