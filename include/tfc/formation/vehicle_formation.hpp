@@ -49,6 +49,7 @@ struct TurnEnvelope {
   double slowest = 0, fastest = 0;  ///< [m/s]
 };
 inline TurnEnvelope turn_envelope(const FormationConfig& c) {
+  check_formation(c);  // its setpoints and one orientation per link, before they are read
   const double longest = *std::max_element(c.setpoints->values().begin(), c.setpoints->values().end());
   TurnEnvelope e;
   Point3 at;
