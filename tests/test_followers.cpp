@@ -408,10 +408,11 @@ TEST_CASE("followers in space: aircraft hold the 3-D formation through the climb
   const auto r = run("ch6_3d_formation_lqr");
   const auto& f = r.followers();
   INFO(f.dump());
+  CHECK(f["model"] == "aircraft");
   CHECK(f["keep_up"].get<bool>());
-  CHECK(f["tracking_error_settled_max_m"].get<double>() < 1.0);  // measured 0.49 m
-  CHECK(f["shape_distance_error_max_m"].get<double>() < 0.5);    // 0.17 m
-  CHECK(f["shape_bearing_error_max_deg"].get<double>() < 1.5);   // 0.69 deg
+  CHECK(f["tracking_error_settled_max_m"].get<double>() < 2.0);  // measured 1.34 m: the PD's lag in the turns
+  CHECK(f["shape_distance_error_max_m"].get<double>() < 1.0);    // 0.76 m
+  CHECK(f["shape_bearing_error_max_deg"].get<double>() < 2.5);   // 1.58 deg
   CHECK(r.summary["metrics"]["waypoints_reached"].get<int>() >= 2);
   // The leader climbs 100 m; each follower sits d sin(phi) above or below its parent.
   const auto& z1 = r.columns.at("uv1_z_m");
@@ -420,12 +421,27 @@ TEST_CASE("followers in space: aircraft hold the 3-D formation through the climb
   const double d = r.columns.at("link1_d_m").back();
   CHECK(r.columns.at("uv2_z_m").back() - z1.back() == Approx(d * std::sin(tfc::deg2rad(10))).margin(0.5));
   CHECK(r.columns.count("uv5_ref_z_m") == 1);
+  // They fly as aircraft: never below the least airspeed (1.2 x the stall) nor above the
+  // level top speed, banked within 45 deg, at a load factor within the wing's.
+  const tfc::PointMassAircraft plane{};
+  for (int i = 2; i <= 5; ++i) {
+    const std::string p = "uv" + std::to_string(i);
+    INFO(p);
+    const auto& v = r.columns.at(p + "_speed_m_s");
+    CHECK(*std::min_element(v.begin(), v.end()) > 1.2 * plane.stall_speed() - 0.01);
+    CHECK(*std::max_element(v.begin(), v.end()) < plane.level_top_speed() + 0.01);
+    for (double b : r.columns.at(p + "_bank_deg")) REQUIRE(std::abs(b) <= 45 + 1e-9);
+    for (double n : r.columns.at(p + "_load_factor")) REQUIRE((n >= 0 && n <= 3));
+    const auto& T = r.columns.at(p + "_thrust_n");
+    CHECK(*std::min_element(T.begin(), T.end()) >= 0);
+  }
 }
 
 TEST_CASE("followers in space: ideal point masses give back the kinematic chain, which in the plane is eq. 4.1") {
   const std::vector<std::string> span{"simulation.t_end_s=300"};
   auto ideal = span;
-  ideal.insert(ideal.end(), {"followers.force_limit_n=1e6", "followers.natural_frequency_rad_s=20"});
+  ideal.insert(ideal.end(),
+               {"followers.model=\"point_mass\"", "followers.force_limit_n=1e6", "followers.natural_frequency_rad_s=20"});
   const auto a = run("ch6_3d_formation_lqr", ideal), b = run("ch6_3d_formation_lqr", span, true);
   double worst = 0;
   std::size_t off = 0, samples = 0;
@@ -481,21 +497,49 @@ TEST_CASE("followers in space: a lost aircraft coasts, the chain re-forms and re
     INFO(p);
     CHECK(worst < 1.05);
   }
-  // While lost, UV3 flies on without thrust: a straight line at constant speed.
+  // While lost, UV3 glides: no thrust, wings level, its phugoid settling on the glide of its
+  // trim lift coefficient, 5.7 deg down at about its 25 m/s; it sinks some 74 m in 30 s.
   const auto k0 = std::size_t(2510), k1 = std::size_t(2790);
-  CHECK(r.columns.at("uv3_speed_m_s")[k0] == Approx(r.columns.at("uv3_speed_m_s")[k1]).epsilon(1e-6));
-  CHECK(r.columns.at("uv3_force_n")[k0] == 0);
-  CHECK(r.followers()["keep_up"].get<bool>());
+  const auto& z3 = r.columns.at("uv3_z_m");
+  CHECK(r.columns.at("uv3_thrust_n")[k0] == 0);
+  CHECK(r.columns.at("uv3_bank_deg")[k0] == 0);
+  CHECK(z3[k0] - z3[k1] == Approx(25 * std::sin(tfc::deg2rad(5.7)) * 28).epsilon(0.1));
+  CHECK(r.columns.at("uv3_speed_m_s")[k1] == Approx(25).margin(1.0));
+  // Re-joined 74 m low, it climbs back on its point within 20 s, and UV4, hung back on it,
+  // with it: the 300 s window's settled samples (275-300 s) catch their last metres
+  // (keep_up false for UV3 and UV4; 5.8 and 5.5 m against 2 m).
+  const auto& v = r.followers()["vehicles"];
+  for (int i : {1, 2}) {
+    CHECK_FALSE(v[std::size_t(i)]["keeps_up"].get<bool>());
+    CHECK(v[std::size_t(i)]["tracking_error_settled_max_m"].get<double>() < 8);
+  }
+  for (int i : {0, 3}) CHECK(v[std::size_t(i)]["keeps_up"].get<bool>());
+  const auto& e3 = r.columns.at("uv3_error_m");
+  CHECK(*std::max_element(e3.begin() + 3050, e3.end()) < 3);  // from 305 s on
 }
 
-TEST_CASE("followers in space: SMC links outrun a 10 N thrust", "[long]") {
-  // The first 150 s (the whole run's keep_up = false is in its answer file): the thrust
-  // is at its bound most of the time, and at the 40 m step (100 s) the aircraft fall behind.
-  const auto r = run("ch6_3d_formation_smc", {"simulation.t_end_s=150"});
-  const auto& f = r.followers();
-  INFO(f.dump());
-  for (const auto& v : f["vehicles"]) CHECK(v["saturation_time_s"].get<double>() > 50);
-  CHECK(f["tracking_error_max_m"].get<double>() > 10);
+TEST_CASE("followers in space: a turn tighter than the followers' speeds allow is refused, naming the bank limit", "[errors]") {
+  // At the leader's 30 deg bank (110 m turns), the point 136 m out would move at -6 to
+  // 56 m/s; the aircraft hold 17.8 to 32.4 m/s. At most 7.6 deg keeps it within.
+  CHECK_THROWS_WITH(tfc::io::read_scenario(tfc::paths::scenario("ch6_3d_formation_lqr"), {"virtual_vehicle.bank_limit_deg=30"}),
+                    Catch::Matchers::Contains("key 'virtual_vehicle.bank_limit_deg'") &&
+                        Catch::Matchers::Contains("a bank limit of at most 7.6"));
+  // Point masses have no least speed and no top speed: the same turn is theirs.
+  CHECK_NOTHROW(tfc::io::read_scenario(tfc::paths::scenario("ch6_obstacles_3d")));
+}
+
+TEST_CASE("followers in space: aircraft follow the SMC's chattering links through a filter, and not without it", "[long]") {
+  // The first 150 s. Through the 0.2 s filter on the point's velocity they keep up; given the
+  // chatter raw (24 m/s each switch), lift and bank sit at their limits and they fall behind.
+  const auto filtered = run("ch6_3d_formation_smc", {"simulation.t_end_s=150"});
+  const auto raw = run("ch6_3d_formation_smc", {"simulation.t_end_s=150", "followers.velocity_filter_time_constant_s=0"});
+  INFO(filtered.followers().dump());
+  INFO(raw.followers().dump());
+  CHECK(filtered.followers()["keep_up"].get<bool>());
+  CHECK(filtered.followers()["tracking_error_settled_max_m"].get<double>() < 2.5);
+  CHECK_FALSE(raw.followers()["keep_up"].get<bool>());
+  for (const auto& v : raw.followers()["vehicles"]) CHECK(v["saturation_time_s"].get<double>() > 100);
+  CHECK(raw.followers()["tracking_error_max_m"].get<double>() > 20);
 }
 
 TEST_CASE("followers in space: bad input is named", "[errors]") {
@@ -506,7 +550,14 @@ TEST_CASE("followers in space: bad input is named", "[errors]") {
   refused("ch6_3d_formation_lqr", {"formation.phi_deg=[95]"}, "key 'formation.phi_deg': an elevation must lie within");
   refused("ch6_3d_formation_lqr", {"virtual_vehicle.route.altitudes_m=[1, 2]"},
           "key 'virtual_vehicle.route.altitudes_m': needs one altitude per waypoint (3), got 2");
-  refused("ch6_3d_formation_lqr", {"followers.model=\"ship\""}, "only 'point_mass' (or 'kinematic') follows in space");
+  refused("ch6_3d_formation_lqr", {"followers.model=\"ship\""},
+          "only 'aircraft', 'point_mass' (or 'kinematic') follow in space");
+  refused("ch6_3d_formation_lqr", {"followers.load_factor_max=0.5"}, "key 'followers.load_factor_max'");
+  refused("ch6_3d_formation_lqr", {"followers.lift_coefficient_max=0.1"},
+          "key 'followers.model': aircraft: the stall speed");
+  refused("ch6_3d_formation_lqr", {"followers.stall_margin=3"}, "is not below the level top speed");
+  refused("ch6_3d_formation_lqr", {"followers.velocity_filter_time_constant_s=-1"},
+          "key 'followers.velocity_filter_time_constant_s'");
   refused("ch6_3d_formation_lqr", {"virtual_vehicle.K=1"}, "key 'virtual_vehicle.K': unknown key");
   // A vehicle follower starts in the chain: an event at t = 0 is refused when the run starts.
   const fs::path dir = tfc_test::scratch_dir("followers_events");

@@ -9,6 +9,7 @@
 #include <tfc/models/linear_models.hpp>
 #include <tfc/models/nomoto.hpp>
 #include <tfc/models/point_mass.hpp>
+#include <tfc/models/point_mass_aircraft.hpp>
 #include <tfc/control/seed_designs.hpp>
 #include <tfc/models/spring_mass_damper.hpp>
 #include <tfc/models/surge.hpp>
@@ -53,10 +54,10 @@ TEST_CASE("spring-mass-damper: equilibrium at the rest length plus (F + w) / k")
 }
 
 namespace {
-/// Classical RK4 of a fixed-wing under constant commands.
-void fly(const tfc::FixedWingKinematics& plane, double* x, double bank, double gamma, double h) {
+/// One classical RK4 step of x' = f(x), six states.
+template <typename F>
+void rk4(double* x, const F& f, double h) {
   double k[4][6], y[6];
-  const auto f = [&](const double* s, double* d) { plane.derivatives(s, bank, gamma, d); };
   f(x, k[0]);
   for (int s = 1; s < 4; ++s) {
     const double c = s == 3 ? h : h / 2;
@@ -64,6 +65,10 @@ void fly(const tfc::FixedWingKinematics& plane, double* x, double bank, double g
     f(y, k[s]);
   }
   for (int i = 0; i < 6; ++i) x[i] += h / 6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+}
+/// A fixed-wing under constant commands.
+void fly(const tfc::FixedWingKinematics& plane, double* x, double bank, double gamma, double h) {
+  rk4(x, [&](const double* s, double* d) { plane.derivatives(s, bank, gamma, d); }, h);
 }
 }  // namespace
 
@@ -98,6 +103,92 @@ TEST_CASE("fixed wing: a coordinated turn of radius V^2 / (g tan bank), a climb 
   const double level[6] = {};
   plane.derivatives(level, tfc::deg2rad(60), 0, dx);
   CHECK(dx[P::bank] == Approx(tfc::deg2rad(30) / plane.bank_time_constant));
+}
+
+TEST_CASE("point-mass aircraft: the Aerosonde's thrust and drag, a coordinated turn, Lanchester's phugoid, the glide") {
+  using P = tfc::PointMassAircraft;
+  const P plane{};
+  REQUIRE_NOTHROW(plane.check());
+  // The source's propulsion and drag, evaluated apart from tfc (Beard & McLain's equations
+  // with mavsim's Aerosonde numbers, in double precision): full throttle gives 84.47 N at
+  // rest and 37.69 N at 25 m/s; level flight at 25 m/s needs 10.765 N (C_L = 0.495).
+  CHECK(plane.thrust_available(0) == Approx(84.4707).epsilon(1e-5));
+  CHECK(plane.thrust_available(25) == Approx(37.6948).epsilon(1e-5));
+  CHECK(plane.drag(25, 1) == Approx(10.7648).epsilon(1e-5));
+  CHECK(plane.level_lift(25) == Approx(0.49506).epsilon(1e-4));
+  // Its envelope: stalls at 14.87 m/s in level flight, tops out at 32.35 m/s on its thrust.
+  CHECK(plane.stall_speed() == Approx(std::sqrt(2 * 11 * 9.81 / (1.2682 * 0.55 * 1.4))).epsilon(1e-12));
+  const double top = plane.level_top_speed();
+  CHECK(top == Approx(32.35).margin(0.01));
+  CHECK(plane.thrust_available(top) == Approx(plane.drag(top, 1)).epsilon(1e-9));
+  CHECK(plane.load_factor_available(plane.stall_speed()) == Approx(1).epsilon(1e-12));
+  CHECK(plane.load_factor_available(100) == plane.load_factor_max);
+
+  // A coordinated level turn (Beard & McLain ch. 9: psi' = g tan(phi) / V): bank 30 deg, n = 1 / cos,
+  // thrust = drag. Speed and height hold; it goes round at that rate, on a circle of
+  // radius V^2 / (g tan(phi)).
+  const double V = 25, bank = tfc::deg2rad(30), n = 1 / std::cos(bank);
+  double x[6] = {0, 0, 100, V, 0, 0};
+  const auto turn = [&](const double* s, double* d) {
+    plane.derivatives(s, {plane.drag(s[P::airspeed], n), n, bank}, {}, d);
+  };
+  double xmin = 1e9, xmax = -1e9;
+  for (int k = 0; k < 6000; ++k) {  // 60 s
+    rk4(x, turn, 0.01);
+    xmin = std::min(xmin, x[P::px]);
+    xmax = std::max(xmax, x[P::px]);
+  }
+  CHECK(x[P::airspeed] == Approx(V).epsilon(1e-9));
+  CHECK(x[P::gamma] == Approx(0).margin(1e-9));
+  CHECK(x[P::pz] == Approx(100).margin(1e-6));
+  CHECK(x[P::psi] == Approx(60 * 9.81 * std::tan(bank) / V).epsilon(1e-9));
+  CHECK(xmax - xmin == Approx(2 * V * V / (9.81 * std::tan(bank))).epsilon(1e-4));
+
+  // Lost, at 25 m/s level: no thrust, wings level, the lift coefficient of that trim. The
+  // phugoid's period is Lanchester's pi sqrt(2) V / g (11.3 s), within the drag's few per
+  // cent; it damps onto the glide angle atan(C_D / C_L) = -5.70 deg at V sqrt(cos gamma).
+  double y[6] = {0, 0, 3000, V, 0, 0};
+  const auto glide = [&](const double* s, double* d) { plane.glide(s, {}, d); };
+  std::vector<double> peaks;
+  double before = y[P::gamma], rising = 0;
+  for (int k = 0; k < 60000; ++k) {  // 600 s, 0.01 s steps
+    rk4(y, glide, 0.01);
+    const double slope = y[P::gamma] - before;
+    if (rising > 0 && slope <= 0 && k * 0.01 < 60) peaks.push_back(k * 0.01);
+    rising = slope;
+    before = y[P::gamma];
+  }
+  REQUIRE(peaks.size() >= 3);
+  const double period = (peaks.back() - peaks.front()) / double(peaks.size() - 1);
+  INFO("phugoid period " << period << " s");
+  CHECK(period == Approx(tfc::pi * std::sqrt(2.0) * V / 9.81).epsilon(0.05));
+  const double CL = plane.level_lift(25), CD = plane.parasitic_drag + plane.induced_drag_factor() * CL * CL;
+  CHECK(y[P::gamma] == Approx(-std::atan(CD / CL)).epsilon(1e-4));
+  CHECK(tfc::rad2deg(y[P::gamma]) == Approx(-5.696).margin(0.005));
+  CHECK(y[P::airspeed] == Approx(V * std::sqrt(std::cos(y[P::gamma]))).epsilon(1e-4));
+  // On the ground it stays.
+  double ground[6] = {10, 20, -0.1, 24, -0.1, 1}, d[6];
+  plane.glide(ground, {}, d);
+  for (double v : d) CHECK(v == 0);
+}
+
+TEST_CASE("point-mass aircraft: parameters out of range are named", "[errors]") {
+  const auto refused = [](tfc::PointMassAircraft p, const std::string& text) {
+    INFO(text);
+    CHECK_THROWS_WITH(p.check(), Catch::Matchers::Contains(text));
+  };
+  tfc::PointMassAircraft p{};
+  p.load_factor_max = 0.9;
+  refused(p, "load_factor_max must be > 1");
+  p = {};
+  p.bank_limit = 2;
+  refused(p, "bank_limit must be in (0, pi/2)");
+  p = {};
+  p.lift_max = 0.1;  // stalls at 54 m/s
+  refused(p, "is not below speed_max 35");
+  p = {};
+  p.mass = 60;  // too heavy for its motor
+  refused(p, "full thrust cannot hold level flight");
 }
 
 TEST_CASE("fixed wing: parameters out of range are named", "[errors]") {

@@ -28,6 +28,7 @@ struct Point3 {
 inline Point3 operator+(const Point3& a, const Point3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Point3 operator-(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline Point3 operator*(double s, const Point3& a) { return {s * a.x, s * a.y, s * a.z}; }
-inline double norm(const Point3& a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
+inline double dot(const Point3& a, const Point3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline double norm(const Point3& a) { return std::sqrt(dot(a, a)); }
 
 }  // namespace tfc

@@ -6,6 +6,7 @@
 /// PointMassFollower. A follower keeps no state of its own outside the state vector, so
 /// one instance serves every vehicle of a formation.
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -13,10 +14,24 @@
 
 namespace tfc {
 
+/// The pose of a vehicle at p moving at v and accelerating at a: its heading and
+/// flight-path angle are those of its velocity (the frame of a link hung on it).
+inline VehiclePose moving_pose(const Point3& p, const Point3& v, const Point3& a) {
+  VehiclePose pose;
+  pose.position = p;
+  pose.velocity = v;
+  const double h2 = v.x * v.x + v.y * v.y, h = std::sqrt(h2), v2 = h2 + v.z * v.z;
+  pose.heading = std::atan2(v.y, v.x);
+  pose.heading_rate = h2 > 0 ? (v.x * a.y - v.y * a.x) / h2 : 0.0;
+  pose.flight_path = std::atan2(v.z, h);
+  pose.flight_path_rate = v2 > 0 && h > 0 ? (h * a.z - v.z * (v.x * a.x + v.y * a.y) / h) / v2 : 0.0;
+  return pose;
+}
+
 class Follower {
  public:
   virtual ~Follower() = default;
-  virtual std::string model() const = 0;  ///< "ship", "robot", "point_mass"
+  virtual std::string model() const = 0;  ///< "ship", "mariner", "robot", "point_mass", "aircraft"
   virtual int states() const = 0;
   virtual double top_speed() const = 0;  ///< [m/s]
   /// The least speed it holds under way [m/s] (a ship's speed loop may not go below it).

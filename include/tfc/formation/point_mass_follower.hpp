@@ -51,16 +51,7 @@ class PointMassFollower final : public Follower {
     c_.body.derivatives(x, none, dx);
   }
   VehiclePose pose(const double* x, const double* dx) const override {
-    VehiclePose p;
-    p.position = {x[0], x[1], x[2]};
-    p.velocity = {x[3], x[4], x[5]};
-    const double vx = x[3], vy = x[4], vz = x[5], ax = dx[3], ay = dx[4], az = dx[5];
-    const double h2 = vx * vx + vy * vy, h = std::sqrt(h2), v2 = h2 + vz * vz;
-    p.heading = std::atan2(vy, vx);
-    p.heading_rate = h2 > 0 ? (vx * ay - vy * ax) / h2 : 0.0;
-    p.flight_path = std::atan2(vz, h);
-    p.flight_path_rate = v2 > 0 && h > 0 ? (h * az - vz * (vx * ax + vy * ay) / h) / v2 : 0.0;
-    return p;
+    return moving_pose({x[0], x[1], x[2]}, {x[3], x[4], x[5]}, {dx[3], dx[4], dx[5]});
   }
   std::vector<std::string> actuator_names() const override { return {"force_n"}; }
   void actuators(const TrackingTarget& target, const double* x, double* out) const override {

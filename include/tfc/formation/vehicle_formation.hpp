@@ -39,15 +39,26 @@ struct VehicleFormationConfig {
   std::optional<SafetyFilterConfig> safety;
 };
 
-/// What the followers are asked for while the virtual vehicle turns on a rounded route
-/// (WaypointRoute::turn_radius R) at its speed U, every link at its longest setpoint: the
-/// leader's frame turns the whole shape at U / R, so the point farthest from the virtual
-/// vehicle, at `reach`, moves at up to U (1 + reach / R) on the outside of the turn and
-/// down to U (1 - reach / R) on the inside (the links' own rates come on top).
+/// What the followers are asked for while the virtual vehicle turns at its tightest
+/// radius R (a rounded route's WaypointRoute::turn_radius; an aircraft's U^2 / (g tan of
+/// its bank limit)) at its speed U, every link at its longest setpoint: the leader's frame
+/// turns the whole shape at U / R, so the point farthest from the virtual vehicle, at
+/// `reach`, moves at up to U (1 + reach / R) on the outside of the turn and down to
+/// U (1 - reach / R) on the inside (the links' own rates come on top).
 struct TurnEnvelope {
-  double reach = 0;                ///< the farthest tensegrity point from the virtual vehicle [m]
+  double radius = 0;                ///< the leader's tightest turn [m]; 0: it turns on the spot
+  double reach = 0;                 ///< the farthest tensegrity point from the virtual vehicle [m]
   double slowest = 0, fastest = 0;  ///< [m/s]
 };
+
+/// The virtual vehicle's tightest turn [m]: the larger of the route's rounding and, for an
+/// aircraft, the radius of its banked turn; 0 when neither bounds it.
+inline double leader_turn_radius(const VirtualVehicleConfig& v) {
+  double R = v.route.turn_radius;
+  if (v.aircraft) R = std::max(R, v.route.speed * v.route.speed / (v.aircraft->gravity * std::tan(v.aircraft->bank_limit)));
+  return R;
+}
+
 inline TurnEnvelope turn_envelope(const FormationConfig& c) {
   check_formation(c);  // its setpoints and one orientation per link, before they are read
   const double longest = *std::max_element(c.setpoints->values().begin(), c.setpoints->values().end());
@@ -58,27 +69,33 @@ inline TurnEnvelope turn_envelope(const FormationConfig& c) {
     at = at + longest * link_direction(c.theta[std::size_t(i - 2)], phi, 0.0, 0.0);
     e.reach = std::max(e.reach, std::hypot(at.x, at.y));
   }
-  const double U = c.leader.route.speed, R = c.leader.route.turn_radius;
+  const double U = c.leader.route.speed, R = e.radius = leader_turn_radius(c.leader);
   e.fastest = R > 0 ? U * (1 + e.reach / R) : std::numeric_limits<double>::infinity();
   e.slowest = R > 0 ? U * (1 - e.reach / R) : -std::numeric_limits<double>::infinity();
   return e;
 }
 
-/// Throws InputError when the rounded route's turns ask the followers for more than their
-/// speeds: a virtual vehicle that turns faster than its followers can follow.
+/// Throws InputError when the leader's turns ask the followers for more than their speeds:
+/// a virtual vehicle that turns faster than its followers can follow. It names the least
+/// radius that works (and, for an aircraft, the bank limit that gives it).
 inline void check_turn_envelope(const FormationConfig& c, const Follower& f) {
-  if (!(c.leader.route.turn_radius > 0)) return;
   const auto e = turn_envelope(c);
+  if (!(e.radius > 0)) return;
   const double U = c.leader.route.speed, top = f.top_speed(), least = f.min_speed();
-  if (e.fastest <= top && e.slowest >= least) return;
+  if (e.fastest <= top && (least <= 0 || e.slowest >= least)) return;  // a vehicle with no least speed may stop
   // R >= U reach / (top - U), and R >= U reach / (U - least)
-  const double needed = std::max(top > U ? U * e.reach / (top - U) : std::numeric_limits<double>::infinity(),
-                                 least > 0 ? (U > least ? U * e.reach / (U - least) : std::numeric_limits<double>::infinity()) : 0.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double needed = std::max(top > U ? U * e.reach / (top - U) : inf,
+                                 least > 0 ? (U > least ? U * e.reach / (U - least) : inf) : 0.0);
+  std::string bank;
+  if (c.leader.aircraft && std::isfinite(needed))
+    bank = detail::concat(" (a bank limit of at most ",
+                          rad2deg(std::atan(U * U / (c.leader.aircraft->gravity * needed))), " deg)");
   throw InputError(ErrorCode::invalid_argument,
-                   detail::concat("vehicle formation: turning at radius ", c.leader.route.turn_radius, " m and ", U,
-                                  " m/s, the point ", e.reach, " m from the virtual vehicle moves at ", e.slowest, " to ",
-                                  e.fastest, " m/s, outside the followers' ", least, " to ", top,
-                                  " m/s: a turn radius of at least ", needed, " m keeps it within"));
+                   detail::concat("vehicle formation: turning at radius ", e.radius, " m and ", U, " m/s, the point ",
+                                  e.reach, " m from the virtual vehicle moves at ", e.slowest, " to ", e.fastest,
+                                  " m/s, outside the followers' ", least, " to ", top,
+                                  " m/s: a turn radius of at least ", needed, " m", bank, " keeps it within"));
 }
 
 class VehicleFormation final : public sim::HybridSystem {

@@ -181,7 +181,6 @@ TFC_FILTER_INLINE FilterResult SafetyFilter::filter(const Point3& p, const Point
     rhs.push_back(share * (-velocity_term - c_.k1 * h_dot - c_.k0 * h));
   };
   const auto planar = [&](Point3 q) { return spatial ? q : Point3{q.x, q.y, 0.0}; };
-  const auto dot = [](const Point3& x, const Point3& y) { return x.x * y.x + x.y * y.y + x.z * y.z; };
   for (const auto& o : c_.obstacles) {
     if (!o.polygon) {  // about the centre: |p - c|^2 - (r + margin)^2
       const Point3 d = planar(p - o.center);

@@ -9,6 +9,7 @@
 
 #include "tfc/formation/formation.hpp"
 #include "tfc/formation/mariner_follower.hpp"
+#include "tfc/formation/aircraft_follower.hpp"
 #include "tfc/formation/point_mass_follower.hpp"
 #include "tfc/formation/robot_follower.hpp"
 #include "tfc/formation/ship_follower.hpp"
@@ -217,14 +218,15 @@ inline NetworkConfig read_network(TableReader t) {
 /// [followers]: the model of every follower and its tracking law's keys (docs/scenarios.md);
 /// every default is the library's. The ship is the Mariner's form at its length and top speed.
 inline void read_followers(TableReader t, FormationScenario& s) {
-  const auto model = t.string("model", "kinematic", {"kinematic", "ship", "mariner", "robot", "point_mass"});
+  const auto model = t.string("model", "kinematic", {"kinematic", "ship", "mariner", "robot", "point_mass", "aircraft"});
   s.frame = t.string("frame", "leader", {"leader", "parent"}) == "parent" ? VehicleFormationConfig::Frame::parent
                                                                         : VehicleFormationConfig::Frame::leader;
-  const bool flies = model == "point_mass" || model == "kinematic";
+  const bool flies = model == "aircraft" || model == "point_mass" || model == "kinematic";
   if (!flies && s.formation.leader.aircraft)
-    t.fail("model", nullptr, "an aircraft's followers fly: only 'point_mass' (or 'kinematic') follows in space");
+    t.fail("model", nullptr, "an aircraft's followers fly: only 'aircraft', 'point_mass' (or 'kinematic') follow in space");
   if (!flies && !s.formation.phi.empty())
-    t.fail("model", nullptr, "links with an elevation (phi_deg) need followers that fly: 'point_mass' or 'kinematic'");
+    t.fail("model", nullptr,
+           "links with an elevation (phi_deg) need followers that fly: 'aircraft', 'point_mass' or 'kinematic'");
   if (model == "ship") {
     ShipFollowerConfig c;
     // The Mariner's form at the hull's length and top speed, then any constant given.
@@ -290,6 +292,32 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     c.tracking.damping = t.number("damping", c.tracking.damping, 1e-6, 1e3);
     c.radius = t.number("radius_m", c.radius, 1e-6, 1e4);
     s.follower = std::make_shared<PointMassFollower>(c);
+  } else if (model == "aircraft") {
+    AircraftFollowerConfig c;
+    auto& b = c.body;
+    b.mass = t.number("mass_kg", b.mass, 1e-6, 1e6);
+    b.wing_area = t.number("wing_area_m2", b.wing_area, 1e-6, 1e4);
+    b.span = t.number("span_m", b.span, 1e-6, 1e3);
+    b.air_density = t.number("air_density_kg_m3", b.air_density, 1e-6, 10);
+    b.parasitic_drag = t.number("parasitic_drag", b.parasitic_drag, 1e-6, 10);
+    b.oswald = t.number("oswald_efficiency", b.oswald, 1e-3, 1);
+    b.lift_max = t.number("lift_coefficient_max", b.lift_max, 1e-3, 10);
+    b.load_factor_max = t.number("load_factor_max", b.load_factor_max, 1.0 + 1e-9, 100);
+    b.bank_limit = deg2rad(t.number("bank_limit_deg", rad2deg(b.bank_limit), 1e-3, 89.9));
+    b.speed_max = t.number("speed_max_m_s", b.speed_max, 1e-3, 1e3);
+    b.cruise_speed = t.number("cruise_speed_m_s", b.cruise_speed, 1e-3, 1e3);
+    c.stall_margin = t.number("stall_margin", c.stall_margin, 1.0, 10);
+    c.speed_response_time = t.number("speed_response_time_s", c.speed_response_time, 1e-6, 1e6);
+    c.tracking.natural_frequency = t.number("natural_frequency_rad_s", c.tracking.natural_frequency, 1e-6, 1e6);
+    c.tracking.damping = t.number("damping", c.tracking.damping, 1e-6, 1e3);
+    c.radius = t.number("radius_m", b.span / 2, 1e-6, 1e4);
+    c.velocity_filter_time_constant =
+        t.number("velocity_filter_time_constant_s", c.velocity_filter_time_constant, 0.0, 1e3);
+    try {
+      s.follower = std::make_shared<AircraftFollower>(c);
+    } catch (const InputError& e) {
+      t.fail("model", nullptr, e.what());
+    }
   }
   t.finish();
 }
@@ -348,7 +376,8 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   if (s.follower) try {
       check_turn_envelope(f, *s.follower);
     } catch (const InputError& e) {
-      throw ScenarioError(root.file() + ": key 'virtual_vehicle.route.turn_radius_m': " + e.what());
+      const char* key = f.leader.aircraft ? "virtual_vehicle.bank_limit_deg" : "virtual_vehicle.route.turn_radius_m";
+      throw ScenarioError(root.file() + ": key '" + key + "': " + e.what());
     }
   if (root.has("safety_filter") || root.has("obstacles")) {
     if (!s.follower || !s.follower->commands_acceleration())
