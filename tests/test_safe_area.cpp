@@ -2,6 +2,7 @@
 // Boost.Geometry's polygon and band; a vehicle leaving is rejected at a located event and
 // the chain re-forms with the positions continuous; a visitor entering joins the chain's
 // end; the refused inputs.
+#include <map>
 #include <tfc/io/run.hpp>
 #include <tfc/io/safe_area_metrics.hpp>
 #include <tfc/sim/simulator.hpp>
@@ -124,7 +125,7 @@ TEST_CASE("safe area: bad input is named", "[errors]") {
   CHECK_THROWS_WITH(run({"simulation.engine=\"exact\""}), Catch::Matchers::Contains("on the engine 'monolithic' only"));
 }
 
-TEST_CASE("safe area in space: aircraft that climb out of the altitude band are rejected at its ceiling") {
+TEST_CASE("safe area in space: aircraft that climb out of the altitude band are rejected at its ceiling, and glide back") {
   const auto dir = tfc_test::scratch_dir("safe_area_3d");
   const auto summary = tfc::io::run_scenario(
       tfc::io::read_scenario(tfc::paths::scenario("ch6_3d_formation_lqr"),
@@ -133,10 +134,17 @@ TEST_CASE("safe area in space: aircraft that climb out of the altitude band are 
                               "altitude_m = [0, 260]}"}),
       dir, false);
   const auto& area = summary["metrics"]["safe_area"];
-  REQUIRE(area["rejected"].get<int>() >= 1);
+  REQUIRE(area["rejected"].get<int>() >= 4);
+  // A rejected aircraft glides back in through the ceiling, joins at the chain's end, climbs
+  // with it and is rejected again: each vehicle's events alternate, a rejection first.
+  CHECK(area["joined"].get<int>() >= 4);
+  std::map<int, std::string> last;
   for (const auto& e : area["events"]) {
-    CHECK(e["action"] == "rejected");
     CHECK(e["t_s"].get<double>() > 150);  // in the climb from 200 m to 300 m, after the first turn
+    const int v = e["vehicle"].get<int>();
+    const std::string action = e["action"];
+    CHECK(action == (last.count(v) && last[v] == "rejected" ? "joined" : "rejected"));
+    last[v] = action;
   }
 }
 
