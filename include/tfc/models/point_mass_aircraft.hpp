@@ -15,7 +15,7 @@
 /// level, its elevator (so its lift coefficient) where trim at its cruise speed put it,
 /// until it reaches the ground.
 /// The numbers are the Aerosonde's (mavsim, the book's companion code), but C_L,max, n_max
-/// and the bank limit, which the book's guidance model leaves to the user (SPEC section 8).
+/// and the bank limit, which the book's guidance model leaves to the user (docs/future-work.md).
 /// States [x, y, z, V, gamma, psi] (x east, y north, z up, psi counter-clockwise from east).
 
 #include <algorithm>
