@@ -542,6 +542,56 @@ TEST_CASE("followers in space: aircraft follow the SMC's chattering links throug
   CHECK(raw.followers()["tracking_error_max_m"].get<double>() > 20);
 }
 
+TEST_CASE("environment: a 0.5 m/s current on the small ships and a 10 m/s wind on the aircraft leave no settled error") {
+  // A straight route and one setpoint: nothing but the current or the wind disturbs them.
+  const std::vector<std::string> straight{"setpoints.times_s=[0]",           "setpoints.distance_m=[26]",
+                                          "disturbance.pulse_amplitude_n=0", "disturbance.stair_values_n=[0]",
+                                          "simulation.t_end_s=400"};
+  auto ships = straight;
+  ships.insert(ships.end(), {"virtual_vehicle.route.waypoints_m=[[3000, 0]]", "environment={current_m_s = [0, 0.5]}"});
+  const auto with = run("ch6_followers_nomoto_lqr", ships);
+  INFO(with.followers().dump());
+  CHECK(with.followers()["keep_up"].get<bool>());
+  CHECK(with.followers()["tracking_error_settled_max_m"].get<double>() < 0.1);  // measured 2e-9 m
+  // Without the pursuit's integral the current holds each ship T_a c = 2.5 m off its point.
+  ships.push_back("followers.integral_time_s=0");
+  const auto without = run("ch6_followers_nomoto_lqr", ships);
+  CHECK(without.followers()["tracking_error_settled_max_m"].get<double>() == Approx(5 * 0.5).epsilon(0.01));
+  // The aircraft's PD acts on its velocity over the ground: a steady cross wind enters only
+  // the air velocity it flies, and leaves no error.
+  auto planes = straight;
+  planes.insert(planes.end(), {"virtual_vehicle.route.waypoints_m=[[12000, 0]]", "virtual_vehicle.route.altitudes_m=[200]",
+                               "simulation.t_end_s=300", "environment={wind_m_s = [0, 10]}"});
+  const auto windy = run("ch6_3d_formation_lqr", planes);
+  INFO(windy.followers().dump());
+  CHECK(windy.followers()["tracking_error_settled_max_m"].get<double>() < 0.1);  // measured 1e-12 m
+  const auto& v = windy.columns.at("uv3_speed_m_s");
+  CHECK(v.back() == Approx(25).epsilon(1e-6));  // over the ground, as its point; it flies 26.9 m/s through the air
+  // A 10 m/s head wind asks for 35 m/s of air speed, past its 32.35: it falls behind.
+  planes.back() = "environment={wind_m_s = [-10, 0]}";
+  CHECK_FALSE(run("ch6_3d_formation_lqr", planes).followers()["keep_up"].get<bool>());
+  // Light turbulence on the cross wind: the errors stay within a metre.
+  planes.back() = "environment={wind_m_s = [0, 10], turbulence = \"light\"}";
+  const auto gusty = run("ch6_3d_formation_lqr", planes);
+  CHECK(gusty.followers()["keep_up"].get<bool>());
+  CHECK(gusty.followers()["tracking_error_settled_max_m"].get<double>() < 1.0);  // measured 0.76 m
+}
+
+TEST_CASE("environment: bad input is named", "[errors]") {
+  const auto refused = [](const std::string& name, const std::vector<std::string>& overrides, const std::string& text) {
+    INFO(text);
+    CHECK_THROWS_WITH(tfc::io::read_scenario(tfc::paths::scenario(name), overrides), Catch::Matchers::Contains(text));
+  };
+  refused("ch6_3d_formation_lqr", {"environment={wind_m_s = [1]}"}, "key 'environment.wind_m_s'");
+  refused("ch6_followers_nomoto_lqr", {"environment={current_m_s = [1, 2, 3]}"}, "key 'environment.current_m_s'");
+  refused("ch6_3d_formation_lqr", {"environment={turbulence = \"strong\"}"}, "key 'environment.turbulence'");
+  refused("ch6_3d_formation_lqr", {"environment={gust = 1}"}, "key 'environment.gust': unknown key");
+  refused("ch6_followers_nomoto_lqr", {"environment={current_time_constant_s = 0}"},
+          "key 'environment.current_time_constant_s'");
+  refused("ch4_formation_lqr", {"environment={current_m_s = [0, 1]}"}, "give [followers] a model that moves");
+  refused("ch6_followers_nomoto_lqr", {"followers.integral_time_s=-1"}, "key 'followers.integral_time_s'");
+}
+
 TEST_CASE("followers in space: bad input is named", "[errors]") {
   const auto refused = [](const std::string& name, const std::vector<std::string>& overrides, const std::string& text) {
     INFO(text);

@@ -10,6 +10,7 @@
 #include <tfc/models/nomoto.hpp>
 #include <tfc/models/point_mass.hpp>
 #include <tfc/models/point_mass_aircraft.hpp>
+#include <tfc/models/environment.hpp>
 #include <tfc/control/seed_designs.hpp>
 #include <tfc/models/spring_mass_damper.hpp>
 #include <tfc/models/surge.hpp>
@@ -172,6 +173,71 @@ TEST_CASE("point-mass aircraft: the Aerosonde's thrust and drag, a coordinated t
   for (double v : d) CHECK(v == 0);
 }
 
+TEST_CASE("environment: Dryden turbulence has MIL-F-8785C's intensities, scales and correlations; the current its Gauss-Markov's") {
+  // MIL-F-8785C at low altitude, 200 m (656 ft), moderate (W20 = 30 kt): sigma_w = 1.543 m/s,
+  // sigma_u = sigma_v = sigma_w / 0.717^0.4 = 1.762 m/s, L_u = L_v = 656 ft / 0.717^1.2 = 298 m, L_w = 200 m.
+  const auto d = tfc::DrydenParameters::at(tfc::Turbulence::moderate, 200);
+  CHECK(d.sigma_w == Approx(0.1 * 30 * 0.514444).epsilon(1e-12));
+  const double a = 0.177 + 0.000823 * 200 / 0.3048;
+  CHECK(d.sigma_u == Approx(d.sigma_w / std::pow(a, 0.4)).epsilon(1e-12));
+  CHECK(d.sigma_u == Approx(1.762).margin(0.001));
+  CHECK(d.L_u == Approx(298.0).margin(0.5));
+  CHECK(d.L_w == Approx(200).epsilon(1e-12));
+  CHECK(tfc::DrydenParameters::at(tfc::Turbulence::light, 200).sigma_w == Approx(d.sigma_w / 2));
+  tfc::EnvironmentConfig c;
+  c.wind = {0, 10, 0};
+  c.turbulence = tfc::Turbulence::moderate;
+  c.current = {0.3, 0, 0};
+  c.current_variation = 0.1;
+  c.current_time_constant = 600;
+  const tfc::Environment e(c, 5);
+  // Each realisation's variance is the spectrum's to its grid's tails (1.3 % for the
+  // first-order spectrum, less for the second-order ones), and its autocorrelation one scale
+  // length on is Dryden's: exp(-1) for u, (1 - 1/2) exp(-1) for v and w.
+  const double V = c.turbulence_airspeed;
+  for (int i = 1; i <= 5; ++i) {
+    INFO("vehicle " << i);
+    const auto& u = e.gust(i, 0);
+    const auto& v = e.gust(i, 1);
+    const auto& w = e.gust(i, 2);
+    CHECK(u.autocorrelation(0) == Approx(d.sigma_u * d.sigma_u).epsilon(0.04));
+    CHECK(v.autocorrelation(0) == Approx(d.sigma_v * d.sigma_v).epsilon(0.04));
+    CHECK(w.autocorrelation(0) == Approx(d.sigma_w * d.sigma_w).epsilon(0.04));
+    CHECK(u.autocorrelation(d.L_u / V) / u.autocorrelation(0) == Approx(std::exp(-1.0)).margin(0.03));
+    CHECK(v.autocorrelation(d.L_v / V) / v.autocorrelation(0) == Approx(0.5 * std::exp(-1.0)).margin(0.03));
+    CHECK(w.autocorrelation(d.L_w / V) / w.autocorrelation(0) == Approx(0.5 * std::exp(-1.0)).margin(0.03));
+  }
+  // The time series is the realisation: its mean square over a long record is that variance.
+  double sum = 0, sum2 = 0;
+  const int n = 400000;  // 40 000 s at 0.1 s: a hundred times the longest correlation time
+  for (int k = 0; k < n; ++k) {
+    const double g = e.wind(0.1 * k, 3).x;  // the wind is north: u is along y, v along -x
+    sum += g;
+    sum2 += g * g;
+  }
+  const double mean = sum / n;
+  CHECK(mean == Approx(0).margin(0.1));
+  CHECK(sum2 / n - mean * mean == Approx(e.gust(3, 1).autocorrelation(0)).epsilon(0.05));
+  // The mean wind holds on average; the realisations differ between vehicles; a seed repeats.
+  CHECK(e.wind(123.4, 2).x != e.wind(123.4, 4).x);
+  const tfc::Environment again(c, 5);
+  CHECK(again.wind(77.7, 5).z == e.wind(77.7, 5).z);
+  // The current: its mean, a slow variation of sigma 0.1 m/s, correlated over its 600 s.
+  double cm = 0, cv = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = e.current(1.0 * k).x;
+    cm += x;
+    cv += x * x;
+  }
+  cm /= 200000;
+  CHECK(cm == Approx(0.3).margin(0.02));
+  CHECK(std::sqrt(cv / 200000 - cm * cm) == Approx(0.1).epsilon(0.15));
+  CHECK(e.current(0).z == 0);
+  tfc::EnvironmentConfig bad;
+  bad.current_time_constant = 0;
+  CHECK_THROWS_WITH(tfc::Environment(bad, 2), Catch::Matchers::Contains("current_time_constant must be > 0"));
+}
+
 TEST_CASE("point-mass aircraft: parameters out of range are named", "[errors]") {
   const auto refused = [](tfc::PointMassAircraft p, const std::string& text) {
     INFO(text);
@@ -243,7 +309,7 @@ TEST_CASE("Mariner form: Froude similarity keeps K' and T', and gives the Marine
 
 TEST_CASE("point tracking: pursuit heads for the moving point, PD is a second-order error loop") {
   const tfc::PointPursuit pursuit{5};
-  const tfc::TrackingTarget target{{10, 10, 0}, {1, 0, 0}};
+  const tfc::TrackingTarget target{{10, 10, 0}, {1, 0, 0}, {}};
   // v_ref + e / T = (1 + 2, 2): the heading of that velocity, its speed clipped.
   auto c = pursuit.command(target, {0, 0, 0}, std::atan2(2, 3), 100);
   CHECK(c.heading == Approx(std::atan2(2, 3)));

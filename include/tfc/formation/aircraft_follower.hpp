@@ -6,7 +6,10 @@
 /// force the aircraft must make: its part along the flight path is the thrust less the
 /// drag, its part across is the lift, banked. So the aircraft brakes only by its drag,
 /// turns by banking, climbs by lift, and keeps its airspeed between the least it holds
-/// (a margin over the stall) and its level top speed. A lost aircraft glides.
+/// (a margin over the stall) and its level top speed. A lost aircraft glides. The wind
+/// (target.flow) carries it: the PD acts on its velocity over the ground, which a steady
+/// wind does not enter except through the air velocity it must fly, so a steady wind leaves
+/// no steady error and the law needs no integral for it.
 /// A link that chatters (the relay SMC's, at hundreds of rad/s) moves its point's velocity
 /// by metres a second each switch: no aircraft follows that, and saturated lift and bank
 /// turn the chatter into drift. A first-order filter on the velocity the law is given
@@ -69,8 +72,10 @@ class AircraftFollower final : public Follower {
   double top_speed() const override { return top_; }
   double min_speed() const override { return least_; }
   double radius() const override { return c_.radius; }
+  Medium medium() const override { return Medium::air; }
 
-  /// At the start's position, along its velocity, at its speed held within the range.
+  /// At the start's position, along its velocity, at its speed held within the range (the
+  /// start's velocity is taken as its air velocity).
   void initial_state(const VehiclePose& start, double* x) const override {
     const Point3 v = start.velocity;
     const double speed = norm(v), h = std::hypot(v.x, v.y);
@@ -88,20 +93,21 @@ class AircraftFollower final : public Follower {
     }
   }
   void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
-    c_.body.derivatives(x, command(target, x).command, {}, dx);
+    c_.body.derivatives(x, command(target, x).command, target.flow, dx);
     filter(target.velocity, x, dx);
   }
-  /// Lost, it glides, and its filter follows its own velocity (the point it re-joins on).
-  void coast(const double* x, double* dx) const override {
-    c_.body.glide(x, {}, dx);
-    filter(ground_velocity(x), x, dx);
+  /// Lost, it glides in the wind, and its filter follows its own velocity (the point it
+  /// re-joins on).
+  void coast(const Point3& wind, const double* x, double* dx) const override {
+    c_.body.glide(x, wind, dx);
+    filter(ground_velocity(x, wind), x, dx);
   }
   VehiclePose pose(const double* x, const double* dx) const override {
     const double V = x[Body::airspeed];
     const auto f = Body::frame(x[Body::gamma], x[Body::psi]);
     const Point3 a = dx[Body::airspeed] * f.along + (V * dx[Body::gamma]) * f.up +
-                     (V * std::cos(x[Body::gamma]) * dx[Body::psi]) * f.left;
-    return moving_pose({x[Body::px], x[Body::py], x[Body::pz]}, V * f.along, a);
+                     (V * std::cos(x[Body::gamma]) * dx[Body::psi]) * f.left;  // the wind's own rate left out
+    return moving_pose({x[Body::px], x[Body::py], x[Body::pz]}, {dx[Body::px], dx[Body::py], dx[Body::pz]}, a);
   }
   std::vector<std::string> actuator_names() const override { return {"thrust_n", "load_factor", "bank_deg"}; }
   void actuators(const TrackingTarget& target, const double* x, double* out) const override {
@@ -123,7 +129,7 @@ class AircraftFollower final : public Follower {
     const auto f = Body::frame(x[Body::gamma], x[Body::psi]);
     TrackingTarget seen = target;
     if (filtered()) seen.velocity = {x[Body::states], x[Body::states + 1], x[Body::states + 2]};
-    const Point3 a = c_.tracking.acceleration(seen, {x[Body::px], x[Body::py], x[Body::pz]}, V * f.along);
+    const Point3 a = c_.tracking.acceleration(seen, {x[Body::px], x[Body::py], x[Body::pz]}, V * f.along + target.flow);
     const Point3 force = a + Point3{0, 0, g};  // the specific force that accelerates at a
     // Along the path: the airspeed's rate, brought back within [least, top].
     const double wanted = dot(a, f.along), tau = c_.speed_response_time;
@@ -144,8 +150,8 @@ class AircraftFollower final : public Follower {
   }
 
  private:
-  static Point3 ground_velocity(const double* x) {
-    return x[Body::airspeed] * Body::frame(x[Body::gamma], x[Body::psi]).along;
+  static Point3 ground_velocity(const double* x, const Point3& wind) {
+    return x[Body::airspeed] * Body::frame(x[Body::gamma], x[Body::psi]).along + wind;
   }
   void filter(const Point3& v, const double* x, double* dx) const {
     if (!filtered()) return;

@@ -28,6 +28,10 @@ inline VehiclePose moving_pose(const Point3& p, const Point3& v, const Point3& a
   return pose;
 }
 
+/// What a vehicle moves in, and so which flow of the environment moves it
+/// (tfc/models/environment.hpp): a ship the current, an aircraft the wind.
+enum class Medium { ground, water, air };
+
 class Follower {
  public:
   virtual ~Follower() = default;
@@ -39,13 +43,15 @@ class Follower {
   /// Its size: the radius of the disc (the ball, in space) that holds it [m]. Two vehicles
   /// closer than the sum of their sizes are in contact (tfc/formation/separation.hpp).
   virtual double radius() const = 0;
+  virtual Medium medium() const { return Medium::ground; }
   /// At `start`'s position, heading and velocity (as far as the vehicle can move so).
   virtual void initial_state(const VehiclePose& start, double* x) const = 0;
-  /// x' while tracking `target`.
+  /// x' while tracking `target` (in the flow `target.flow` of its medium).
   virtual void derivatives(const TrackingTarget& target, const double* x, double* dx) const = 0;
-  /// x' without commands (a vehicle that has failed coasts: the ship with its rudder
-  /// amidships and no thrust, the robot unpowered, the point mass without thrust).
-  virtual void coast(const double* x, double* dx) const = 0;
+  /// x' without commands, in the flow of its medium (a vehicle that has failed coasts: the
+  /// ship with its rudder amidships and no thrust, the robot unpowered, the point mass
+  /// without thrust, the aircraft gliding).
+  virtual void coast(const Point3& flow, const double* x, double* dx) const = 0;
   /// True when pose() depends on the vehicle's own states alone (the rates of coast() give
   /// it), not on the rates its command sets: its block then feeds nothing through, and
   /// each follower's derivatives depend only on its own states, its link's, its parent's

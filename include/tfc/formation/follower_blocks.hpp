@@ -23,6 +23,7 @@
 #include "tfc/formation/follower.hpp"
 #include "tfc/formation/formation.hpp"
 #include "tfc/guidance/safety_filter.hpp"
+#include "tfc/models/environment.hpp"
 #include "tfc/sim/block.hpp"
 
 namespace tfc {
@@ -32,7 +33,7 @@ inline void write_target(const TrackingTarget& p, double* y) {
   const double v[target_signal_size] = {p.position.x, p.position.y, p.position.z, p.velocity.x, p.velocity.y, p.velocity.z};
   std::copy(v, v + target_signal_size, y);
 }
-inline TrackingTarget read_target(const double* y) { return {{y[0], y[1], y[2]}, {y[3], y[4], y[5]}}; }
+inline TrackingTarget read_target(const double* y) { return {{y[0], y[1], y[2]}, {y[3], y[4], y[5]}, {}}; }
 
 /// Vehicle i's tensegrity point: inputs "parent", "frame" (poses), "link" (its link's
 /// states); output "target". Its link's orientation is the formation's chain's (re-based
@@ -76,14 +77,31 @@ class TensegrityPoint final : public sim::Block {
 /// inputs only where its model's pose needs its command (Follower::pose_from_states false:
 /// a point mass's turn rates) and a link reads the rates (a follower in its parent's
 /// frame); otherwise the pose is its states' alone, a point mass's rates not a number
-/// (no block reads them). A vehicle out of the chain coasts.
+/// (no block reads them). A vehicle out of the chain coasts. In an environment, the flow
+/// of its medium at the time (the current, or the wind vehicle i meets) moves it: a source
+/// of time alone, so it adds no input and no dependence.
 class FollowerBlock final : public sim::Block {
  public:
-  FollowerBlock(std::shared_ptr<const Follower> follower, bool rates_read, bool filtered)
+  FollowerBlock(std::shared_ptr<const Follower> follower, bool rates_read, bool filtered,
+                std::shared_ptr<const Environment> environment = nullptr, int vehicle = 0)
       : follower_(std::move(follower)),
         through_(rates_read && !follower_->pose_from_states()),
         filtered_(filtered),
+        environment_(std::move(environment)),
+        vehicle_(vehicle),
         dx_(std::size_t(follower_->states())) {}
+
+  /// The flow of the vehicle's medium at time t [m/s].
+  Point3 flow(double t) const { return flow_of(environment_.get(), *follower_, t, vehicle_); }
+  static Point3 flow_of(const Environment* e, const Follower& f, double t, int vehicle) {
+    if (!e) return {};
+    switch (f.medium()) {
+      case Medium::water: return e->current(t);
+      case Medium::air: return e->wind(t, vehicle);
+      case Medium::ground: break;
+    }
+    return {};
+  }
 
   const Follower& follower() const { return *follower_; }
   /// Whether the vehicle is in the chain (the formation's chain says).
@@ -107,7 +125,7 @@ class FollowerBlock final : public sim::Block {
     } else {
       // The rates of the positions (and, for such a model, of the heading) are its states'
       // under any command: those of coasting.
-      follower_->coast(c.x, dx_.data());
+      follower_->coast(flow(c.t), c.x, dx_.data());
     }
     auto pose = follower_->pose(c.x, dx_.data());
     if (!through_ && !follower_->pose_from_states())
@@ -116,14 +134,22 @@ class FollowerBlock final : public sim::Block {
     if (filtered_) std::copy(c.x, c.x + state_size(), y + pose_signal_size);
   }
   void derivatives(const sim::BlockContext& c, double* dx) const override {
-    if (!active_) follower_->coast(c.x, dx);
-    else if (filtered_) follower_->derivatives_under({c.u[1][0], c.u[1][1], c.u[1][2]}, c.x, dx);
-    else follower_->derivatives(read_target(c.u[0]), c.x, dx);
+    if (!active_) {
+      follower_->coast(flow(c.t), c.x, dx);
+    } else if (filtered_) {
+      follower_->derivatives_under({c.u[1][0], c.u[1][1], c.u[1][2]}, c.x, dx);
+    } else {
+      auto target = read_target(c.u[0]);
+      target.flow = flow(c.t);
+      follower_->derivatives(target, c.x, dx);
+    }
   }
 
  private:
   std::shared_ptr<const Follower> follower_;
   bool through_, filtered_;
+  std::shared_ptr<const Environment> environment_;
+  int vehicle_;
   bool active_ = true;
   mutable std::vector<double> dx_;  ///< scratch of output() (one engine thread per system)
 };

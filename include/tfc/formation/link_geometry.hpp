@@ -73,7 +73,7 @@ inline TrackingTarget link_target(const VehiclePose& parent, const VehiclePose& 
   };
   constexpr double h = 1e-4;
   const Point3 u = direction(0), du = (0.5 / h) * (direction(h) - direction(-h));
-  return {parent.position + link.d * u, parent.velocity + link.d_rate * u + link.d * du};
+  return {parent.position + link.d * u, parent.velocity + link.d_rate * u + link.d * du, {}};
 }
 
 }  // namespace tfc

@@ -7,8 +7,9 @@
 /// acceleration a propeller change would give, a = -X(u_c) + (u_c - U) / tau (X: the
 /// hull's surge acceleration in steady straight running at u_c, so that a = 0 there at the
 /// service speed), bounded by +-surge_acceleration_limit, the commanded speed held within
-/// [min_speed, top_speed] where the perturbation model holds. States [psi, r, u, v, delta,
-/// x, y, the autopilot's states].
+/// [min_speed, top_speed] where the perturbation model holds. The current carries it, and
+/// the pursuit's integral (T_i = 4 T_a) takes a steady current's error out. States
+/// [psi, r, u, v, delta, x, y, the autopilot's states, the pursuit's integral].
 
 #include <algorithm>
 #include <cmath>
@@ -30,7 +31,7 @@ struct MarinerFollowerConfig {
   double speed_response_time = 60;       ///< [s]
   std::optional<Pid> autopilot;          ///< none: a PD placed on the linearised Nomoto model
   double heading_bandwidth = 0.1;        ///< the PD's natural frequency [rad/s]
-  PointPursuit pursuit{60};
+  PointPursuit pursuit{60, 240};  ///< T_a = 60 s, T_i = 4 T_a: critically damped
 };
 
 class MarinerFollower final : public Follower {
@@ -47,7 +48,8 @@ class MarinerFollower final : public Follower {
   }
 
   std::string model() const override { return "mariner"; }
-  int states() const override { return M::states() + law_.states(); }
+  int states() const override { return integral() + c_.pursuit.states(); }
+  Medium medium() const override { return Medium::water; }
   double top_speed() const override { return c_.top_speed; }
   double min_speed() const override { return c_.min_speed; }
   double radius() const override { return c_.ship.length / 2; }
@@ -64,10 +66,13 @@ class MarinerFollower final : public Follower {
     const auto s = loop(target, x);
     c_.ship.derivatives(x, law_.output(s.signals, x + M::states()), dx);
     dx[M::u] += surge(s.command, x);
+    drift(target.flow, dx);
     law_.derivatives(s.signals, x + M::states(), dx + M::states());
+    c_.pursuit.integrate(target, {x[M::x], x[M::y], 0}, s.command, dx + integral());
   }
-  void coast(const double* x, double* dx) const override {  // propeller at its service setting, rudder amidships
+  void coast(const Point3& flow, const double* x, double* dx) const override {  // propeller at its service setting, rudder amidships
     c_.ship.derivatives(x, 0.0, dx);
+    drift(flow, dx);
     std::fill(dx + M::states(), dx + states(), 0.0);
   }
   bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone
@@ -90,6 +95,11 @@ class MarinerFollower final : public Follower {
   }
 
  private:
+  int integral() const { return M::states() + law_.states(); }  ///< where the pursuit's integral starts
+  static void drift(const Point3& current, double* dx) {
+    dx[M::x] += current.x;
+    dx[M::y] += current.y;
+  }
   struct Loop {
     PointPursuit::Command command;
     LoopSignals signals;
@@ -99,8 +109,8 @@ class MarinerFollower final : public Follower {
     return Law(nomoto_heading_pd(c.ship.linearised_nomoto(), c.heading_bandwidth));
   }
   Loop loop(const TrackingTarget& target, const double* x) const {
-    auto command = c_.pursuit.command(target, {x[M::x], x[M::y], 0}, x[M::psi], c_.top_speed);
-    command.speed = std::max(command.speed, c_.min_speed);
+    const auto command =
+        c_.pursuit.command(target, {x[M::x], x[M::y], 0}, x[M::psi], c_.top_speed, c_.min_speed, x + integral());
     return {command, {wrap_angle(command.heading - x[M::psi]), -x[M::r], x}};
   }
   /// The speed loop's surge acceleration, within the propeller's authority.

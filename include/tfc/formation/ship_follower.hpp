@@ -5,8 +5,11 @@
 /// angle and rate limits, no steerage at zero speed, a first-order surge under a throttle),
 /// pure pursuit of its tensegrity point (tfc/guidance/point_tracking.hpp), a heading
 /// autopilot and a speed loop. The autopilot is any tfc::Law without switches, designed on
-/// the linear Nomoto model at the design speed; by default a PD placed on it. States
-/// [psi, r, delta, x, y, u, the autopilot's states]; the throttle is clipped to [0, 1].
+/// the linear Nomoto model at the design speed; by default a PD placed on it. The current
+/// carries it (its position moves at u (cos psi, sin psi) + the current); the pursuit's
+/// integral, on by default (T_i = 4 T_a), takes a steady current's error out. States
+/// [psi, r, delta, x, y, u, the autopilot's states, the pursuit's integral]; the throttle is
+/// clipped to [0, 1].
 
 #include <algorithm>
 #include <cmath>
@@ -40,7 +43,7 @@ struct ShipFollowerConfig {
   /// The heading autopilot; none: nomoto_heading_pd, a PD placed on the linear model.
   std::optional<LawSpec> autopilot;
   double heading_bandwidth = 1;  ///< the PD's natural frequency [rad/s], critically damped
-  PointPursuit pursuit;
+  PointPursuit pursuit{5, 20};     ///< T_a = 5 s, T_i = 4 T_a: critically damped
   double speed_response_time = 2;  ///< the speed loop's time constant [s]
   /// [m/s]: the least speed the pursuit commands, a third of the top speed: a ship turns
   /// only under way (its turning circle is the same at any speed, the time to go round it
@@ -62,7 +65,8 @@ class ShipFollower final : public Follower {
   const ShipFollowerConfig& config() const { return c_; }
 
   std::string model() const override { return "ship"; }
-  int states() const override { return law + law_.states(); }
+  int states() const override { return integral() + c_.pursuit.states(); }
+  Medium medium() const override { return Medium::water; }
   double top_speed() const override { return c_.hull.surge.top_speed; }
   double min_speed() const override { return c_.steerage_way; }
   double radius() const override { return c_.hull.length / 2; }
@@ -78,12 +82,15 @@ class ShipFollower final : public Follower {
   void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
     const auto s = loop(target, x);
     c_.hull.derivatives(x, law_.output(s.signals, x + law), throttle(s.command, x), dx);
+    drift(target.flow, dx);
     law_.derivatives(s.signals, x + law, dx + law);
+    c_.pursuit.integrate(target, {x[px], x[py], 0}, s.command, dx + integral());
   }
 
-  void coast(const double* x, double* dx) const override {
+  void coast(const Point3& flow, const double* x, double* dx) const override {
     c_.hull.derivatives(x, 0.0, 0.0, dx);  // the rudder servo returns it amidships
-    std::fill(dx + law, dx + states(), 0.0);  // the autopilot holds its states
+    drift(flow, dx);
+    std::fill(dx + law, dx + states(), 0.0);  // the autopilot and the integral hold their states
   }
   bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone
   VehiclePose pose(const double* x, const double* dx) const override {
@@ -112,6 +119,11 @@ class ShipFollower final : public Follower {
   }
 
  private:
+  int integral() const { return law + law_.states(); }  ///< where the pursuit's integral starts
+  static void drift(const Point3& current, double* dx) {
+    dx[px] += current.x;
+    dx[py] += current.y;
+  }
   static ShipFollowerConfig checked(ShipFollowerConfig c) {
     c.hull.check();
     c.pursuit.check();
@@ -141,7 +153,8 @@ class ShipFollower final : public Follower {
   // The heading loop on the pursuit's command: e = wrap(psi_c - psi), e' = -r (the
   // command's own rate is not fed forward).
   Loop loop(const TrackingTarget& target, const double* x) const {
-    const auto command = c_.pursuit.command(target, {x[px], x[py], 0}, x[psi], top_speed(), c_.steerage_way);
+    const auto command =
+        c_.pursuit.command(target, {x[px], x[py], 0}, x[psi], top_speed(), c_.steerage_way, x + integral());
     return {command, {wrap_angle(command.heading - x[psi]), -x[r], x}};
   }
   double throttle(const PointPursuit::Command& command, const double* x) const {

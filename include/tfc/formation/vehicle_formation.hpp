@@ -37,6 +37,8 @@ struct VehicleFormationConfig {
   /// Obstacle avoidance: a safety filter on every follower's tracking command (followers
   /// commanded by an acceleration); none: the commands as they are.
   std::optional<SafetyFilterConfig> safety;
+  /// The current and the wind the followers move in (tfc/models/environment.hpp); none: calm.
+  std::optional<EnvironmentConfig> environment;
 };
 
 /// What the followers are asked for while the virtual vehicle turns at its tightest
@@ -103,6 +105,8 @@ class VehicleFormation final : public sim::HybridSystem {
   explicit VehicleFormation(VehicleFormationConfig config)
       : c_(checked(std::move(config))),
         follower_(c_.follower),
+        environment_(c_.environment ? std::make_shared<const Environment>(*c_.environment, c_.formation.vehicles)
+                                    : nullptr),
         reference_(c_.formation, [this](sim::DiagramBuilder& b) { add_followers(b); }) {
     // Fail and re-join re-hang links on where the vehicles are.
     reference_.use_positions([this](double t, const double* x) { return poses(t, x).positions; });
@@ -164,10 +168,12 @@ class VehicleFormation final : public sim::HybridSystem {
       auto target = chain.active(i) ? link_target(parent, frame, chain.geometry().shape(i, 0.0, x + reference_.link_offset(i)))
                                     : TrackingTarget{};
       for (const auto& v : c_.formation.visitors)
-        if (v.vehicle == i) target = {v.position, v.velocity};
+        if (v.vehicle == i) target = {v.position, v.velocity, {}};
+      // It starts moving through its medium so that, with the flow, it moves with its point.
+      target.flow = flow(0.0, i);
       VehiclePose start = frame;
       start.position = target.position;
-      start.velocity = target.velocity;
+      start.velocity = target.velocity - target.flow;
       if (std::hypot(target.velocity.x, target.velocity.y) > 0) start.heading = std::atan2(target.velocity.y, target.velocity.x);
       double* xi = x + follower_offset(i);
       follower_->initial_state(start, xi);
@@ -239,7 +245,8 @@ class VehicleFormation final : public sim::HybridSystem {
     }
     out += columns;
     for (int i = 2; i <= vehicles(); ++i) {
-      const auto target = read_target(d.last_output(point_index_[std::size_t(i)]));
+      auto target = read_target(d.last_output(point_index_[std::size_t(i)]));
+      target.flow = flow(t, i);
       const double* xi = x + follower_offset(i);
       const bool active = chain.active(i);
       *out++ = target.position.x;
@@ -308,7 +315,7 @@ class VehicleFormation final : public sim::HybridSystem {
     for (int i = 2; i <= m; ++i) {
       const std::string n = std::to_string(i), point = "point" + n, vehicle = "vehicle" + n;
       b.add(point, TensegrityPoint(&reference_, i, link_size));
-      b.add(vehicle, FollowerBlock(follower_, parent_frame, c_.safety.has_value()));
+      b.add(vehicle, FollowerBlock(follower_, parent_frame, c_.safety.has_value(), environment_, i));
     }
     if (c_.safety) b.add("safety", SafetyBlock(*c_.safety, follower_, m, in_space(c_.formation)));
     for (int i = 2; i <= m; ++i) {
@@ -369,6 +376,12 @@ class VehicleFormation final : public sim::HybridSystem {
     }
     return p;
   }
+  /// The flow of vehicle i's medium at time t [m/s] (none in calm).
+  Point3 flow(double t, int vehicle) const {
+    return FollowerBlock::flow_of(environment_.get(), *follower_, t, vehicle);
+  }
+  /// The environment, if any.
+  const Environment* environment() const { return environment_.get(); }
   /// Vehicle i's filtered acceleration at the last evaluation.
   const double* command(int vehicle) const {
     return reference_.parts().last_output(safety_index_, std::size_t(vehicle - 2));
@@ -414,6 +427,7 @@ class VehicleFormation final : public sim::HybridSystem {
 
   VehicleFormationConfig c_;
   std::shared_ptr<const Follower> follower_;
+  std::shared_ptr<const Environment> environment_;  ///< before reference_, whose diagram's blocks hold it
   Formation reference_;
   std::vector<FollowerBlock*> vehicle_;  ///< the blocks, owned by the formation's diagram, index 2..m
   std::vector<TensegrityPoint*> point_;

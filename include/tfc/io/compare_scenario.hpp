@@ -38,7 +38,7 @@ struct CompareScenario {
 /// formation is read again from it at every count).
 inline CompareScenario read_compare_scenario(TableReader& root, const toml::table& source) {
   CompareScenario s;
-  for (const char* part : {"followers", "safe_area", "gusts", "visitors", "obstacles", "safety_filter"})
+  for (const char* part : {"followers", "safe_area", "gusts", "visitors", "obstacles", "safety_filter", "environment"})
     if (root.has(part))
       root.fail(part, root.raw(part),
                 "the compare kind runs the chapter 4 chain against a graph on the same task; this part has no counterpart "

@@ -24,7 +24,8 @@ struct FormationScenario {
   std::shared_ptr<const Follower> follower;
   VehicleFormationConfig::Frame frame = VehicleFormationConfig::Frame::leader;
   std::optional<SafetyFilterConfig> safety;  ///< obstacle avoidance (vehicle followers only)
-  VehicleFormationConfig vehicles() const { return {formation, follower, frame, safety}; }
+  std::optional<EnvironmentConfig> environment;  ///< the current and the wind (vehicle followers only)
+  VehicleFormationConfig vehicles() const { return {formation, follower, frame, safety, environment}; }
 };
 
 /// Every default is the library's (VirtualVehicleConfig's, FixedWingKinematics's).
@@ -215,6 +216,31 @@ inline NetworkConfig read_network(TableReader t) {
   return n;
 }
 
+/// [environment]: the current and the wind (docs/scenarios.md); every default is the library's.
+inline EnvironmentConfig read_environment(TableReader t) {
+  EnvironmentConfig e;
+  const auto vector = [&](const std::string& key, std::size_t most) {
+    const auto v = t.numbers(key, std::vector<double>{0, 0}, -1e3, 1e3);
+    if (v.size() < 2 || v.size() > most)
+      t.fail(key, t.raw(key), most == 2 ? "expected [east, north] in m/s" : "expected [east, north] or [east, north, up] in m/s");
+    return Point3{v[0], v[1], v.size() == 3 ? v[2] : 0.0};
+  };
+  e.current = vector("current_m_s", 2);
+  e.current_variation = t.number("current_variation_m_s", e.current_variation, 0.0, 100);
+  e.current_time_constant = t.number("current_time_constant_s", e.current_time_constant, 1e-3, 1e7);
+  e.wind = vector("wind_m_s", 3);
+  const auto level = t.string("turbulence", "none", {"none", "light", "moderate", "severe"});
+  e.turbulence = level == "light"      ? Turbulence::light
+                 : level == "moderate" ? Turbulence::moderate
+                 : level == "severe"   ? Turbulence::severe
+                                       : Turbulence::none;
+  e.turbulence_altitude = t.number("turbulence_altitude_m", e.turbulence_altitude, 1e-3, 1e5);
+  e.turbulence_airspeed = t.number("turbulence_airspeed_m_s", e.turbulence_airspeed, 1e-3, 1e3);
+  e.seed = std::uint64_t(t.integer("seed", std::int64_t(e.seed), 0));
+  t.finish();
+  return e;
+}
+
 /// [followers]: the model of every follower and its tracking law's keys (docs/scenarios.md);
 /// every default is the library's. The ship is the Mariner's form at its length and top speed.
 inline void read_followers(TableReader t, FormationScenario& s) {
@@ -249,6 +275,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
              detail::concat(c.steerage_way, " is not below the top speed ", top, " m/s"));
     c.speed_response_time = t.number("speed_response_time_s", c.speed_response_time, 1e-6, 1e6);
     c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
+    c.pursuit.integral_time = t.number("integral_time_s", 4 * c.pursuit.approach_time, 0.0, 1e7);
     c.heading_bandwidth = t.number("heading_bandwidth_rad_s", c.heading_bandwidth, 1e-6, 1e3);
     if (t.has("autopilot")) {
       TableReader a = t.table("autopilot");
@@ -266,6 +293,7 @@ inline void read_followers(TableReader t, FormationScenario& s) {
     c.speed_response_time = t.number("speed_response_time_s", c.speed_response_time, 1e-6, 1e6);
     c.heading_bandwidth = t.number("heading_bandwidth_rad_s", c.heading_bandwidth, 1e-6, 1e3);
     c.pursuit.approach_time = t.number("approach_time_s", c.pursuit.approach_time, 1e-6, 1e6);
+    c.pursuit.integral_time = t.number("integral_time_s", 4 * c.pursuit.approach_time, 0.0, 1e7);
     if (t.has("autopilot")) {
       TableReader a = t.table("autopilot");
       a.string("type", std::nullopt, {"pid"});  // the nonlinear ship has no Nomoto states for an LQR servo
@@ -379,6 +407,11 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
       const char* key = f.leader.aircraft ? "virtual_vehicle.bank_limit_deg" : "virtual_vehicle.route.turn_radius_m";
       throw ScenarioError(root.file() + ": key '" + key + "': " + e.what());
     }
+  if (root.has("environment")) {
+    if (!s.follower)
+      root.fail("environment", nullptr, "a current or a wind moves vehicles: give [followers] a model that moves");
+    s.environment = read_environment(root.table("environment"));
+  }
   if (root.has("safety_filter") || root.has("obstacles")) {
     if (!s.follower || !s.follower->commands_acceleration())
       root.fail("safety_filter", nullptr,
