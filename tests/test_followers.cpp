@@ -80,8 +80,8 @@ TEST_CASE("followers: ships that turn as ships do fall behind in the leader's sh
     const auto& f = r.followers();
     INFO(f.dump());
     // The virtual vehicle's 45-degree turns swing the points faster than a 2 m hull that
-    // turns on a 13 m circle can follow: up to 25 m behind (measured 24.5 and 25.8 m),
-    // settled within 4.2 m, the last window's 1.6 m keep-up bound missed by UV2.
+    // turns on a 13 m circle can follow: up to 25 m behind (measured 23.2 and 24.0 m),
+    // settled within 5.2 m, the last window's 1.6 m keep-up bound missed.
     CHECK_FALSE(f["keep_up"].get<bool>());
     CHECK(f["tracking_error_max_m"].get<double>() > 15);
     CHECK(f["tracking_error_max_m"].get<double>() < 35);
@@ -94,7 +94,8 @@ TEST_CASE("followers: ships that turn as ships do fall behind in the leader's sh
       const auto& rudder = r.columns.at("uv" + std::to_string(i) + "_rudder_deg");
       for (std::size_t k = 1; k < t.size(); ++k) {
         CHECK(std::abs(rudder[k]) <= 40 + 0.01);  // to the integrator's tolerance
-        if (std::abs(rudder[k] - rudder[k - 1]) > 44.86 * (t[k] - t[k - 1]) + 1e-6) FAIL("rudder rate at t = " << t[k]);
+        // within 0.01 deg a sample, as the angle: the integrator's error over a sample
+        if (std::abs(rudder[k] - rudder[k - 1]) > 44.86 * (t[k] - t[k - 1]) + 0.01) FAIL("rudder rate at t = " << t[k]);
       }
     }
     // The columns of the tensegrity points and the actuators are written.

@@ -173,7 +173,7 @@ TEST_CASE("point-mass aircraft: the Aerosonde's thrust and drag, a coordinated t
   for (double v : d) CHECK(v == 0);
 }
 
-TEST_CASE("environment: Dryden turbulence has MIL-F-8785C's intensities, scales and correlations; the current its Gauss-Markov's") {
+TEST_CASE("environment: Dryden turbulence has MIL-F-8785C's intensities, scales and correlations, the current its Gauss-Markov's") {
   // MIL-F-8785C at low altitude, 200 m (656 ft), moderate (W20 = 30 kt): sigma_w = 1.543 m/s,
   // sigma_u = sigma_v = sigma_w / 0.717^0.4 = 1.762 m/s, L_u = L_v = 656 ft / 0.717^1.2 = 298 m, L_w = 200 m.
   const auto d = tfc::DrydenParameters::at(tfc::Turbulence::moderate, 200);
