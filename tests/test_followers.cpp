@@ -571,6 +571,17 @@ TEST_CASE("environment: a 0.5 m/s current on the small ships and a 10 m/s wind o
   // A 10 m/s head wind asks for 35 m/s of air speed, past its 32.35: it falls behind.
   planes.back() = "environment={wind_m_s = [-10, 0]}";
   CHECK_FALSE(run("ch6_3d_formation_lqr", planes).followers()["keep_up"].get<bool>());
+  // The Mariners on a straight route in a 200 kN beam drift force of the waves: the
+  // pursuit's integral takes it out; without it they sit 6.9 m off (the current of 0.5 m/s,
+  // T_a c = 30 m without; none with).
+  std::vector<std::string> mariners{"setpoints.times_s=[0]",           "setpoints.distance_m=[1690]",
+                                    "disturbance.pulse_amplitude_n=0", "disturbance.stair_values_n=[0]",
+                                    "simulation.t_end_s=8000",         "virtual_vehicle.route.waypoints_m=[[200000, 0]]",
+                                    "environment={wave_drift_force_n = [0, 200000]}"};
+  CHECK(run("ch6_followers_mariner_lqr", mariners).followers()["tracking_error_settled_max_m"].get<double>() < 0.1);
+  mariners.push_back("followers.integral_time_s=0");
+  CHECK(run("ch6_followers_mariner_lqr", mariners).followers()["tracking_error_settled_max_m"].get<double>() ==
+        Approx(6.93).margin(0.1));
   // Light turbulence on the cross wind: the errors stay within a metre.
   planes.back() = "environment={wind_m_s = [0, 10], turbulence = \"light\"}";
   const auto gusty = run("ch6_3d_formation_lqr", planes);
@@ -591,6 +602,10 @@ TEST_CASE("environment: bad input is named", "[errors]") {
           "key 'environment.current_time_constant_s'");
   refused("ch4_formation_lqr", {"environment={current_m_s = [0, 1]}"}, "give [followers] a model that moves");
   refused("ch6_followers_nomoto_lqr", {"followers.integral_time_s=-1"}, "key 'followers.integral_time_s'");
+  refused("ch6_followers_nomoto_lqr", {"environment={wave_drift_force_n = [0, 1000]}"},
+          "key 'environment.wave_drift_force_n': the waves' drift force needs a hull with sway and a mass");
+  refused("ch6_followers_mariner_lqr", {"environment={wave_drift_force_n = [1, 2, 3]}"},
+          "key 'environment.wave_drift_force_n': expected [east, north] in N");
 }
 
 TEST_CASE("followers in space: bad input is named", "[errors]") {

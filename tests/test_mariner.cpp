@@ -63,6 +63,25 @@ TEST_CASE("Mariner linearised at service speed: K = 0.185, T1 = 118.0, T2 = 7.76
   CHECK(nomoto.T3 == Approx(18.53).margin(0.005));
 }
 
+TEST_CASE("Mariner: an external force accelerates its 17 000 t and added mass as the prime system says") {
+  const tfc::MarinerNonlinear ship{};
+  const auto& k = ship.k;
+  const double q = 0.5 * 1025 * std::pow(160.93, 3);  // rho/2 L^3: 2.136e9 kg
+  CHECK(1e-5 * k.m * q == Approx(17045e3).epsilon(1e-3));  // the displacement, 17 045 t
+  const auto surge = ship.force_accelerations(1e6, 0, 0);
+  CHECK(surge[0] == Approx(1e6 / (q * 1e-5 * (k.m - k.Xudot))).epsilon(1e-12));
+  CHECK(surge[1] == 0);
+  CHECK(surge[2] == 0);
+  // A sway force and a yaw moment through the sway-yaw mass block: M [v'; L r'] = [Fy; N/L] / q.
+  const double Fy = 2e5, N = 3e7;
+  const auto a = ship.force_accelerations(0, Fy, N);
+  const double m = 1e-5 * k.m;
+  const double m22 = m - 1e-5 * k.Yvdot, m23 = m * k.xG - 1e-5 * k.Yrdot, m32 = m * k.xG - 1e-5 * k.Nvdot,
+               m33 = 1e-5 * (k.Iz - k.Nrdot), L = ship.length;
+  CHECK(q * (m22 * a[1] + m23 * L * a[2]) == Approx(Fy).epsilon(1e-12));
+  CHECK(q * (m32 * a[1] + m33 * L * a[2]) == Approx(N / L).epsilon(1e-12));
+}
+
 TEST_CASE("Mariner: the constant terms turn it at 0.17 deg/s with zero rudder") {
   const auto table = turn({}, 0, 3000);
   CHECK(tfc::rad2deg(table.column("r").back()) == Approx(0.17).margin(0.005));

@@ -7,7 +7,7 @@
 /// drag, its part across is the lift, banked. So the aircraft brakes only by its drag,
 /// turns by banking, climbs by lift, and keeps its airspeed between the least it holds
 /// (a margin over the stall) and its level top speed. A lost aircraft glides. The wind
-/// (target.flow) carries it: the PD acts on its velocity over the ground, which a steady
+/// (target.around.flow) carries it: the PD acts on its velocity over the ground, which a steady
 /// wind does not enter except through the air velocity it must fly, so a steady wind leaves
 /// no steady error and the law needs no integral for it.
 /// A link that chatters (the relay SMC's, at hundreds of rad/s) moves its point's velocity
@@ -93,14 +93,14 @@ class AircraftFollower final : public Follower {
     }
   }
   void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
-    c_.body.derivatives(x, command(target, x).command, target.flow, dx);
+    c_.body.derivatives(x, command(target, x).command, target.around.flow, dx);
     filter(target.velocity, x, dx);
   }
   /// Lost, it glides in the wind, and its filter follows its own velocity (the point it
   /// re-joins on).
-  void coast(const Point3& wind, const double* x, double* dx) const override {
-    c_.body.glide(x, wind, dx);
-    filter(ground_velocity(x, wind), x, dx);
+  void coast(const Surroundings& around, const double* x, double* dx) const override {
+    c_.body.glide(x, around.flow, dx);
+    filter(ground_velocity(x, around.flow), x, dx);
   }
   VehiclePose pose(const double* x, const double* dx) const override {
     const double V = x[Body::airspeed];
@@ -129,7 +129,7 @@ class AircraftFollower final : public Follower {
     const auto f = Body::frame(x[Body::gamma], x[Body::psi]);
     TrackingTarget seen = target;
     if (filtered()) seen.velocity = {x[Body::states], x[Body::states + 1], x[Body::states + 2]};
-    const Point3 a = c_.tracking.acceleration(seen, {x[Body::px], x[Body::py], x[Body::pz]}, V * f.along + target.flow);
+    const Point3 a = c_.tracking.acceleration(seen, {x[Body::px], x[Body::py], x[Body::pz]}, V * f.along + target.around.flow);
     const Point3 force = a + Point3{0, 0, g};  // the specific force that accelerates at a
     // Along the path: the airspeed's rate, brought back within [least, top].
     const double wanted = dot(a, f.along), tau = c_.speed_response_time;

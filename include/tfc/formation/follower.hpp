@@ -46,12 +46,12 @@ class Follower {
   virtual Medium medium() const { return Medium::ground; }
   /// At `start`'s position, heading and velocity (as far as the vehicle can move so).
   virtual void initial_state(const VehiclePose& start, double* x) const = 0;
-  /// x' while tracking `target` (in the flow `target.flow` of its medium).
+  /// x' while tracking `target` (in its surroundings, `target.around`).
   virtual void derivatives(const TrackingTarget& target, const double* x, double* dx) const = 0;
   /// x' without commands, in the flow of its medium (a vehicle that has failed coasts: the
   /// ship with its rudder amidships and no thrust, the robot unpowered, the point mass
   /// without thrust, the aircraft gliding).
-  virtual void coast(const Point3& flow, const double* x, double* dx) const = 0;
+  virtual void coast(const Surroundings& around, const double* x, double* dx) const = 0;
   /// True when pose() depends on the vehicle's own states alone (the rates of coast() give
   /// it), not on the rates its command sets: its block then feeds nothing through, and
   /// each follower's derivatives depend only on its own states, its link's, its parent's

@@ -77,9 +77,9 @@ class TensegrityPoint final : public sim::Block {
 /// inputs only where its model's pose needs its command (Follower::pose_from_states false:
 /// a point mass's turn rates) and a link reads the rates (a follower in its parent's
 /// frame); otherwise the pose is its states' alone, a point mass's rates not a number
-/// (no block reads them). A vehicle out of the chain coasts. In an environment, the flow
-/// of its medium at the time (the current, or the wind vehicle i meets) moves it: a source
-/// of time alone, so it adds no input and no dependence.
+/// (no block reads them). A vehicle out of the chain coasts. In an environment, its
+/// surroundings at the time (the current and the waves' drift, or the wind vehicle i
+/// meets) move it: a source of time alone, so it adds no input and no dependence.
 class FollowerBlock final : public sim::Block {
  public:
   FollowerBlock(std::shared_ptr<const Follower> follower, bool rates_read, bool filtered,
@@ -91,13 +91,13 @@ class FollowerBlock final : public sim::Block {
         vehicle_(vehicle),
         dx_(std::size_t(follower_->states())) {}
 
-  /// The flow of the vehicle's medium at time t [m/s].
-  Point3 flow(double t) const { return flow_of(environment_.get(), *follower_, t, vehicle_); }
-  static Point3 flow_of(const Environment* e, const Follower& f, double t, int vehicle) {
+  /// The vehicle's surroundings at time t.
+  Surroundings around(double t) const { return surroundings(environment_.get(), *follower_, t, vehicle_); }
+  static Surroundings surroundings(const Environment* e, const Follower& f, double t, int vehicle) {
     if (!e) return {};
     switch (f.medium()) {
-      case Medium::water: return e->current(t);
-      case Medium::air: return e->wind(t, vehicle);
+      case Medium::water: return {e->current(t), e->wave_drift(t, vehicle)};
+      case Medium::air: return {e->wind(t, vehicle), {}};
       case Medium::ground: break;
     }
     return {};
@@ -125,7 +125,7 @@ class FollowerBlock final : public sim::Block {
     } else {
       // The rates of the positions (and, for such a model, of the heading) are its states'
       // under any command: those of coasting.
-      follower_->coast(flow(c.t), c.x, dx_.data());
+      follower_->coast(around(c.t), c.x, dx_.data());
     }
     auto pose = follower_->pose(c.x, dx_.data());
     if (!through_ && !follower_->pose_from_states())
@@ -135,12 +135,12 @@ class FollowerBlock final : public sim::Block {
   }
   void derivatives(const sim::BlockContext& c, double* dx) const override {
     if (!active_) {
-      follower_->coast(flow(c.t), c.x, dx);
+      follower_->coast(around(c.t), c.x, dx);
     } else if (filtered_) {
       follower_->derivatives_under({c.u[1][0], c.u[1][1], c.u[1][2]}, c.x, dx);
     } else {
       auto target = read_target(c.u[0]);
-      target.flow = flow(c.t);
+      target.around = around(c.t);
       follower_->derivatives(target, c.x, dx);
     }
   }

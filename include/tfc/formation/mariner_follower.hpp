@@ -66,13 +66,13 @@ class MarinerFollower final : public Follower {
     const auto s = loop(target, x);
     c_.ship.derivatives(x, law_.output(s.signals, x + M::states()), dx);
     dx[M::u] += surge(s.command, x);
-    drift(target.flow, dx);
+    drift(target.around, x, dx);
     law_.derivatives(s.signals, x + M::states(), dx + M::states());
     c_.pursuit.integrate(target, {x[M::x], x[M::y], 0}, s.command, dx + integral());
   }
-  void coast(const Point3& flow, const double* x, double* dx) const override {  // propeller at its service setting, rudder amidships
+  void coast(const Surroundings& around, const double* x, double* dx) const override {  // propeller at its service setting, rudder amidships
     c_.ship.derivatives(x, 0.0, dx);
-    drift(flow, dx);
+    drift(around, x, dx);
     std::fill(dx + M::states(), dx + states(), 0.0);
   }
   bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone
@@ -96,9 +96,17 @@ class MarinerFollower final : public Follower {
 
  private:
   int integral() const { return M::states() + law_.states(); }  ///< where the pursuit's integral starts
-  static void drift(const Point3& current, double* dx) {
-    dx[M::x] += current.x;
-    dx[M::y] += current.y;
+  /// The current carries it; the waves' drift force accelerates its surge and sway.
+  void drift(const Surroundings& around, const double* x, double* dx) const {
+    dx[M::x] += around.flow.x;
+    dx[M::y] += around.flow.y;
+    if (around.force.x != 0 || around.force.y != 0) {
+      const double c = std::cos(x[M::psi]), s = std::sin(x[M::psi]);
+      const auto a = c_.ship.force_accelerations(around.force.x * c + around.force.y * s, -around.force.x * s + around.force.y * c, 0);
+      dx[M::u] += a[0];
+      dx[M::v] += a[1];
+      dx[M::r] += a[2];
+    }
   }
   struct Loop {
     PointPursuit::Command command;

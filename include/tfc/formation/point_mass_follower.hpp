@@ -46,7 +46,7 @@ class PointMassFollower final : public Follower {
     const double F[] = {f.x, f.y, f.z};
     c_.body.derivatives(x, F, dx);
   }
-  void coast(const Point3&, const double* x, double* dx) const override {
+  void coast(const Surroundings&, const double* x, double* dx) const override {
     const double none[3] = {0, 0, 0};
     c_.body.derivatives(x, none, dx);
   }

@@ -46,7 +46,7 @@ class RobotFollower final : public Follower {
     const auto p = powers(target, x);
     c_.drive.derivatives(x, std::clamp(p.left, -100.0, 100.0), std::clamp(p.right, -100.0, 100.0), dx);
   }
-  void coast(const Point3&, const double* x, double* dx) const override { c_.drive.derivatives(x, 0.0, 0.0, dx); }
+  void coast(const Surroundings&, const double* x, double* dx) const override { c_.drive.derivatives(x, 0.0, 0.0, dx); }
   bool pose_from_states() const override { return true; }  // its rates: of its rim speeds, states
   VehiclePose pose(const double* x, const double* dx) const override {
     VehiclePose p;

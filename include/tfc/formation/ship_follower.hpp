@@ -82,14 +82,14 @@ class ShipFollower final : public Follower {
   void derivatives(const TrackingTarget& target, const double* x, double* dx) const override {
     const auto s = loop(target, x);
     c_.hull.derivatives(x, law_.output(s.signals, x + law), throttle(s.command, x), dx);
-    drift(target.flow, dx);
+    drift(target.around.flow, dx);
     law_.derivatives(s.signals, x + law, dx + law);
     c_.pursuit.integrate(target, {x[px], x[py], 0}, s.command, dx + integral());
   }
 
-  void coast(const Point3& flow, const double* x, double* dx) const override {
+  void coast(const Surroundings& around, const double* x, double* dx) const override {
     c_.hull.derivatives(x, 0.0, 0.0, dx);  // the rudder servo returns it amidships
-    drift(flow, dx);
+    drift(around.flow, dx);
     std::fill(dx + law, dx + states(), 0.0);  // the autopilot and the integral hold their states
   }
   bool pose_from_states() const override { return true; }  // its velocity: dx of the positions, from x alone

@@ -170,10 +170,10 @@ class VehicleFormation final : public sim::HybridSystem {
       for (const auto& v : c_.formation.visitors)
         if (v.vehicle == i) target = {v.position, v.velocity, {}};
       // It starts moving through its medium so that, with the flow, it moves with its point.
-      target.flow = flow(0.0, i);
+      target.around = around(0.0, i);
       VehiclePose start = frame;
       start.position = target.position;
-      start.velocity = target.velocity - target.flow;
+      start.velocity = target.velocity - target.around.flow;
       if (std::hypot(target.velocity.x, target.velocity.y) > 0) start.heading = std::atan2(target.velocity.y, target.velocity.x);
       double* xi = x + follower_offset(i);
       follower_->initial_state(start, xi);
@@ -246,7 +246,7 @@ class VehicleFormation final : public sim::HybridSystem {
     out += columns;
     for (int i = 2; i <= vehicles(); ++i) {
       auto target = read_target(d.last_output(point_index_[std::size_t(i)]));
-      target.flow = flow(t, i);
+      target.around = around(t, i);
       const double* xi = x + follower_offset(i);
       const bool active = chain.active(i);
       *out++ = target.position.x;
@@ -298,6 +298,10 @@ class VehicleFormation final : public sim::HybridSystem {
       throw InputError(ErrorCode::invalid_argument,
                        "vehicle formation: the safety filter needs followers commanded by an acceleration "
                        "('point_mass'), not '" + c.follower->model() + "'");
+    if (c.environment && (norm(c.environment->wave_drift) > 0 || c.environment->wave_drift_variation > 0) &&
+        c.follower->model() != "mariner")
+      throw InputError(ErrorCode::invalid_argument, "vehicle formation: the waves' drift force needs a hull with sway "
+                                                    "and a mass ('mariner'), not '" + c.follower->model() + "'");
     for (const auto& e : c.formation.events)
       if (sim::same_instant(e.t, 0.0))
         throw InputError(ErrorCode::invalid_argument,
@@ -376,9 +380,9 @@ class VehicleFormation final : public sim::HybridSystem {
     }
     return p;
   }
-  /// The flow of vehicle i's medium at time t [m/s] (none in calm).
-  Point3 flow(double t, int vehicle) const {
-    return FollowerBlock::flow_of(environment_.get(), *follower_, t, vehicle);
+  /// Vehicle i's surroundings at time t (none in calm).
+  Surroundings around(double t, int vehicle) const {
+    return FollowerBlock::surroundings(environment_.get(), *follower_, t, vehicle);
   }
   /// The environment, if any.
   const Environment* environment() const { return environment_.get(); }

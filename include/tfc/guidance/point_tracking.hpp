@@ -23,11 +23,17 @@
 
 namespace tfc {
 
-/// The point a follower tracks, and its velocity; and the medium's velocity where the
-/// follower is (the current for a ship, the wind for an aircraft: tfc/models/environment.hpp).
+/// What the environment does to a vehicle at an instant (tfc/models/environment.hpp), in
+/// the earth frame: the flow of its medium (the current for a ship, the wind for an
+/// aircraft) [m/s], and a force on it (the waves' drift on a ship) [N].
+struct Surroundings {
+  Point3 flow, force;
+};
+
+/// The point a follower tracks, and its velocity; and the follower's surroundings.
 struct TrackingTarget {
   Point3 position, velocity;
-  Point3 flow;
+  Surroundings around;
 };
 
 struct PointPursuit {

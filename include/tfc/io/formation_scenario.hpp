@@ -217,7 +217,7 @@ inline NetworkConfig read_network(TableReader t) {
 }
 
 /// [environment]: the current and the wind (docs/scenarios.md); every default is the library's.
-inline EnvironmentConfig read_environment(TableReader t) {
+inline EnvironmentConfig read_environment(TableReader t, bool ships_have_sway) {
   EnvironmentConfig e;
   const auto vector = [&](const std::string& key, std::size_t most) {
     const auto v = t.numbers(key, std::vector<double>{0, 0}, -1e3, 1e3);
@@ -236,7 +236,15 @@ inline EnvironmentConfig read_environment(TableReader t) {
                                        : Turbulence::none;
   e.turbulence_altitude = t.number("turbulence_altitude_m", e.turbulence_altitude, 1e-3, 1e5);
   e.turbulence_airspeed = t.number("turbulence_airspeed_m_s", e.turbulence_airspeed, 1e-3, 1e3);
+  const auto drift = t.numbers("wave_drift_force_n", std::vector<double>{0, 0}, -1e9, 1e9);
+  if (drift.size() != 2) t.fail("wave_drift_force_n", t.raw("wave_drift_force_n"), "expected [east, north] in N");
+  e.wave_drift = {drift[0], drift[1], 0.0};
+  e.wave_drift_variation = t.number("wave_drift_variation_n", e.wave_drift_variation, 0.0, 1e9);
+  e.wave_drift_time_constant = t.number("wave_drift_time_constant_s", e.wave_drift_time_constant, 1e-3, 1e7);
   e.seed = std::uint64_t(t.integer("seed", std::int64_t(e.seed), 0));
+  if ((norm(e.wave_drift) > 0 || e.wave_drift_variation > 0) && !ships_have_sway)
+    t.fail(t.has("wave_drift_force_n") ? "wave_drift_force_n" : "wave_drift_variation_n", nullptr,
+           "the waves' drift force needs a hull with sway and a mass: [followers] model = 'mariner'");
   t.finish();
   return e;
 }
@@ -410,7 +418,7 @@ inline FormationScenario read_formation_scenario(TableReader& root) {
   if (root.has("environment")) {
     if (!s.follower)
       root.fail("environment", nullptr, "a current or a wind moves vehicles: give [followers] a model that moves");
-    s.environment = read_environment(root.table("environment"));
+    s.environment = read_environment(root.table("environment"), s.follower->model() == "mariner");
   }
   if (root.has("safety_filter") || root.has("obstacles")) {
     if (!s.follower || !s.follower->commands_acceleration())

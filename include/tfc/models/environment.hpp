@@ -16,6 +16,10 @@
 ///   Phi_v(w) = sigma_v^2 (L_v / (pi V)) (1 + 3 (L_v w / V)^2) / (1 + (L_v w / V)^2)^2
 ///   (and w's as v's). Each vehicle has a realisation of its own (a conservative choice:
 ///   vehicles tens of metres apart in a field of hundreds of metres see much the same gust).
+/// - The waves' drift on a ship: the mean second-order force plus its slow variation (the
+///   wave groups), a first-order Gauss-Markov process with a non-zero mean (Fossen, section
+///   10.2), in the earth frame. The force is given, not computed from a sea state: it needs
+///   the hull's drift coefficients. Each ship has a realisation of its own.
 /// Each random part is a sum of sinusoids (SpectralProcess): frequencies one per band of a
 /// logarithmic grid (near its centre), amplitudes sqrt(2 Phi(w) dw), phases uniform, all
 /// from the seed. Its
@@ -100,6 +104,9 @@ struct EnvironmentConfig {
   Turbulence turbulence = Turbulence::none;
   double turbulence_altitude = 200;    ///< [m]: MIL-F-8785C's scales and intensities here
   double turbulence_airspeed = 25;     ///< [m/s]: the frozen field is flown through at this speed
+  Point3 wave_drift;                     ///< the waves' mean drift force on a ship [N] (horizontal)
+  double wave_drift_variation = 0;       ///< sigma of each component's slow variation [N]
+  double wave_drift_time_constant = 100; ///< its Gauss-Markov time constant [s]
   std::uint64_t seed = 1;
 
   void check() const {
@@ -109,6 +116,13 @@ struct EnvironmentConfig {
     };
     finite(current, "current");
     finite(wind, "wind");
+    finite(wave_drift, "wave_drift");
+    if (!(wave_drift_variation >= 0) || !std::isfinite(wave_drift_variation))
+      throw InputError(ErrorCode::invalid_argument,
+                       detail::concat("environment: wave_drift_variation must be >= 0 N, got ", wave_drift_variation));
+    if (!(wave_drift_time_constant > 0) || !std::isfinite(wave_drift_time_constant))
+      throw InputError(ErrorCode::invalid_argument, detail::concat("environment: wave_drift_time_constant must be > 0 s, got ",
+                                                                   wave_drift_time_constant));
     if (!(current_variation >= 0) || !std::isfinite(current_variation))
       throw InputError(ErrorCode::invalid_argument,
                        detail::concat("environment: current_variation must be >= 0 m/s, got ", current_variation));
@@ -136,6 +150,13 @@ class Environment {
       const double s2 = c_.current_variation * c_.current_variation, T = c_.current_time_constant;
       const auto markov = [=](double w) { return s2 * 2 * T / pi / (1 + w * w * T * T); };
       for (auto* p : {&current_x_, &current_y_}) *p = SpectralProcess(markov, 0.01 / T, 100 / T, components, random);
+    }
+    if (c_.wave_drift_variation > 0) {
+      const double s2 = c_.wave_drift_variation * c_.wave_drift_variation, T = c_.wave_drift_time_constant;
+      const auto markov = [=](double w) { return s2 * 2 * T / pi / (1 + w * w * T * T); };
+      drifts_.resize(std::size_t(vehicles) + 1);
+      for (int i = 1; i <= vehicles; ++i)
+        for (auto& d : drifts_[std::size_t(i)]) d = SpectralProcess(markov, 0.01 / T, 100 / T, components, random);
     }
     if (c_.turbulence != Turbulence::none) {
       const auto d = DrydenParameters::at(c_.turbulence, c_.turbulence_altitude);
@@ -176,6 +197,13 @@ class Environment {
     const double u = g[0](t), v = g[1](t), w = g[2](t);
     return c_.wind + Point3{u * cx - v * cy, u * cy + v * cx, w};
   }
+  /// The waves' drift force on ship i at time t [N] (horizontal, earth frame).
+  Point3 wave_drift(double t, int vehicle) const {
+    Point3 f{c_.wave_drift.x, c_.wave_drift.y, 0.0};
+    if (drifts_.empty()) return f;
+    const auto& d = drifts_.at(std::size_t(vehicle));
+    return f + Point3{d[0](t), d[1](t), 0.0};
+  }
   /// A gust component's process (0: u, 1: v, 2: w) of vehicle i, for its statistics.
   const SpectralProcess& gust(int vehicle, int component) const {
     return gusts_.at(std::size_t(vehicle))[std::size_t(component)];
@@ -185,6 +213,7 @@ class Environment {
   EnvironmentConfig c_;
   SpectralProcess current_x_, current_y_;
   std::vector<std::array<SpectralProcess, 3>> gusts_;
+  std::vector<std::array<SpectralProcess, 2>> drifts_;
 };
 
 }  // namespace tfc

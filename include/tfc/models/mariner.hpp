@@ -43,6 +43,7 @@ struct MarinerNonlinear {
   double rudder_time_constant = 1;       ///< servo [s]
   double rudder_limit = deg2rad(40);     ///< [rad]
   double rudder_rate_limit = deg2rad(5); ///< [rad/s]
+  double water_density = 1025;           ///< rho [kg/m^3]: the prime system's scale of a force
 
   static constexpr int states() { return 7; }
   enum : int { psi, r, u, v, delta, x, y };
@@ -72,6 +73,19 @@ struct MarinerNonlinear {
     const double det = m22 * m33 - m23 * m32;
     const T udot_p = X / m11, vdot_p = (m33 * Y - m23 * N) / det, rdot_p = (m22 * N - m32 * Y) / det;
     return {U * U / L * udot_p, U * U / L * vdot_p, U * U / (L * L) * rdot_p};
+  }
+
+  /// The (u', v', r') accelerations [m/s^2, rad/s^2] an external force (Fx, Fy) [N] in the
+  /// body axes and a yaw moment N [N m] give: the prime system's X' = Fx / (rho/2 L^2 U^2),
+  /// N' = N / (rho/2 L^3 U^2) through the same mass matrix, so that the speed cancels:
+  /// u' = Fx / (rho/2 L^3 (m' - X'_udot)) (the 16 600 t ship and its added mass in surge).
+  std::array<double, 3> force_accelerations(double Fx, double Fy, double N) const {
+    const double s = 1e-5, L = length, q = 0.5 * water_density * L * L * L;
+    const double m = s * k.m, xG = k.xG, Iz = s * k.Iz;
+    const double m11 = m - s * k.Xudot, m22 = m - s * k.Yvdot, m23 = m * xG - s * k.Yrdot,
+                 m32 = m * xG - s * k.Nvdot, m33 = Iz - s * k.Nrdot;
+    const double det = m22 * m33 - m23 * m32, Np = N / L;
+    return {Fx / (q * m11), (m33 * Fy - m23 * Np) / (q * det), (m22 * Np - m32 * Fy) / (q * L * det)};
   }
 
   /// Rudder servo: first order towards the (clipped) command, rate limited.
