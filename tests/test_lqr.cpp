@@ -87,4 +87,90 @@ TEST_CASE("state space: the rank tolerance of a dynamic-size model comes from it
   CHECK(sys.rank_tolerance() > 11 * tfc::default_rank_tolerance<double>(1));
 }
 
+TEST_CASE("lqe and dlqe: python-control's gains, covariances and poles to 1e-10") {
+  using Eigen::Matrix2d, Eigen::Matrix3d;
+  // The issue's scalar case: A = 0, G = 0.1, C = 1, QN = 10, RN = 2 gives P = 0.44721
+  // (= sqrt(0.2)), L = P / RN = 0.22361, the pole -L.
+  const Eigen::Matrix<double, 1, 1> a(0.0), g(0.1), c(1.0), q(10.0), r(2.0);
+  const auto s = tfc::lqe(a, g, c, q, r);
+  CHECK(s.P(0, 0) == Approx(std::sqrt(0.2)).epsilon(1e-12));
+  CHECK(s.L(0, 0) == Approx(std::sqrt(0.2) / 2).epsilon(1e-12));
+  CHECK(s.poles(0).real() == Approx(-std::sqrt(0.2) / 2).epsilon(1e-12));
+  // Three states, two noises, two outputs: control.lqe and control.dlqe (python-control
+  // 0.10.2) on the same matrices.
+  Matrix3d A, Ad;
+  A << 0, 1, 0, 0, 0, 1, -0.5, -1.2, -0.8;
+  Ad << 1, 0.1, 0, 0, 1, 0.1, -0.05, -0.12, 0.92;
+  Eigen::Matrix<double, 3, 2> G;
+  G << 0.2, 0, 1, 0.1, 0, 1;
+  Eigen::Matrix<double, 2, 3> C;
+  C << 1, 0, 0, 0, 0, 1;
+  Matrix2d QN, RN;
+  QN << 2, 0.3, 0.3, 1;
+  RN << 0.5, 0.1, 0.1, 0.2;
+  Eigen::Matrix<double, 3, 2> L_pc, Ld_pc;
+  L_pc << 1.670392318093901, -1.9893115435936113, 1.8190967902351936, -1.8855280135476715, -0.9308958115149423,
+      2.3462482884813896;
+  Matrix3d P_pc, Pd_pc;
+  P_pc << 0.6362650046875894, 0.7209955937628296, -0.23082307690933218, 0.7209955937628296, 1.4174740823613186,
+      -0.19519592368601496, -0.23082307690933218, -0.19519592368601496, 0.3761600765447837;
+  Ld_pc << 0.650094390320151, -0.04568394608695454, 1.4354335018201525, 0.10962802871586391, -0.28097144729213086,
+      0.7880900935553626;
+  Pd_pc << 0.5045901321136848, 1.4527005806045121, -0.02955470007288045, 1.4527005806045121, 5.266757163821,
+      0.1341722295746719, -0.02955470007288045, 0.1341722295746719, 1.1556966227166596;
+  const auto e = tfc::lqe(A, G, C, QN, RN);
+  CHECK((e.L - L_pc).cwiseAbs().maxCoeff() < 1e-10);
+  CHECK((e.P - P_pc).cwiseAbs().maxCoeff() < 1e-10);
+  const Eigen::Vector3cd poles = (A - e.L * C).eigenvalues();
+  for (int i = 0; i < 3; ++i) CHECK((poles.array() - e.poles(i)).abs().minCoeff() < 1e-10);
+  CHECK(std::abs(e.poles.real().maxCoeff() - (-1.019272909058023)) < 1e-10);  // python-control's real pole, the slowest
+  const auto d = tfc::dlqe(Ad, G, C, QN, RN);
+  CHECK((d.L - Ld_pc).cwiseAbs().maxCoeff() < 1e-10);
+  CHECK((d.P - Pd_pc).cwiseAbs().maxCoeff() < 1e-10);
+  CHECK(d.poles.cwiseAbs().maxCoeff() == Approx(std::abs(std::complex<double>(0.6776517054653126, 0.17068599924686165))).epsilon(1e-10));
+  // The discrete filter's P is the one-step predicted covariance: P = A P A^T + G QN G^T - L (C P C^T + RN) L^T.
+  const Matrix3d residual = Ad * d.P * Ad.transpose() + G * QN * G.transpose() - d.L * (C * d.P * C.transpose() + RN) * d.L.transpose() - d.P;
+  CHECK(residual.cwiseAbs().maxCoeff() < 1e-12);
+  // With a cross-covariance NN the gain is (P C^T + G NN) RN^-1, and P solves the CARE with
+  // the cross term: checked by its residual.
+  Eigen::Matrix<double, 2, 2> NN;
+  NN << 0.1, 0, 0, 0.05;
+  const auto x = tfc::lqe(A, G, C, QN, RN, NN);
+  const Eigen::Matrix<double, 3, 2> S = x.P * C.transpose() + G * NN;
+  CHECK((x.L - S * RN.inverse()).cwiseAbs().maxCoeff() < 1e-12);
+  const Matrix3d care = A * x.P + x.P * A.transpose() - S * RN.inverse() * S.transpose() + G * QN * G.transpose();
+  CHECK(care.cwiseAbs().maxCoeff() < 1e-10);
+}
+
+TEST_CASE("lqe and dlqe: bad covariances and an undetectable pair are refused, naming them", "[errors]") {
+  using Catch::Matchers::Contains;
+  Eigen::Matrix2d A, QN, RN;
+  A << 0, 1, 0, 0;
+  const Eigen::Matrix2d G = Eigen::Matrix2d::Identity();
+  Eigen::Matrix<double, 1, 2> C(1, 0);
+  QN << 1, 0, 0, 1;
+  const Eigen::Matrix<double, 1, 1> R(1.0), Rbad(-1.0), R0(0.0);
+  CHECK_NOTHROW(tfc::lqe(A, G, C, QN, R));
+  Eigen::Matrix2d Qbad;
+  Qbad << 1, 2, 2, 1;  // eigenvalues 3, -1
+  CHECK_THROWS_WITH(tfc::lqe(A, G, C, Qbad, R), Contains("tfc::lqe: QN is not positive semidefinite") && Contains("-1"));
+  Qbad << 1, 0.5, 0, 1;
+  CHECK_THROWS_WITH(tfc::lqe(A, G, C, Qbad, R), Contains("QN is not symmetric"));
+  CHECK_THROWS_WITH(tfc::dlqe(A, G, C, QN, Rbad), Contains("tfc::dlqe: RN is not positive definite"));
+  CHECK_THROWS_WITH(tfc::lqe(A, G, C, QN, R0), Contains("RN is not positive definite"));
+  CHECK_THROWS_WITH(tfc::lqe(A, G, C, QN, Eigen::MatrixXd::Identity(2, 2)), Contains("RN must be 1 x 1 (C's rows)"));
+  // Measuring the rate alone leaves the double integrator's position unseen: the eigenvalue
+  // 0 is unobservable, on the boundary.
+  const Eigen::Matrix<double, 1, 2> rate(0, 1);
+  CHECK_THROWS_WITH(tfc::lqe(A, G, rate, QN, R), Contains("(A, C) is not detectable: the eigenvalue 0") &&
+                                                       Contains("unobservable"));
+  // A discrete unstable mode that no output sees.
+  Eigen::Matrix2d Ad;
+  Ad << 1.2, 0, 0, 0.5;
+  const Eigen::Matrix<double, 1, 2> second(0, 1);
+  CHECK_THROWS_WITH(tfc::dlqe(Ad, G, second, QN, R), Contains("the eigenvalue 1.2") && Contains("|z| >= 1"));
+  // An unobservable stable mode is detectable: the filter exists.
+  CHECK_NOTHROW(tfc::dlqe(Ad, G, Eigen::Matrix<double, 1, 2>(1, 0), QN, R));
+}
+
 }  // namespace tfc_test_lqr

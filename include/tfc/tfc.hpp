@@ -16,5 +16,6 @@
 #include "tfc/linalg/ordered_schur.hpp"
 #include "tfc/control/law.hpp"
 #include "tfc/control/law_design.hpp"
+#include "tfc/control/lqe.hpp"
 #include "tfc/control/lqr.hpp"
 #include "tfc/control/state_feedback.hpp"
