@@ -173,4 +173,37 @@ TEST_CASE("lqe and dlqe: bad covariances and an undetectable pair are refused, n
   CHECK_NOTHROW(tfc::dlqe(Ad, G, Eigen::Matrix<double, 1, 2>(1, 0), QN, R));
 }
 
+TEST_CASE("lqg_controller: the separation principle, the closed loop's poles are the regulator's and the estimator's") {
+  Eigen::Matrix3d A;
+  A << 0, 1, 0, 0, 0, 1, -0.5, -1.2, -0.8;
+  Eigen::Matrix<double, 3, 1> B(0, 0, 1);
+  Eigen::Matrix<double, 2, 3> C;
+  C << 1, 0, 0, 0, 0, 1;
+  Eigen::Matrix<double, 3, 2> G;
+  G << 0.2, 0, 1, 0.1, 0, 1;
+  Eigen::Matrix2d QN, RN;
+  QN << 2, 0.3, 0.3, 1;
+  RN << 0.5, 0.1, 0.1, 0.2;
+  const auto reg = tfc::lqr(A, B, Eigen::Matrix3d::Identity(), Eigen::Matrix<double, 1, 1>(0.1));
+  const auto est = tfc::lqe(A, G, C, QN, RN);
+  Eigen::Matrix<double, 2, 1> D(0.0, 0.3);  // a feedthrough, which the estimator takes out
+  for (const bool feedthrough : {false, true}) {
+    INFO("feedthrough " << feedthrough);
+    const Eigen::Matrix<double, 2, 1> Dp = feedthrough ? D : Eigen::Matrix<double, 2, 1>::Zero();
+    const auto k = tfc::lqg_controller(A, B, C, Dp, reg.K, est.L);
+    REQUIRE(k.states() == 3);
+    REQUIRE(k.inputs() == 2);
+    REQUIRE(k.outputs() == 1);
+    // Plant and controller: x' = A x + B u, y = C x + D u, u = Ck xk; xk' = Ak xk + Bk y.
+    Eigen::Matrix<double, 6, 6> loop;
+    loop << A, B * k.C, k.B * C, k.A + k.B * Dp * k.C;
+    const Eigen::VectorXcd poles = loop.eigenvalues();
+    Eigen::VectorXcd expected(6);
+    expected << reg.poles, est.poles;
+    for (Eigen::Index i = 0; i < 6; ++i) CHECK((poles.array() - expected(i)).abs().minCoeff() < 1e-9);
+  }
+  using Catch::Matchers::Contains;
+  CHECK_THROWS_WITH(tfc::lqg_controller(A, B, C, reg.K, Eigen::MatrixXd(est.L.transpose())), Contains("L is states x outputs"));
+}
+
 }  // namespace tfc_test_lqr

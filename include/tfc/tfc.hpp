@@ -17,5 +17,6 @@
 #include "tfc/control/law.hpp"
 #include "tfc/control/law_design.hpp"
 #include "tfc/control/lqe.hpp"
+#include "tfc/control/lqg.hpp"
 #include "tfc/control/lqr.hpp"
 #include "tfc/control/state_feedback.hpp"
