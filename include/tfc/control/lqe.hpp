@@ -15,12 +15,11 @@
 /// the mode that no output sees.
 
 #include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <complex>
-#include <limits>
 #include <string>
 
 #include "tfc/control/lqr.hpp"
+#include "tfc/core/checks.hpp"
 #include "tfc/core/state_space.hpp"
 
 namespace tfc {
@@ -35,26 +34,17 @@ struct LqeResult {
 
 namespace detail {
 
-/// Throws InputError naming `name` unless M is symmetric and positive semidefinite
-/// (definite if `definite`), to a tolerance relative to its size.
-template <typename Derived>
-void require_covariance(const Eigen::MatrixBase<Derived>& M, const char* name, bool definite, const char* who) {
-  using Scalar = typename Derived::Scalar;
-  const Eigen::Index n = M.rows();
-  if (M.cols() != n)
-    throw InputError(ErrorCode::invalid_argument, concat(who, ": ", name, " must be square, got ", n, " x ", M.cols()));
-  if (!M.allFinite()) throw InputError(ErrorCode::non_finite, concat(who, ": ", name, " has an entry that is not finite"));
-  const Scalar scale = n ? M.cwiseAbs().maxCoeff() : Scalar(0);
-  const Scalar tol = Scalar(100) * std::numeric_limits<Scalar>::epsilon() * std::max(scale, Scalar(1)) * Scalar(n + 1);
-  if (((M - M.transpose()).cwiseAbs().array() > tol).any())
-    throw InputError(ErrorCode::invalid_argument, concat(who, ": ", name, " is not symmetric"));
-  if (n == 0) return;
-  const DynamicMatrix<Scalar> S = (M + M.transpose()) / Scalar(2);
-  const Scalar least = Eigen::SelfAdjointEigenSolver<DynamicMatrix<Scalar>>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  if (definite ? !(least > tol) : !(least >= -tol))
-    throw InputError(definite ? ErrorCode::not_positive_definite : ErrorCode::not_positive_semidefinite,
-                     concat(who, ": ", name, " is not positive ", definite ? "definite" : "semidefinite",
-                            " (a covariance): its least eigenvalue is ", least));
+/// The covariances' checks (tfc/core/checks.hpp: finite, square, symmetric, QN positive
+/// semidefinite, RN positive definite), their messages prefixed by the design's name.
+template <typename DQ, typename DR>
+void require_covariances(const Eigen::MatrixBase<DQ>& QN, const Eigen::MatrixBase<DR>& RN, const char* who) {
+  try {
+    require_finite("QN", QN, "RN", RN);
+    require_psd("QN", QN);
+    require_spd("RN", RN);
+  } catch (const InputError& e) {
+    throw InputError(e.code(), concat(who, ": ", e.what()));
+  }
 }
 
 /// Throws RiccatiError(not_stabilisable) naming the mode if (A, C) is not detectable: an
@@ -87,17 +77,16 @@ auto estimator(const char* who, const Eigen::MatrixBase<DA>& A, const Eigen::Mat
     throw InputError(ErrorCode::dimension_mismatch,
                      concat(who, ": A is ", n, " x ", A.cols(), ", G ", G.rows(), " x ", w, ", C ", p, " x ", C.cols(),
                             ": A square, G and C^T with A's rows"));
-  if (QN.rows() != w)
+  if (QN.rows() != w || QN.cols() != w)
     throw InputError(ErrorCode::dimension_mismatch, concat(who, ": QN must be ", w, " x ", w, " (G's columns), got ",
                                                             QN.rows(), " x ", QN.cols()));
-  if (RN.rows() != p)
+  if (RN.rows() != p || RN.cols() != p)
     throw InputError(ErrorCode::dimension_mismatch, concat(who, ": RN must be ", p, " x ", p, " (C's rows), got ",
                                                             RN.rows(), " x ", RN.cols()));
   if (NN.size() != 0 && (NN.rows() != w || NN.cols() != p))
     throw InputError(ErrorCode::dimension_mismatch,
                      concat(who, ": NN must be ", w, " x ", p, " (G's columns by C's rows), got ", NN.rows(), " x ", NN.cols()));
-  require_covariance(QN, "QN", false, who);
-  require_covariance(RN, "RN", true, who);
+  require_covariances(QN, RN, who);
   require_detectable(A, C, Discrete, who);
   const Matrix<Scalar, N, N> At = A.transpose(), W = G * QN * G.transpose();
   const Matrix<Scalar, N, Ny> Ct = C.transpose();
