@@ -69,7 +69,7 @@ else()
   message(STATUS "test_riccati_slicot is not built (SLICOT not found, or a sanitizer build)")
 endif()
 # Engine: CVODE wrapper, events, signals, blocks, metrics; the graph formations' blocks.
-tfc_add_test(test_sim test_sim.cpp test_affine_flow.cpp test_blocks.cpp test_graphs.cpp LIBS tfc::sim)
+tfc_add_test(test_sim test_sim.cpp test_affine_flow.cpp test_blocks.cpp test_graphs.cpp test_estimation.cpp LIBS tfc::sim)
 # Systems through their scenarios: chapters 3-5, the Mariner, the scenario files.
 set(system_tests test_scenarios.cpp test_formation.cpp test_exact_engine.cpp test_nxt.cpp test_output.cpp
   test_followers.cpp test_network.cpp test_safe_area.cpp test_obstacles.cpp test_user_law.cpp test_compare.cpp)
