@@ -7,6 +7,7 @@
 #include <tfc/estimation/extended_kalman_filter.hpp>
 #include <tfc/estimation/kalman_filter.hpp>
 #include <tfc/estimation/sensor.hpp>
+#include <tfc/estimation/sensor_models.hpp>
 #include <tfc/sim/block_system.hpp>
 #include <tfc/sim/engine.hpp>
 #include <tfc/sim/white_noise.hpp>
@@ -225,6 +226,62 @@ TEST_CASE("sensor: an angle wraps to within pi, and bad keys are refused naming 
   spec.channels[0].sigma = 0;
   spec.dropout = 1;
   REQUIRE_TFC_ERROR(tfc::Sensor{spec}, ErrorCode::invalid_argument, "the dropout probability must be in [0, 1)");
+}
+
+/// A sensor reading the constant input `values` for `end` s: its readings, one row per
+/// output interval.
+std::vector<std::vector<double>> read_constant(const tfc::SensorSpec& spec, const VectorXd& values, double end, double interval) {
+  const Eigen::Index n = values.size();
+  tfc::StateSpace<double, Eigen::Dynamic, 0, Eigen::Dynamic> source(MatrixXd::Zero(n, n), MatrixXd(n, 0), MatrixXd::Identity(n, n),
+                                                                    MatrixXd(n, 0));
+  source.x0 = values;
+  DiagramBuilder b;
+  b.add("source", source);
+  b.add("sensor", tfc::Sensor(spec));
+  b.connect("source.y", "sensor.u");
+  b.export_output("sensor.y", "y");
+  tfc::sim::BlockSystem system(b.build());
+  const auto r = tfc::sim::simulate_on_engine(system, options(0, end, interval));
+  std::vector<std::vector<double>> rows;
+  for (std::size_t k = 0; k < r.table.column("t").size(); ++k) {
+    rows.emplace_back();
+    for (std::size_t i = 0; i < spec.channels.size(); ++i)
+      rows.back().push_back(r.table.column(spec.channels.size() == 1 ? "y" : "y_" + std::to_string(i + 1))[k]);
+  }
+  return rows;
+}
+
+TEST_CASE("sensor models: the NXT ultrasonic in whole centimetres, GPS, compass, range and bearing, the light pair") {
+  // The ultrasonic sensor at 0.4237 m: whole centimetres about 42.37 cm, sigma 0.5 cm.
+  const auto us = read_constant(tfc::nxt_ultrasonic(3), VectorXd::Constant(1, 0.4237), 30, 0.03);
+  REQUIRE(us.size() == 1001);
+  double mean = 0;
+  for (const auto& row : us) {
+    CHECK(std::abs(100 * row[0] - std::round(100 * row[0])) < 1e-9);
+    mean += row[0] / double(us.size());
+  }
+  CHECK(mean == Approx(0.4237).margin(0.0005));  // rounding after a noise of 0.5 cm leaves no bias to speak of
+  CHECK(tfc::measurement_covariance(tfc::nxt_ultrasonic(3))(0, 0) == Approx(0.005 * 0.005 + 0.01 * 0.01 / 12));
+  // Range and bearing from (1, 1) to (4, 5), noise-free: 5 m at atan2(4, 3).
+  const auto rb = read_constant(tfc::range_bearing(0, 0, 0.5, 1), (VectorXd(4) << 1, 1, 4, 5).finished(), 1, 0.5);
+  CHECK(rb.back()[0] == Approx(5).epsilon(1e-14));
+  CHECK(rb.back()[1] == Approx(std::atan2(4, 3)).epsilon(1e-14));
+  // A GPS of sigma 2 m at 1 Hz, a compass of 1 degree in steps of 0.1 degree.
+  const auto fix = read_constant(tfc::gps(2, 1, 9), (VectorXd(2) << 100, -50).finished(), 2000, 1);
+  double sx = 0, sy = 0;
+  for (const auto& row : fix) sx += std::pow(row[0] - 100, 2), sy += std::pow(row[1] + 50, 2);
+  CHECK(std::sqrt(sx / double(fix.size())) == Approx(2).epsilon(0.06));  // 2001 samples: 1.6 % standard error
+  CHECK(std::sqrt(sy / double(fix.size())) == Approx(2).epsilon(0.06));
+  const double step = tfc::deg2rad(0.1);
+  const auto heading = read_constant(tfc::compass(tfc::deg2rad(1), 0.1, 4, step), VectorXd::Constant(1, 3.1), 10, 0.1);
+  for (const auto& row : heading) {
+    CHECK(std::abs(row[0] / step - std::round(row[0] / step)) < 1e-6);
+    CHECK(std::abs(tfc::wrap_angle(row[0] - 3.1)) < tfc::deg2rad(5));  // 3.1 rad is near pi: some readings wrap to -pi
+  }
+  // The light pair: a source straight ahead at the reference distance lights both sensors alike.
+  const auto light = read_constant(tfc::nxt_light_pair(1, 0.05), (VectorXd(5) << 0, 0, 0, 0.4, 0).finished(), 0.1, 0.05);
+  CHECK(light.back()[0] == light.back()[1]);
+  CHECK(light.back()[0] == std::round(10 + 40 * std::pow(std::cos(tfc::deg2rad(20)), 2)));
 }
 
 /// The textbook filter on the recorded readings: x_k|k from x_k-1|k-1 and z_k.
