@@ -4,6 +4,7 @@
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <tfc/io/answer_file.hpp>
 #include <tfc/io/run.hpp>
 
@@ -122,6 +123,44 @@ TEST_CASE("waypoints: a waypoint whose circle the ship is inside already is reac
   CHECK(times[0] == Approx(90).margin(0.5));
   CHECK(times[1] == times[0]);
   CHECK(times[2] > times[1] + 150);
+}
+
+TEST_CASE("heading estimation: the raw compass and gyro make the rudder chatter, the Kalman filter gives it back its calm", "[long]") {
+  const auto truth = run("ch3_heading_lqr")["metrics"], raw = run("ch3_heading_lqr_raw")["metrics"],
+             lqg = run("ch3_heading_lqg")["metrics"];
+  const double tv_truth = truth["rudder_total_variation_deg"], tv_raw = raw["rudder_total_variation_deg"],
+               tv_lqg = lqg["rudder_total_variation_deg"];
+  // 1 deg of compass noise times the heading gain 6.3 at 10 Hz: the raw rudder travels 85 000 deg.
+  CHECK(tv_raw > 100 * tv_truth);
+  CHECK(tv_lqg < 3 * tv_truth);
+  CHECK(tv_raw > 50 * tv_lqg);
+  CHECK(double(raw["max_abs_rudder_deg"]) == Approx(45));  // at its limit
+  // The filter reads the heading ten times better than the compass does.
+  CHECK(double(raw["estimation"]["heading_error_rms_deg"]) == Approx(1).epsilon(0.05));
+  CHECK(double(lqg["estimation"]["heading_error_rms_deg"]) < 0.1);
+  // Consistent: the innovations' mean normalised square is 1 (10 100 updates: +-0.03).
+  CHECK(double(lqg["estimation"]["nis_mean_per_row"]) == Approx(1).margin(0.03));
+  for (const auto& step : lqg["steps"]) CHECK(double(step["steady_state_error_deg"]) < 0.2);
+}
+
+TEST_CASE("heading estimation: bad sensors and estimators are refused with the key") {
+  const auto refused = [](const std::vector<std::string>& sets, const std::string& message) {
+    REQUIRE_TFC_ERROR(tfc::io::read_scenario(tfc::paths::scenario("ch3_heading_lqg"), sets), tfc::ErrorCode::scenario, message);
+  };
+  refused({"sensors.compass_period_s=0"}, "key 'sensors.compass_period_s': value 0 is out of range");
+  refused({"sensors.compass_sigma_deg=-1"}, "key 'sensors.compass_sigma_deg': value -1 is out of range");
+  refused({"estimator.type=\"particle\""}, "key 'estimator.type': 'particle' is not one of: kalman, none");
+  refused({"estimator.process_noise=-1"}, "key 'estimator.process_noise': value -1 is out of range");
+  refused({"ship.model=\"nomoto2\"", "controller.Q=[3, 1000, 0.1, 0.1]"}, "key 'sensors': needs ship.model \"nomoto1\" or \"mariner\"");
+  const auto text = [] {
+    std::ifstream in(tfc::paths::scenario("ch3_heading_lqr_raw"));
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }();
+  const auto no_gyro = write_file("tfc_no_gyro.toml", std::string(text).replace(text.find("gyro_sigma_deg_s = 0.05\n"), 24, ""));
+  REQUIRE_TFC_ERROR(tfc::io::read_scenario(no_gyro.string()), tfc::ErrorCode::scenario,
+                    "key 'sensors.gyro_sigma_deg_s': is required with [estimator] type = \"none\"");
 }
 
 TEST_CASE("bad scenario files are refused with file, key and line") {

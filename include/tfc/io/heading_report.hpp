@@ -83,6 +83,29 @@ inline nlohmann::json heading_metrics(const HeadingAutopilot& system, const sim:
     m["waypoints"] = wps;
     m["all_waypoints_reached"] = reached.size() == c.route->waypoints.size();
   }
+  if (c.sensing) {  // what the law read against the truth
+    const auto seen = table.column("psi_seen_deg"), r = table.column("r_deg_s"), r_seen = table.column("r_seen_deg_s");
+    double square = 0, worst = 0, rate_square = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const double e = rad2deg(wrap_angle(deg2rad(seen[i] - psi[i])));
+      square += e * e, worst = std::max(worst, std::abs(e));
+      rate_square += std::pow(r_seen[i] - r[i], 2);
+    }
+    nlohmann::json e{{"filter", c.sensing->filter ? "kalman" : "none"},
+                     {"compass_sigma_deg", rad2deg(c.sensing->compass.channels[0].sigma)},
+                     {"heading_error_rms_deg", std::sqrt(square / double(t.size()))},
+                     {"heading_error_max_deg", worst},
+                     {"rate_error_rms_deg_s", std::sqrt(rate_square / double(t.size()))}};
+    if (c.sensing->filter) {  // the innovations' normalised squares, each tick's once (a row shows the last tick's)
+      const auto nis = table.column("nis"), dof = table.column("nis_dof");
+      double sum = 0, rows = 0, count = 0;
+      for (std::size_t i = 1; i < t.size(); ++i)
+        if (dof[i] > 0) sum += nis[i], rows += dof[i], count += 1;
+      e["nis_mean_per_row"] = rows > 0 ? sum / rows : 0.0;
+      e["updates"] = count;
+    }
+    m["estimation"] = e;
+  }
   if (system.design()) {
     const auto& K = system.design()->K;
     m["lqr_gain"] = std::vector<double>(K.data(), K.data() + K.size());
@@ -104,6 +127,10 @@ inline nlohmann::json run_kind(const Scenario& scenario, const HeadingScenario& 
                               {"rudder [deg]", {{"delta_deg", "delta"}}},
                               {"yaw rate [deg/s]", {{"r_deg_s", "r"}}}};
     if (heading.autopilot.model == ShipModel::mariner) panels[1].curves.push_back({"rudder_deg", "delta (servo)"});
+    if (heading.autopilot.sensing) {
+      panels[0].curves.push_back({"psi_seen_deg", heading.autopilot.sensing->filter ? "psi estimated" : "psi read"});
+      panels[2].curves.push_back({"r_seen_deg_s", heading.autopilot.sensing->filter ? "r estimated" : "r read"});
+    }
     plot_panels(table, panels, title, out.stage("heading.png"));
     if (heading.autopilot.route) {
       std::vector<std::pair<double, double>> marks;

@@ -3,6 +3,7 @@
 /// Scenario kinds "heading" and "waypoint" (chapter 3): a ship, its autopilot's law, and
 /// heading setpoints or a waypoint route (docs/scenarios.md).
 
+#include "tfc/estimation/sensor_models.hpp"
 #include "tfc/io/part_readers.hpp"
 #include "tfc/systems/heading_autopilot.hpp"
 
@@ -49,6 +50,31 @@ inline std::shared_ptr<const sim::StepSequence> read_setpoints(TableReader t) {
   return std::make_shared<sim::StepSequence>(times, radians);
 }
 
+/// [sensors] and [estimator]: a compass (and a yaw-rate gyro) the law reads, raw or through
+/// a Kalman filter on the first-order Nomoto model.
+inline HeadingSensing read_sensing(TableReader sensors, TableReader estimator) {
+  HeadingSensing h;
+  const auto seed = std::uint64_t(sensors.integer("seed", 1, 0));
+  h.compass = compass(deg2rad(sensors.number("compass_sigma_deg", 1.0, 0, 90)), sensors.number("compass_period_s", 0.1, 1e-4, 1e3),
+                      seed, deg2rad(sensors.number("compass_resolution_deg", 0.0, 0, 90)));
+  if (sensors.has("gyro_sigma_deg_s")) {
+    SensorSpec gyro = compass(deg2rad(sensors.number("gyro_sigma_deg_s", std::nullopt, 0, 90)),
+                              sensors.number("gyro_period_s", h.compass.period, 1e-4, 1e3), seed + 1);
+    gyro.name = "gyro";
+    gyro.channels[0].name = "yaw rate";
+    gyro.channels[0].angle = false;
+    h.gyro = gyro;
+  }
+  sensors.finish();
+  h.filter = estimator.string("type", "kalman", {"kalman", "none"}) == "kalman";
+  h.process_noise = estimator.number("process_noise", h.process_noise, 0, 1e3);
+  h.initial_heading_sigma = deg2rad(estimator.number("heading_sigma_deg", rad2deg(h.initial_heading_sigma), 1e-9, 180));
+  h.initial_rate_sigma = deg2rad(estimator.number("rate_sigma_deg_s", rad2deg(h.initial_rate_sigma), 1e-9, 90));
+  if (!h.filter && !h.gyro) sensors.fail("gyro_sigma_deg_s", nullptr, "is required with [estimator] type = \"none\" (the law reads the yaw rate)");
+  estimator.finish();
+  return h;
+}
+
 /// [ship], [controller] and [setpoints] (heading) or [route] (waypoint).
 inline HeadingScenario read_heading_scenario(TableReader& root, bool waypoint) {
   HeadingScenario s;
@@ -58,6 +84,11 @@ inline HeadingScenario read_heading_scenario(TableReader& root, bool waypoint) {
     s.autopilot.route = read_route(root.table("route"));
   else
     s.autopilot.setpoints = read_setpoints(root.table("setpoints"));
+  if (root.has("sensors") && waypoint) root.fail("sensors", nullptr, "applies to heading setpoints, not to a route");
+  if (root.has("sensors") && s.autopilot.model == ShipModel::nomoto_second_order)
+    root.fail("sensors", nullptr, "needs ship.model \"nomoto1\" or \"mariner\" (the filter runs on the first-order Nomoto model)");
+  if (root.has("sensors")) s.autopilot.sensing = read_sensing(root.table("sensors"), root.table("estimator"));
+  else if (root.has("estimator")) root.fail("estimator", nullptr, "needs a [sensors] table (what the estimator reads)");
   return s;
 }
 

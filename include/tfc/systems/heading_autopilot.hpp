@@ -8,6 +8,9 @@
 /// chapter 3: the nonlinear ship tests whether those designs transfer.
 /// The relay's switching and waypoint acceptance are located as roots; setpoint
 /// steps are scheduled events.
+/// With `sensing` the law reads the heading and the yaw rate through a compass (and a gyro),
+/// raw or through a Kalman filter on the first-order Nomoto model
+/// (tfc/estimation/heading_estimator.hpp), whose ticks are scheduled events too.
 
 #include <memory>
 #include <optional>
@@ -17,6 +20,7 @@
 
 #include "tfc/control/law_design.hpp"
 #include "tfc/control/limits.hpp"
+#include "tfc/estimation/heading_estimator.hpp"
 #include "tfc/guidance/waypoints.hpp"
 #include "tfc/models/kinematics.hpp"
 #include "tfc/models/mariner.hpp"
@@ -39,6 +43,9 @@ struct HeadingAutopilotConfig {
   /// Heading setpoints [rad] (heading mode); ignored when `route` is set.
   std::shared_ptr<const sim::StepSequence> setpoints;
   std::optional<WaypointRoute> route;
+  /// What the law reads (heading mode, a first-order Nomoto ship or the Mariner); none: the
+  /// true states.
+  std::optional<HeadingSensing> sensing;
 };
 
 class HeadingAutopilot final : public sim::HybridSystem {
@@ -56,6 +63,16 @@ class HeadingAutopilot final : public sim::HybridSystem {
     position_ = own_kinematics ? MarinerNonlinear::x : plant_states_;
     controller_ = plant_states_ + (c_.route && !own_kinematics ? 2 : 0);
     if (c_.route) guidance_ = WaypointGuidance(*c_.route);
+    if (c_.sensing) {
+      if (c_.route) throw InputError(ErrorCode::invalid_argument, "heading autopilot: sensing is for heading setpoints, not a route");
+      if (c_.model == ShipModel::nomoto_second_order)
+        throw InputError(ErrorCode::invalid_argument,
+                         "heading autopilot: sensing runs its filter on the first-order Nomoto model; the ship is second order");
+      estimator_.emplace(heading_estimator(*c_.sensing, c_.first_order));
+      estimator_xd_.assign(std::size_t(estimator_->discrete_size()), 0.0);
+      estimator_out_.assign(std::size_t(total_size(estimator_->output_ports())), 0.0);
+      for (const auto& port : estimator_->input_ports()) estimator_inputs_.push_back(port.name);
+    }
   }
 
   const HeadingAutopilotConfig& config() const { return c_; }
@@ -75,6 +92,11 @@ class HeadingAutopilot final : public sim::HybridSystem {
       x[position_ + 1] = c_.route->start.y;
     }
     guidance_.restart();
+    if (estimator_) {
+      estimator_->initial_state(nullptr, estimator_xd_.data());
+      double rudder = 0;
+      estimator_->sample(estimator_context(0.0, x, rudder), estimator_xd_.data());
+    }
     // Bumpless start: the law begins at zero rudder, so a start away from psi = 0 does
     // not kick the rudder into saturation and the wrapped error alone decides the turn.
     const auto s = signals(0.0, x);
@@ -95,7 +117,7 @@ class HeadingAutopilot final : public sim::HybridSystem {
   /// is the rudder angle); the other laws meet the limit, the routes wrap the heading
   /// error and the Mariner is nonlinear.
   bool affine() const override {
-    return c_.model != ShipModel::mariner && !c_.route && law_.law.affine() && law_.law.output_bound() <= c_.rudder_limit;
+    return !estimator_ && c_.model != ShipModel::mariner && !c_.route && law_.law.affine() && law_.law.output_bound() <= c_.rudder_limit;
   }
 
   int root_count() const override { return 2; }
@@ -111,15 +133,27 @@ class HeadingAutopilot final : public sim::HybridSystem {
   }
 
   double next_scheduled(double t) const override {
-    return c_.route ? sim::never : c_.setpoints->next_change(t);
+    const double next = c_.route ? sim::never : c_.setpoints->next_change(t);
+    return estimator_ ? std::min(next, estimator_->next_scheduled(t)) : next;
   }
-  int on_scheduled(double t, double* x) override { return law_.law.settle(signals(t, x)); }
+  int on_scheduled(double t, double* x) override {
+    if (estimator_) {  // the sensors' and the filter's ticks, on the rudder held since the last
+      const double rudder_held = rudder(signals(t, x), x);
+      estimator_->sample(estimator_context(t, x, rudder_held), estimator_xd_.data());
+    }
+    return law_.law.settle(signals(t, x));
+  }
 
   std::vector<std::string> output_names() const override {
     std::vector<std::string> names{"psi_deg", "psi_ref_deg", "error_deg", "delta_deg", "r_deg_s"};
     if (c_.model == ShipModel::mariner) names.insert(names.end(), {"rudder_deg", "speed_m_s"});
     if (c_.route) names.insert(names.end(), {"x_m", "y_m", "wp_index"});
     if (law_.law.sliding_surface()) names.push_back("s_surface");
+    if (estimator_) {
+      names.insert(names.end(), {"psi_seen_deg", "r_seen_deg_s", "compass_deg"});
+      if (c_.sensing->gyro) names.push_back("gyro_deg_s");
+      if (c_.sensing->filter) names.insert(names.end(), {"psi_sigma_deg", "nis", "nis_dof"});
+    }
     return names;
   }
   void outputs(double t, const double* x, double* out) const override {
@@ -140,6 +174,21 @@ class HeadingAutopilot final : public sim::HybridSystem {
       *out++ = double(std::min(guidance_.active(), c_.route->waypoints.size() - 1));
     }
     if (const auto S = law_.law.sliding_surface()) *out++ = (*S)(s);
+    if (estimator_) {
+      const double* e = estimator_outputs(t, x);
+      const bool gyro = c_.sensing->gyro.has_value();
+      // The outputs in the diagram's order: compass[, gyro], seen (2)[, P (4), nis, nis_dof].
+      const double* seen = e + (gyro ? 2 : 1);
+      *out++ = rad2deg(seen[0]);
+      *out++ = rad2deg(seen[1]);
+      *out++ = rad2deg(e[0]);
+      if (gyro) *out++ = rad2deg(e[1]);
+      if (c_.sensing->filter) {
+        *out++ = rad2deg(std::sqrt(seen[2]));
+        *out++ = seen[6];
+        *out++ = seen[7];
+      }
+    }
   }
 
   /// The rudder angle [rad] the autopilot commands at (t, x).
@@ -169,10 +218,31 @@ class HeadingAutopilot final : public sim::HybridSystem {
     const double h = c_.setpoints->value(t);
     return {h, 0.0, h - x[0]};
   }
-  /// e is the (wrapped) heading error, e' = psi_ref' - r.
+  /// e is the (wrapped) heading error, e' = psi_ref' - r; psi and r as the law sees them.
   LoopSignals signals(double t, const double* x) const {
-    const auto ref = reference(t, x);
-    return {ref.error, ref.rate - x[1], x};
+    const double* seen = x;
+    if (estimator_) {
+      const double* e = estimator_outputs(t, x);
+      seen_.assign(x, x + plant_states_);
+      seen_[0] = e[c_.sensing->gyro ? 2 : 1];
+      seen_[1] = e[c_.sensing->gyro ? 3 : 2];
+      seen = seen_.data();
+    }
+    const auto ref = reference(t, seen);
+    return {ref.error, ref.rate - seen[1], seen};
+  }
+  /// The estimator's context: its inputs psi, r (the truth) and the rudder, by name.
+  sim::BlockContext estimator_context(double t, const double* x, const double& rudder) const {
+    estimator_u_.clear();
+    for (const auto& name : estimator_inputs_) estimator_u_.push_back(name == "psi" ? &x[0] : name == "r" ? &x[1] : &rudder);
+    return {t, nullptr, estimator_xd_.data(), estimator_u_.data()};
+  }
+  /// Its outputs at (t, x), the rudder held at its last tick's (read by no output: the filter's
+  /// input is its state's).
+  const double* estimator_outputs(double t, const double* x) const {
+    const double rudder = 0;
+    estimator_->output(estimator_context(t, x, rudder), estimator_out_.data());
+    return estimator_out_.data();
   }
   double rudder(const LoopSignals& s, const double* x) const {
     return saturate(law_.law.output(s, x + controller_), c_.rudder_limit);
@@ -183,6 +253,11 @@ class HeadingAutopilot final : public sim::HybridSystem {
   DesignedLaw law_;
   int plant_states_ = 2, position_ = 2, controller_ = 2;
   WaypointGuidance guidance_;
+  std::optional<sim::Diagram> estimator_;
+  std::vector<double> estimator_xd_;
+  std::vector<std::string> estimator_inputs_;
+  mutable std::vector<double> estimator_out_, seen_;
+  mutable std::vector<const double*> estimator_u_;
 };
 
 }  // namespace tfc
