@@ -8,6 +8,7 @@
 #include <tfc/estimation/kalman_filter.hpp>
 #include <tfc/estimation/sensor.hpp>
 #include <tfc/estimation/sensor_models.hpp>
+#include <tfc/estimation/unscented_kalman_filter.hpp>
 #include <tfc/sim/block_system.hpp>
 #include <tfc/sim/engine.hpp>
 #include <tfc/sim/white_noise.hpp>
@@ -359,6 +360,65 @@ TEST_CASE("extended Kalman filter: on a linear plant it is the Kalman filter, to
   CHECK(differences < 1e-7);
 }
 
+TEST_CASE("unscented Kalman filter: on a linear plant it is the Kalman filter, and it holds a bearing across pi") {
+  const Cart cart;
+  const tfc::KalmanFilter continuous(cart.model(), cart.filter(cart.q));
+  const MatrixXd Phi = continuous.Phi(), Qd = continuous.Qd();
+  // The same filter on the discrete model: x[k+1] = Phi x[k] + w[k], E[w w^T] = Qd.
+  tfc::FilterSpec spec = cart.filter(cart.q);
+  spec.G = MatrixXd::Identity(2, 2);
+  spec.QN = Qd;
+  const tfc::KalmanFilter kf({Phi, MatrixXd(2, 0), cart.C, MatrixXd(1, 0), true}, spec);
+  tfc::UnscentedModel model{2, 0, 1, [&](const VectorXd& x, const VectorXd&) { return VectorXd(Phi * x); },
+                            [&](const VectorXd& x, const VectorXd&) { return VectorXd(cart.C * x); }};
+  const auto run = [&](const auto& filter) {
+    auto system = cart.loop(filter, 8);
+    return tfc::sim::simulate_on_engine(system, options(0, 20, cart.T));
+  };
+  const auto a = run(kf), b = run(tfc::UnscentedKalmanFilter(model, spec));
+  double worst = 0;
+  for (const char* name : {"x_hat_1", "x_hat_2", "P_1", "P_2", "P_4", "nis"}) {
+    const auto ka = column(a, name), kb = column(b, name);
+    for (std::size_t k = 0; k < ka.size(); ++k) worst = std::max(worst, std::abs(ka[k] - kb[k]));
+  }
+  CHECK(worst < 1e-12);
+  // A still target at (-10, 0.05), seen from the origin: its bearing, pi - 0.005, wraps
+  // under noise of 0.01 rad; the range has 0.1 m.
+  tfc::UnscentedModel seen{2, 0, 2, [](const VectorXd& x, const VectorXd&) { return x; },
+                           [](const VectorXd& x, const VectorXd&) {
+                             return VectorXd((VectorXd(2) << x.norm(), std::atan2(x(1), x(0))).finished());
+                           }};
+  tfc::FilterSpec still;
+  still.period = 0.1;
+  still.G = MatrixXd::Identity(2, 2);
+  still.QN = MatrixXd::Identity(2, 2) * 1e-12;
+  const auto sensor = tfc::range_bearing(0.1, 0.01, 0.1, 3);
+  still.RN = tfc::measurement_covariance(sensor);
+  still.x0 = Eigen::Vector2d(-9, 1);
+  still.P0 = MatrixXd::Identity(2, 2);
+  still.angle_rows = {1};
+  tfc::StateSpace<double, 4, 0, 4> scene(Eigen::Matrix4d::Zero(), Eigen::Matrix<double, 4, 0>(), Eigen::Matrix4d::Identity(),
+                                         Eigen::Matrix<double, 4, 0>());
+  scene.x0 << 0, 0, -10, 0.05;
+  DiagramBuilder d;
+  d.add("scene", scene);
+  d.add("sensor", tfc::Sensor(sensor));
+  d.add("ukf", tfc::UnscentedKalmanFilter(seen, still));
+  d.connect("scene.y", "sensor.u");
+  d.connect("sensor.y", "ukf.y");
+  d.connect("sensor.taken", "ukf.y_taken");
+  d.export_output("ukf.x_hat", "x_hat");
+  d.export_output("sensor.y", "z");
+  tfc::sim::BlockSystem system(d.build());
+  const auto r = tfc::sim::simulate_on_engine(system, options(0, 10, 0.1));
+  const auto bearing = column(r, "z_2");
+  CHECK(*std::max_element(bearing.begin(), bearing.end()) > 3.1);  // readings on both sides of pi
+  CHECK(*std::min_element(bearing.begin(), bearing.end()) < -3.1);
+  // 100 readings: the estimate's sigma is some 0.01 m in range, 0.01 m across.
+  CHECK(std::abs(column(r, "x_hat_1").back() + 10) < 0.05);
+  CHECK(std::abs(column(r, "x_hat_2").back() - 0.05) < 0.05);
+}
+
 TEST_CASE("Kalman filter: a covariance that is not positive, a period of 0 and an unobservable pair are refused") {
   const Cart cart;
   auto spec = cart.filter(-1);
@@ -383,32 +443,14 @@ TEST_CASE("Kalman filter: a covariance that is not positive, a period of 0 and a
 }
 
 /// The averages over `runs` Monte Carlo runs of the NEES and the NIS at each tick.
-std::pair<tfc::ConsistencyTrace, tfc::ConsistencyTrace> monte_carlo(const Cart& cart, double q_filter, int runs) {
+tfc::Consistency monte_carlo(const Cart& cart, double q_filter, int runs) {
   const tfc::KalmanFilter kf(cart.model(), cart.filter(q_filter));
-  tfc::ConsistencyTrace nees, nis;
+  std::vector<tfc::sim::Recorder> tables;
   for (int run = 0; run < runs; ++run) {
     auto system = cart.loop(kf, std::uint64_t(1000 + run));
-    const auto r = tfc::sim::simulate_on_engine(system, options(0, 20, cart.T));
-    const auto x1 = column(r, "x_1"), x2 = column(r, "x_2"), h1 = column(r, "x_hat_1"), h2 = column(r, "x_hat_2");
-    const auto p1 = column(r, "P_1"), p2 = column(r, "P_2"), p4 = column(r, "P_4"), s = column(r, "nis");
-    if (run == 0) {
-      nees.time = nis.time = r.table.column("t");
-      nees.time.pop_back(), nis.time.pop_back();
-      nees.average.assign(x1.size() - 1, 0.0);
-      nis.average.assign(x1.size() - 1, 0.0);
-    }
-    // The truth at tick k beside the filter's x_k|k and P_k|k, in the next row (a row holds
-    // the signals before its tick's update).
-    for (std::size_t k = 0; k + 1 < x1.size(); ++k) {
-      const Eigen::Vector2d e(x1[k] - h1[k + 1], x2[k] - h2[k + 1]);
-      const MatrixXd P = (MatrixXd(2, 2) << p1[k + 1], p2[k + 1], p2[k + 1], p4[k + 1]).finished();
-      nees.average[k] += tfc::normalised_error_squared(e, P) / runs;
-      nis.average[k] += s[k + 1] / runs;
-    }
+    tables.push_back(tfc::sim::simulate_on_engine(system, options(0, 20, cart.T)).table);
   }
-  nees.band = tfc::average_chi_square_band(2, runs);
-  nis.band = tfc::average_chi_square_band(1, runs);
-  return {nees, nis};
+  return tfc::consistency_of_runs(tables, 2);
 }
 
 TEST_CASE("Kalman filter: over 100 runs the tuned filter's NEES and NIS lie in their 95 percent bands, one with Q / 100 does not") {
@@ -419,6 +461,7 @@ TEST_CASE("Kalman filter: over 100 runs the tuned filter's NEES and NIS lie in t
   CHECK(band.upper == Approx(2.4106).epsilon(1e-4));
   const auto [nees, nis] = monte_carlo(cart, cart.q, runs);
   const auto [bad_nees, bad_nis] = monte_carlo(cart, cart.q / 100, runs);
+  CHECK(nis.band.lower == Approx(0.74222).epsilon(1e-4));  // scipy.stats.chi2.ppf(0.025, 100) / 100
   INFO("tuned: NEES inside " << nees.share_inside() << ", NIS inside " << nis.share_inside()
                              << "; Q / 100: NEES inside " << bad_nees.share_inside() << ", NIS inside " << bad_nis.share_inside());
   // 201 correlated ticks: 95 % expected inside; 85 % leaves room for the correlation.

@@ -11,9 +11,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <boost/math/distributions/chi_squared.hpp>
+#include <string>
 #include <vector>
 
 #include "tfc/core/error.hpp"
+#include "tfc/sim/recorder.hpp"
 
 namespace tfc {
 
@@ -54,5 +56,53 @@ struct ConsistencyTrace {
     return double(inside) / double(average.size());
   }
 };
+
+struct Consistency {
+  ConsistencyTrace nees, nis;
+};
+
+/// The NEES and NIS averaged over runs, from each run's table: the truth's columns
+/// `truth`_1..n, the filter's `estimate`_1..n, `covariance`_1..n^2 (column-major, as the
+/// filter blocks give P), "nis" and "nis_dof", recorded at the filter's ticks. A row at a
+/// tick holds the signals before the tick's update, so the truth at tick k is held against
+/// the estimate and covariance of row k + 1, x_k|k and P_k|k; the NIS of row k + 1 is tick
+/// k's. Every run must have the same rows, and every tick an update of the same rows.
+inline Consistency consistency_of_runs(const std::vector<sim::Recorder>& runs, Eigen::Index n,
+                                       const std::string& truth = "x", const std::string& estimate = "x_hat",
+                                       const std::string& covariance = "P", double confidence = 0.95) {
+  if (runs.empty() || n < 1)
+    throw InputError(ErrorCode::invalid_argument, "consistency: needs at least one run and one state");
+  const auto name = [](const std::string& base, Eigen::Index i) { return base + "_" + std::to_string(i + 1); };
+  Consistency c;
+  const std::size_t rows = runs.front().rows();
+  if (rows < 2) throw InputError(ErrorCode::invalid_argument, "consistency: a run needs two rows or more");
+  c.nees.time = runs.front().column("t");
+  c.nees.time.pop_back();
+  c.nis.time = c.nees.time;
+  c.nees.average.assign(rows - 1, 0.0);
+  c.nis.average.assign(rows - 1, 0.0);
+  double nis_dof = 0;
+  for (const auto& table : runs) {
+    if (table.rows() != rows)
+      throw InputError(ErrorCode::invalid_argument, detail::concat("consistency: a run has ", table.rows(), " rows, the first ", rows));
+    std::vector<std::size_t> x, xh, P;
+    for (Eigen::Index i = 0; i < n; ++i) x.push_back(table.column_index(name(truth, i))), xh.push_back(table.column_index(name(estimate, i)));
+    for (Eigen::Index i = 0; i < n * n; ++i) P.push_back(table.column_index(name(covariance, i)));
+    const std::size_t nis = table.column_index("nis"), dof = table.column_index("nis_dof");
+    Eigen::VectorXd e(n);
+    Eigen::MatrixXd Pk(n, n);
+    for (std::size_t k = 0; k + 1 < rows; ++k) {
+      for (Eigen::Index i = 0; i < n; ++i) e(i) = table.at(k, x[std::size_t(i)]) - table.at(k + 1, xh[std::size_t(i)]);
+      for (Eigen::Index i = 0; i < n * n; ++i) Pk(i % n, i / n) = table.at(k + 1, P[std::size_t(i)]);
+      c.nees.average[k] += normalised_error_squared(e, Pk) / double(runs.size());
+      c.nis.average[k] += table.at(k + 1, nis) / double(runs.size());
+      nis_dof = std::max(nis_dof, table.at(k + 1, dof));
+    }
+  }
+  const int count = int(runs.size());
+  c.nees.band = average_chi_square_band(int(n), count, confidence);
+  c.nis.band = average_chi_square_band(std::max(1, int(nis_dof)), count, confidence);
+  return c;
+}
 
 }  // namespace tfc

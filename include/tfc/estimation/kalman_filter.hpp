@@ -15,7 +15,7 @@
 /// "gps" of 2 rows has the input ports "gps" and "gps_taken" (the time the reading was
 /// taken); a group is used once per new reading, so sensors of any rate and with dropouts
 /// feed one filter. Angle rows wrap their innovation to (-pi, pi].
-/// Ports: "u" (where the model has inputs), the groups'; outputs "x_hat", "P" (row-major),
+/// Ports: "u" (where the model has inputs), the groups'; outputs "x_hat", "P" (its n^2 entries),
 /// "nis" (the innovation's normalised square at the last update, 0 if none) and "nis_dof"
 /// (the rows it had). The outputs are held between ticks, so the exact engine runs a loop
 /// of plant, sensors, filter and law where the plant is linear.
@@ -24,6 +24,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -139,6 +140,12 @@ class KalmanFilterBase : public sim::Block {
   virtual void measure(const Eigen::VectorXd& x, const Eigen::VectorXd& u, double t, Eigen::VectorXd& z, Eigen::MatrixXd& H) const = 0;
   /// The steady-state filter's fixed gain and covariances: none (the time-varying filter).
   virtual const SteadyGain* steady() const { return nullptr; }
+  /// The update with the readings z of the measurement rows `rows` (R their covariance):
+  /// x and P corrected; returns the NIS. By default the Kalman filter's on measure()'s
+  /// Jacobian, in Joseph's form (the steady-state filter: its fixed gain).
+  virtual double correct(Eigen::VectorXd& x, Eigen::MatrixXd& P, const Eigen::VectorXd& u, double t,
+                         const std::vector<Eigen::Index>& rows, const Eigen::VectorXd& z, const Eigen::MatrixXd& R) const;
+  bool is_angle(Eigen::Index row) const;
 
   std::string who_;
   Eigen::Index n_, m_, p_;
@@ -176,40 +183,55 @@ inline void KalmanFilterBase::update(const sim::BlockContext& c, double* next) c
   double nis = 0;
   if (ss && Eigen::Index(rows.size()) < p_) rows.clear();  // the fixed gain needs every row
   if (!rows.empty()) {
-    Eigen::VectorXd z;
-    Eigen::MatrixXd H;
-    measure(x, u, c.t, z, H);
     const auto k = Eigen::Index(rows.size());
-    Eigen::VectorXd nu(k);
-    Eigen::MatrixXd Hs(k, n_), R(k, k);
+    Eigen::VectorXd z(k);
+    Eigen::MatrixXd R(k, k);
     for (Eigen::Index i = 0; i < k; ++i) {
-      nu(i) = readings[std::size_t(i)] - z(rows[std::size_t(i)]);
-      if (std::find(spec_.angle_rows.begin(), spec_.angle_rows.end(), rows[std::size_t(i)]) != spec_.angle_rows.end())
-        nu(i) = wrap_angle(nu(i));
-      Hs.row(i) = H.row(rows[std::size_t(i)]);
+      z(i) = readings[std::size_t(i)];
       for (Eigen::Index j = 0; j < k; ++j) R(i, j) = spec_.RN(rows[std::size_t(i)], rows[std::size_t(j)]);
     }
-    if (ss) {
-      x += ss->K * nu;
-      P = ss->P_posterior;
-      nis = nu.dot(ss->S_inverse * nu);
-    } else {
-      const Eigen::MatrixXd PHt = P * Hs.transpose();
-      const Eigen::LLT<Eigen::MatrixXd> S(Hs * PHt + R);
-      if (S.info() != Eigen::Success)
-        throw SolverError(ErrorCode::solver_failure, concat(who_, ": the innovation's covariance at t = ", c.t, " is not positive definite"));
-      const Eigen::MatrixXd K = S.solve(PHt.transpose()).transpose();
-      x += K * nu;
-      const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(n_, n_) - K * Hs;
-      P = I_KH * P * I_KH.transpose() + K * R * K.transpose();
-      P = (P + P.transpose()) / 2;
-      nis = nu.dot(S.solve(nu));
-    }
+    nis = correct(x, P, u, c.t, rows, z, R);
   }
   Eigen::Map<Eigen::VectorXd>(next, n_) = x;
   Eigen::Map<Eigen::MatrixXd>(next + n_, n_, n_) = P;
   next[n_ + n_ * n_] = nis;
   next[n_ + n_ * n_ + 1] = double(rows.size());
+}
+
+inline bool KalmanFilterBase::is_angle(Eigen::Index row) const {
+  return std::find(spec_.angle_rows.begin(), spec_.angle_rows.end(), row) != spec_.angle_rows.end();
+}
+
+inline double KalmanFilterBase::correct(Eigen::VectorXd& x, Eigen::MatrixXd& P, const Eigen::VectorXd& u, double t,
+                                        const std::vector<Eigen::Index>& rows, const Eigen::VectorXd& z,
+                                        const Eigen::MatrixXd& R) const {
+  Eigen::VectorXd predicted;
+  Eigen::MatrixXd H;
+  measure(x, u, t, predicted, H);
+  const auto k = Eigen::Index(rows.size());
+  Eigen::VectorXd nu(k);
+  Eigen::MatrixXd Hs(k, n_);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const Eigen::Index row = rows[std::size_t(i)];
+    nu(i) = z(i) - predicted(row);
+    if (is_angle(row)) nu(i) = wrap_angle(nu(i));
+    Hs.row(i) = H.row(row);
+  }
+  if (const SteadyGain* ss = steady()) {
+    x += ss->K * nu;
+    P = ss->P_posterior;
+    return nu.dot(ss->S_inverse * nu);
+  }
+  const Eigen::MatrixXd PHt = P * Hs.transpose();
+  const Eigen::LLT<Eigen::MatrixXd> S(Hs * PHt + R);
+  if (S.info() != Eigen::Success)
+    throw SolverError(ErrorCode::solver_failure, concat(who_, ": the innovation's covariance at t = ", t, " is not positive definite"));
+  const Eigen::MatrixXd K = S.solve(PHt.transpose()).transpose();
+  x += K * nu;
+  const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(n_, n_) - K * Hs;
+  P = I_KH * P * I_KH.transpose() + K * R * K.transpose();
+  P = (P + P.transpose()) / 2;
+  return nu.dot(S.solve(nu));
 }
 
 }  // namespace detail

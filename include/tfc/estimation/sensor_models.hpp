@@ -19,6 +19,17 @@
 
 namespace tfc {
 
+namespace detail {
+inline SensorSpec sensor_spec(std::string name, std::vector<SensorChannel> channels, double period, std::uint64_t seed) {
+  SensorSpec s;
+  s.name = std::move(name);
+  s.channels = std::move(channels);
+  s.period = period;
+  s.seed = seed;
+  return s;
+}
+}  // namespace detail
+
 /// The range [m] of the NXT's ultrasonic sensor: input the true range.
 inline SensorSpec nxt_ultrasonic(std::uint64_t seed, const nxt::UltrasonicSensor& us = {}) {
   SensorChannel range{"range"};
@@ -26,12 +37,7 @@ inline SensorSpec nxt_ultrasonic(std::uint64_t seed, const nxt::UltrasonicSensor
   range.quantum = 0.01;
   range.lowest = 0;
   range.highest = (nxt::UltrasonicSensor::no_echo - 1) / 100.0;
-  SensorSpec s;
-  s.name = "nxt ultrasonic";
-  s.channels = {range};
-  s.period = us.update_interval;
-  s.seed = seed;
-  return s;
+  return detail::sensor_spec("nxt ultrasonic", {range}, us.update_interval, seed);
 }
 
 /// The NXT light-sensor pair's (left, right) readings [%]: input the head's (x, y,
@@ -40,11 +46,7 @@ inline SensorSpec nxt_ultrasonic(std::uint64_t seed, const nxt::UltrasonicSensor
 inline SensorSpec nxt_light_pair(std::uint64_t seed, double period, double sigma_pct = 0, const nxt::LightSensorPair& pair = {}) {
   SensorChannel left{"left"}, right{"right"};
   for (auto* ch : {&left, &right}) ch->sigma = sigma_pct, ch->quantum = 1, ch->lowest = 0, ch->highest = 100;
-  SensorSpec s;
-  s.name = "nxt light pair";
-  s.channels = {left, right};
-  s.period = period;
-  s.seed = seed;
+  auto s = detail::sensor_spec("nxt light pair", {left, right}, period, seed);
   s.input_size = 5;
   s.measure = [pair](const double* in, double* out) {
     const auto [l, r] = pair.readings(Point{in[0], in[1]}, in[2], Point{in[3], in[4]});
@@ -55,12 +57,7 @@ inline SensorSpec nxt_light_pair(std::uint64_t seed, double period, double sigma
 
 /// A GPS position (x, y) [m]: input the true (x, y); `sigma_m` per axis.
 inline SensorSpec gps(double sigma_m, double period, std::uint64_t seed) {
-  SensorSpec s;
-  s.name = "gps";
-  s.channels = {{"x", sigma_m}, {"y", sigma_m}};
-  s.period = period;
-  s.seed = seed;
-  return s;
+  return detail::sensor_spec("gps", {{"x", sigma_m}, {"y", sigma_m}}, period, seed);
 }
 
 /// A compass heading [rad], wrapped to (-pi, pi]: input the true heading; `quantum_rad` its
@@ -69,12 +66,7 @@ inline SensorSpec compass(double sigma_rad, double period, std::uint64_t seed, d
   SensorChannel heading{"heading", sigma_rad};
   heading.angle = true;
   heading.quantum = quantum_rad;
-  SensorSpec s;
-  s.name = "compass";
-  s.channels = {heading};
-  s.period = period;
-  s.seed = seed;
-  return s;
+  return detail::sensor_spec("compass", {heading}, period, seed);
 }
 
 /// The range [m] and the bearing [rad, world frame] from one vehicle to another: input the
@@ -83,11 +75,7 @@ inline SensorSpec range_bearing(double sigma_range_m, double sigma_bearing_rad, 
   SensorChannel range{"range", sigma_range_m}, bearing{"bearing", sigma_bearing_rad};
   range.lowest = 0;
   bearing.angle = true;
-  SensorSpec s;
-  s.name = "range and bearing";
-  s.channels = {range, bearing};
-  s.period = period;
-  s.seed = seed;
+  auto s = detail::sensor_spec("range and bearing", {range, bearing}, period, seed);
   s.input_size = 4;
   s.measure = [](const double* in, double* out) {
     out[0] = std::hypot(in[2] - in[0], in[3] - in[1]);
