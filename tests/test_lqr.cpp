@@ -1,6 +1,6 @@
 // LQR and LQR servo: the dissertation's seed designs to 6 significant digits
 // against an independent solver's values (SPEC sections 2-5).
-#include <unsupported/Eigen/MatrixFunctions>
+#include <tfc/linalg/discretise.hpp>
 #include <tfc/tfc.hpp>
 
 #include "test_helpers.hpp"
@@ -208,46 +208,38 @@ TEST_CASE("lqg_controller: the separation principle, the closed loop's poles are
 }
 
 TEST_CASE("lqg_servo_controller: the servo's poles and the estimator's, and no steady error, continuous and discrete") {
-  Eigen::Matrix2d A;
-  A << 0, 1, -2, -0.5;
-  const Eigen::Vector2d B(0, 1);
-  const Eigen::RowVector2d C(1, 0);  // the measured and the tracked output
-  const Eigen::Matrix2d G = Eigen::Matrix2d::Identity();
-  const Eigen::Matrix2d QN = Eigen::Vector2d(0.1, 0.5).asDiagonal();
-  const Eigen::Matrix<double, 1, 1> RN(0.04), R(0.1);
-  const Eigen::Matrix3d Q = Eigen::Vector3d(10, 1, 1).asDiagonal();
-  const Eigen::Matrix<double, 1, 1> D = Eigen::Matrix<double, 1, 1>::Zero();
+  // Dynamic sizes: the Riccati solvers' precompiled instantiations.
+  const Eigen::MatrixXd A = (Eigen::MatrixXd(2, 2) << 0, 1, -2, -0.5).finished();
+  const Eigen::MatrixXd B = (Eigen::MatrixXd(2, 1) << 0, 1).finished();
+  const Eigen::MatrixXd C = (Eigen::MatrixXd(1, 2) << 1, 0).finished();  // the measured and the tracked output
+  const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::MatrixXd QN = Eigen::Vector2d(0.1, 0.5).asDiagonal();
+  const Eigen::MatrixXd RN = Eigen::MatrixXd::Constant(1, 1, 0.04), R = Eigen::MatrixXd::Constant(1, 1, 0.1);
+  const Eigen::MatrixXd Q = Eigen::Vector3d(10, 1, 1).asDiagonal();
+  const Eigen::MatrixXd D = Eigen::MatrixXd::Zero(1, 1);
   for (const bool discrete : {false, true}) {
     INFO((discrete ? "discrete" : "continuous"));
     const double T = 0.1;
-    Eigen::Matrix2d Ad = A;
-    Eigen::Vector2d Bd = B;
-    if (discrete) {  // exact: exp([A B; 0 0] T)
-      Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-      M.topLeftCorner(2, 2) = A * T;
-      M.topRightCorner(2, 1) = B * T;
-      const Eigen::Matrix3d E = M.exp();
-      Ad = E.topLeftCorner(2, 2), Bd = E.topRightCorner(2, 1);
-    }
+    const auto sampled = tfc::sample_hold(A, B, T);
+    const Eigen::MatrixXd Ad = discrete ? sampled.Phi : A, Bd = discrete ? sampled.Gamma : B;
     const auto servo = discrete ? tfc::dlqr_servo(Ad, Bd, C, Q, R, T) : tfc::lqr_servo(A, B, C, Q, R);
-    const Eigen::Vector2d L = discrete ? Eigen::Vector2d(tfc::dlqe(Ad, G, C, QN, RN).L) : Eigen::Vector2d(tfc::lqe(A, G, C, QN, RN).L);
+    const Eigen::MatrixXd L = discrete ? Eigen::MatrixXd(tfc::dlqe(Ad, G, C, QN, RN).L) : Eigen::MatrixXd(tfc::lqe(A, G, C, QN, RN).L);
     const auto k = discrete ? tfc::lqg_servo_controller(Ad, Bd, C, D, C, servo, L, T) : tfc::lqg_servo_controller(A, B, C, D, C, servo, L);
     REQUIRE(k.states() == 3);
     REQUIRE(k.inputs() == 2);  // (r, y)
     // The loop: plant x, controller xk = (xi, x_hat); u = Ck xk, xk' = Ak xk + Bk (r, C x).
-    Eigen::Matrix<double, 5, 5> loop;
+    Eigen::MatrixXd loop(5, 5);
     loop << Ad, Bd * k.C, k.B.rightCols(1) * C, k.A;
-    Eigen::Matrix<double, 5, 1> Br;
+    Eigen::VectorXd Br(5);
     Br << Eigen::Vector2d::Zero(), k.B.leftCols(1);
     const Eigen::VectorXcd poles = loop.eigenvalues();
     Eigen::VectorXcd expected(5);
-    const Eigen::Matrix2d estimator = Ad - L * C;
+    const Eigen::MatrixXd estimator = Ad - L * C;
     expected << servo.poles, estimator.eigenvalues();
     for (Eigen::Index i = 0; i < 5; ++i) CHECK((poles.array() - expected(i)).abs().minCoeff() < 1e-9);
-    // A step of r: the tracked output settles on it (the integrator), x = -loop^-1 Br r.
-    const Eigen::Matrix<double, 5, 5> I5 = Eigen::Matrix<double, 5, 5>::Identity();
-    const Eigen::Matrix<double, 5, 1> settled = discrete ? Eigen::Matrix<double, 5, 1>((I5 - loop).lu().solve(Br))
-                                                         : Eigen::Matrix<double, 5, 1>(-loop.lu().solve(Br));
+    // A step of r: the tracked output settles on it (the integrator).
+    const Eigen::MatrixXd I5 = Eigen::MatrixXd::Identity(5, 5);
+    const Eigen::VectorXd settled = discrete ? Eigen::VectorXd((I5 - loop).lu().solve(Br)) : Eigen::VectorXd(-loop.lu().solve(Br));
     CHECK(settled(0) == Approx(1).epsilon(1e-10));
   }
 }

@@ -11,6 +11,7 @@
 #include "tfc/core/types.hpp"
 #include "tfc/linalg/care.hpp"
 #include "tfc/linalg/dare.hpp"
+#include "tfc/linalg/discretise.hpp"
 #include "tfc/linalg/lyapunov.hpp"
 #include "tfc/linalg/ordered_qz.hpp"
 #include "tfc/linalg/ordered_schur.hpp"

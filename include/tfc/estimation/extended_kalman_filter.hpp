@@ -75,13 +75,9 @@ class ExtendedKalmanFilter final : public detail::KalmanFilterBase {
       model_->derivatives(c, f.data());
       return 0;
     });
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n_ + 1, n_ + 1);
-    M.topLeftCorner(n_, n_) = L.A * dt;
-    M.topRightCorner(n_, 1) = f * dt;
-    const Eigen::MatrixXd E = M.exp();
-    x += E.topRightCorner(n_, 1);
-    const Eigen::MatrixXd Phi = E.topLeftCorner(n_, n_);
-    P = Phi * P * Phi.transpose() + sampled_noise(L.A, G_QN_Gt_, dt);
+    const auto step = sample_hold(L.A, f, dt);  // exp([F f; 0 0] dt) = [Phi d; 0 1]
+    x += step.Gamma;
+    P = step.Phi * P * step.Phi.transpose() + sampled_noise(L.A, G_QN_Gt_, dt);
     P = (P + P.transpose()) / 2;
   }
   void measure(const Eigen::VectorXd& x, const Eigen::VectorXd& u, double t, Eigen::VectorXd& z, Eigen::MatrixXd& H) const override {

@@ -10,7 +10,6 @@
 
 #include <optional>
 
-#include "tfc/estimation/kalman_filter.hpp"
 #include "tfc/estimation/sensor.hpp"
 #include "tfc/models/nomoto.hpp"
 #include "tfc/sim/diagram.hpp"
@@ -25,6 +24,23 @@ struct HeadingSensing {
   double initial_heading_sigma = 0.1;  ///< the filter's initial standard deviations [rad], [rad/s]
   double initial_rate_sigma = 1e-3;
 };
+
+/// The sensors and the filter as a diagram (the file's note). Refuses a raw reading without
+/// a gyro (the law needs the yaw rate) and a compass or gyro of other than one channel.
+sim::Diagram heading_estimator(const HeadingSensing& s, const NomotoFirstOrder& model);
+
+}  // namespace tfc
+
+// Compiled once with the engines (TFC_PRECOMPILED_ENGINES, src/engines.cpp): every unit of
+// the scenarios includes the heading autopilot, and the filter's build would cost each.
+#if !defined(TFC_PRECOMPILED_ENGINES) || defined(TFC_INSTANTIATE_ENGINES)
+#include "tfc/estimation/kalman_filter.hpp"
+#ifdef TFC_INSTANTIATE_ENGINES
+#define TFC_HEADING_ESTIMATOR_INLINE
+#else
+#define TFC_HEADING_ESTIMATOR_INLINE inline
+#endif
+namespace tfc {
 
 namespace detail {
 
@@ -42,9 +58,7 @@ class Pair final : public sim::Block {
 
 }  // namespace detail
 
-/// The sensors and the filter as a diagram (the file's note). Refuses a raw reading without
-/// a gyro (the law needs the yaw rate) and a compass or gyro of other than one channel.
-inline sim::Diagram heading_estimator(const HeadingSensing& s, const NomotoFirstOrder& model) {
+TFC_HEADING_ESTIMATOR_INLINE sim::Diagram heading_estimator(const HeadingSensing& s, const NomotoFirstOrder& model) {
   const auto refuse = [](const std::string& why) { throw InputError(ErrorCode::invalid_argument, "heading sensing: " + why); };
   if (s.compass.channels.size() != 1) refuse("the compass reads one value, the heading");
   if (s.gyro && s.gyro->channels.size() != 1) refuse("the gyro reads one value, the yaw rate");
@@ -95,3 +109,5 @@ inline sim::Diagram heading_estimator(const HeadingSensing& s, const NomotoFirst
 }
 
 }  // namespace tfc
+#undef TFC_HEADING_ESTIMATOR_INLINE
+#endif

@@ -10,7 +10,6 @@
 ///    exp([-A W; 0 A^T] T) = [. Phi^-1 Qd; 0 Phi^T].
 
 #include <Eigen/Core>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "tfc/core/checks.hpp"
 
@@ -21,7 +20,24 @@ struct Sampled {
 };
 
 /// Phi = e^{A T}, Gamma = int_0^T e^{A s} ds B (B may have no columns).
-inline Sampled sample_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double T) {
+Sampled sample_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double T);
+/// Qd = int_0^T e^{A s} W e^{A^T s} ds, symmetrised (W: the noise's intensity, n x n).
+Eigen::MatrixXd sampled_noise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& W, double T);
+
+}  // namespace tfc
+
+// Compiled once with the engines (TFC_PRECOMPILED_ENGINES, src/engines.cpp): the matrix
+// exponential's instantiation costs every unit that includes this some seconds.
+#if !defined(TFC_PRECOMPILED_ENGINES) || defined(TFC_INSTANTIATE_ENGINES)
+#include <unsupported/Eigen/MatrixFunctions>
+#ifdef TFC_INSTANTIATE_ENGINES
+#define TFC_DISCRETISE_INLINE
+#else
+#define TFC_DISCRETISE_INLINE inline
+#endif
+namespace tfc {
+
+TFC_DISCRETISE_INLINE Sampled sample_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double T) {
   const Eigen::Index n = A.rows(), m = B.cols();
   detail::require_shape("A", A, n, n, "A must be square");
   detail::require_shape("B", B, n, m, "B needs one row per state");
@@ -34,8 +50,7 @@ inline Sampled sample_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, d
   return {E.topLeftCorner(n, n), E.topRightCorner(n, m)};
 }
 
-/// Qd = int_0^T e^{A s} W e^{A^T s} ds, symmetrised (W: the noise's intensity, n x n).
-inline Eigen::MatrixXd sampled_noise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& W, double T) {
+TFC_DISCRETISE_INLINE Eigen::MatrixXd sampled_noise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& W, double T) {
   const Eigen::Index n = A.rows();
   detail::require_shape("W", W, n, n, "the noise's intensity is states x states");
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
@@ -48,3 +63,5 @@ inline Eigen::MatrixXd sampled_noise(const Eigen::MatrixXd& A, const Eigen::Matr
 }
 
 }  // namespace tfc
+#undef TFC_DISCRETISE_INLINE
+#endif
